@@ -1,0 +1,168 @@
+"""Static equilibrium of journal and pads, all unknowns together, by damped Newton.
+
+Unknowns: the free coordinates among ``[x, y, phi_x, phi_y, tilt_i, pitch_i]``. Equations:
+film forces plus applied load (and moments) vanish on the journal, film moments vanish on
+every tilting pad. The Jacobian is exact for the converged cavitation set (``reynolds``), the
+step is a least-squares Newton step in clearance-scaled units (a pad whose film carries no
+pressure leaves a null direction, which the minimum-norm step leaves alone), capped and
+backtracked so the journal never enters a pad. If the direct solve stalls, the load is
+applied by continuation from a fraction of it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bearing import Bearing
+from .errors import ConvergenceError
+from .geometry import N_JOURNAL, film_profile, film_sensitivities
+from .reynolds import PadSolution
+
+
+class EquilibriumError(ConvergenceError):
+    """No static equilibrium was found (or it needs the journal to touch a pad)."""
+
+
+@dataclass
+class Equilibrium:
+    """Converged state: all coordinates [m, rad], the pad films, Newton statistics."""
+
+    coords: np.ndarray
+    free: np.ndarray
+    films: list[PadSolution]
+    film_force: np.ndarray
+    iterations: int
+    residual: float
+    solve_time_s: float
+
+
+def free_coordinates(bearing: Bearing, journal_free: bool, misalignment: bool) -> np.ndarray:
+    g = bearing.geometry
+    idx = []
+    if journal_free:
+        idx += [0, 1] + ([2, 3] if misalignment else [])
+    for i, p in enumerate(g.pads):
+        if p.tilting:
+            idx.append(N_JOURNAL + 2 * i)
+            if g.pitching:
+                idx.append(N_JOURNAL + 2 * i + 1)
+    return np.array(idx, int)
+
+
+def initial_tilts(bearing: Bearing, coords: np.ndarray) -> np.ndarray:
+    """Set each tilting pad to a converging wedge, leading-edge film twice the trailing one.
+
+    A pad tilted to a fully diverging film carries no pressure and no moment: a spurious
+    neutral 'equilibrium'. Starting on the converging side keeps Newton on the loaded branch.
+    """
+    x = coords.copy()
+    g = bearing.geometry
+    for i, pad in enumerate(g.pads):
+        if not pad.tilting:
+            continue
+        q = bearing.pad_coords(x, i)
+        q[4] = 0.0
+        th = np.array([pad.leading_rad, pad.leading_rad + pad.arc_rad])
+        h0 = film_profile(pad, g.clearance_m, th) + film_sensitivities(pad, th, np.zeros(2)) @ q
+        lever = pad.pivot_radius_m * np.sin(th - pad.pivot_rad)  # tilt sensitivity is -lever
+        # h_lead - lever_l d = 2 (h_trail - lever_t d)
+        x[N_JOURNAL + 2 * i] = (h0[0] - 2 * h0[1]) / (lever[0] - 2 * lever[1])
+    return x
+
+
+def _scales(bearing: Bearing) -> np.ndarray:
+    """Coordinate scales that move the film by about one bearing clearance."""
+    g = bearing.geometry
+    c, half = g.clearance_m, g.length_m / 2
+    s = np.empty(bearing.n_coords)
+    s[:N_JOURNAL] = [c, c, c / half, c / half]
+    s[N_JOURNAL::2] = c / g.pads[0].pivot_radius_m
+    s[N_JOURNAL + 1::2] = c / half
+    return s
+
+
+def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray, free: np.ndarray,
+                      *, tol: float = 1e-9, max_iter: int = 60, continuation: bool = True,
+                      force_scale: float | None = None) -> Equilibrium:
+    """Find the free coordinates where film forces balance ``applied`` (n_coords,) [N, N m].
+
+    ``coords0`` holds the fixed coordinates and the first guess of the free ones.
+    Raises ``EquilibriumError`` with the last scaled residual when Newton fails.
+    """
+    t0 = time.perf_counter()
+    g = bearing.geometry
+    s = _scales(bearing)
+    W = float(np.linalg.norm(applied[:2]))
+    fref = force_scale or max(W, bearing.films[0].P0 * g.radius_m * g.length_m * 1e-3)
+    rscale = fref * g.clearance_m / s  # residual scale: same virtual work per coordinate
+
+    def attempt(target, x0, warm):
+        return _newton(bearing, target, x0, free, s, rscale, tol, max_iter, warm)
+
+    coords0 = initial_tilts(bearing, coords0)
+    try:
+        coords, sols, it, res = attempt(applied, coords0, None)
+    except ConvergenceError as first:
+        if not continuation:
+            raise EquilibriumError(str(first), first.residual) from None
+        coords, sols, it = coords0.copy(), None, 0
+        try:
+            for frac in (0.1, 0.25, 0.5, 0.75, 1.0):
+                coords, sols, k, res = attempt(applied * frac, coords, sols and [x.full for x in sols])
+                it += k
+        except ConvergenceError as e:
+            raise EquilibriumError(
+                f"no static equilibrium found (direct Newton: {first}; load continuation stopped "
+                f"at {frac:.0%} of the load: {e})", e.residual) from None
+    return Equilibrium(coords, free, sols, bearing.forces(sols), it, res,
+                       time.perf_counter() - t0)
+
+
+def _newton(bearing, applied, coords, free, s, rscale, tol, max_iter, warm):
+    x = coords.astype(float).copy()
+    sols = bearing.solve_films(x, warm)
+    tilting = [p.tilting for p in bearing.geometry.pads]
+    p_floor = bearing.films[0].cond.p_cavitation_Pa + 1e-9 * bearing.films[0].P0
+
+    def residual(sols):
+        return ((bearing.forces(sols) + applied) / rscale)[free]
+
+    def loaded(sols):  # a tilting pad without pressure is the spurious neutral state
+        return all(s.max_pressure_Pa > p_floor for s, t in zip(sols, tilting) if t)
+
+    r = residual(sols)
+    norm = np.linalg.norm(r, np.inf)
+    for it in range(1, max_iter + 1):
+        if norm < tol:
+            return x, sols, it - 1, norm
+        J = bearing.jacobian(sols)[np.ix_(free, free)] * s[free][None, :] / rscale[free][:, None]
+        step = np.linalg.lstsq(J, -r, rcond=1e-12)[0]
+        big = np.abs(step).max()
+        if big > 0.3:  # at most 0.3 clearance per iteration
+            step *= 0.3 / big
+        t = 1.0
+        while True:
+            trial = x.copy()
+            trial[free] += t * step * s[free]
+            if bearing.min_film(trial) > 0:
+                try:
+                    tsols = bearing.solve_films(trial, [q.full for q in sols])
+                    tr = residual(tsols)
+                    tnorm = np.linalg.norm(tr, np.inf)
+                    decrease = np.linalg.norm(tr) < (1 - 1e-4 * t) * np.linalg.norm(r)
+                    if (decrease or tnorm < tol) and loaded(tsols):
+                        break
+                except ConvergenceError:
+                    pass
+            t *= 0.5
+            if t < 1e-6:
+                raise ConvergenceError(
+                    f"line search failed at iteration {it} (scaled residual {norm:.3e})", norm)
+        x, sols, r, norm = trial, tsols, tr, tnorm
+    if norm < tol:
+        return x, sols, max_iter, norm
+    raise ConvergenceError(f"Newton not converged in {max_iter} iterations "
+                           f"(scaled residual {norm:.3e})", norm)

@@ -1,0 +1,27 @@
+"""Exceptions of the bearing model (bad input versus numerical failure) and the number check."""
+
+import math
+from numbers import Real
+
+
+class ConfigError(ValueError):
+    """Bad input: the message names the field and its admissible range, on one line."""
+
+
+class ConvergenceError(RuntimeError):
+    """A solver did not converge; the message carries the last residual."""
+
+    def __init__(self, message: str, residual: float = float("nan")):
+        super().__init__(message)
+        self.residual = residual
+
+
+def check_number(value, field: str, lo: float = -math.inf, hi: float = math.inf, lo_ok: bool = False) -> float:
+    """``value`` as a finite float with lo < value < hi (lo <= value if lo_ok), else ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise ConfigError(f"{field}: must be a finite number, got {value!r}")
+    v = float(value)
+    if not ((v >= lo) if lo_ok else (v > lo)) or not v < hi:
+        rng = f"{'>=' if lo_ok else '>'} {lo:g}" + (f" and < {hi:g}" if hi < math.inf else "")
+        raise ConfigError(f"{field}: must be {rng}, got {v!r}")
+    return v

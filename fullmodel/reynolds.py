@@ -1,0 +1,386 @@
+"""Reynolds equation on one pad: finite volumes with mass-conserving cavitation.
+
+Steady or quasi-steady thin-film flow between the spinning journal (surface speed U = omega R)
+and a stationary pad, on a structured (theta, z) grid of cell-centred finite volumes::
+
+    div( -h^3/(12 mu) grad p + U h theta_f / 2 e_theta ) + d(theta_f h)/dt = 0
+
+``theta_f`` is the film fraction (1 in the full film). Cavitation models, all written as the
+complementarity problem ``p >= p_cav, r >= 0, (p - p_cav) r = 0`` and solved with a
+primal-dual active-set (semismooth Newton) iteration, one sparse LU per sweep:
+
+* ``"jfo"`` (default) -- Jakobsson-Floberg-Olsson / Elrod-Adams: ``r = 1 - theta_f`` in the
+  cavitated cells, Couette flux upwinded, so mass is conserved across rupture and reformation.
+* ``"reynolds"`` -- Swift-Stieber: ``r`` is the mass defect, dropped (flow not conserved).
+* ``"half_sommerfeld"`` -- Guembel: the full-film solution with negative gauge pressures
+  clipped (a textbook reference, not a physical model).
+
+Pressures are gauge [Pa] relative to the environment; boundary values come from the sumps
+(leading and trailing edges) and the environment (sides). Inside the solver the unknowns are
+scaled, ``p = p_cav + P0 pbar`` with ``P0 = 6 mu U R / Cb^2`` and fluxes by ``U Cb / 2``, so
+pressure and film-fraction columns are both of order one.
+
+Linearisation (stiffness, damping, Newton Jacobians) is exact for the converged active set:
+the film thickness is affine in the rigid-body coordinates (``geometry.film_sensitivities``),
+so ``du/dq = -M^-1 dR/dq`` reuses the factorisation, and at a whirl frequency Omega the
+film-fraction storage of the cavitated cells enters as ``i Omega`` (JFO only).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from .errors import ConvergenceError
+from .geometry import Pad, film_profile, film_sensitivities
+
+CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
+
+
+@dataclass(frozen=True)
+class FilmConditions:
+    """Physical data of one pad film (SI; pressures gauge, relative to the environment)."""
+
+    viscosity_Pa_s: float
+    omega_rad_s: float
+    p_leading_Pa: float = 0.0
+    p_trailing_Pa: float = 0.0
+    p_side_Pa: float = 0.0
+    p_cavitation_Pa: float = 0.0
+    cavitation: str = "jfo"
+
+
+class PadGrid:
+    """Finite-volume topology and geometry of one pad, built once and reused by every solve.
+
+    Cells are numbered ``k = i * n_z + j`` (i along theta, j along z). Faces carry an owner
+    ``a`` and a neighbour ``b`` (flux positive from a to b, -1 on a boundary) and the
+    geometric Poiseuille factor ``geo = R * width / distance`` [m].
+    """
+
+    def __init__(self, pad: Pad, radius: float, length: float, clearance: float,
+                 n_theta: int, n_z: int, z_faces: np.ndarray | None = None):
+        self.pad, self.radius, self.length, self.clearance = pad, radius, length, clearance
+        self.n_theta, self.n_z = n_theta, n_z
+        n = self.n = n_theta * n_z
+        dth = pad.arc_rad / n_theta
+        th_f = pad.leading_rad + dth * np.arange(n_theta + 1)
+        th_c = 0.5 * (th_f[:-1] + th_f[1:])
+        zf = np.linspace(-length / 2, length / 2, n_z + 1) if z_faces is None else np.asarray(z_faces)
+        zc = 0.5 * (zf[:-1] + zf[1:])
+        dz = np.diff(zf)
+        self.theta_faces, self.z_faces, self.theta_c1, self.z_c1 = th_f, zf, th_c, zc
+        I, J = np.meshgrid(np.arange(n_theta), np.arange(n_z), indexing="ij")
+        self.theta_c = th_c[I].ravel()
+        self.z_c = zc[J].ravel()
+        self.area = (radius * dth * dz[J]).ravel()
+
+        # theta faces: i = 0..n_theta (or 0..n_theta-1 when periodic); z faces: j = 0..n_z
+        per = pad.periodic
+        ti = np.arange(n_theta if per else n_theta + 1)
+        Ti, Tj = np.meshgrid(ti, np.arange(n_z), indexing="ij")
+        Ti, Tj = Ti.ravel(), Tj.ravel()
+        west = np.where(Ti >= 1, (Ti - 1) * n_z + Tj, (n_theta - 1) * n_z + Tj if per else -1)
+        east = np.where(Ti < n_theta, Ti * n_z + Tj, -1)
+        tkind = np.where(west < 0, 1, np.where(east < 0, 2, 0))
+        tgeo = np.where(tkind == 0, dz[Tj] / dth, 2 * dz[Tj] / dth)
+        Zi, Zj = np.meshgrid(np.arange(n_theta), np.arange(n_z + 1), indexing="ij")
+        Zi, Zj = Zi.ravel(), Zj.ravel()
+        low = np.where(Zj >= 1, Zi * n_z + Zj - 1, -1)
+        high = np.where(Zj < n_z, Zi * n_z + Zj, -1)
+        zkind = np.where(low < 0, 3, np.where(high < 0, 4, 0))
+        zdist = np.where(zkind == 0, np.diff(zc, prepend=np.nan, append=np.nan)[Zj],
+                         np.where(zkind == 3, dz[0] / 2, dz[-1] / 2))
+        zgeo = radius * radius * dth / zdist
+        self.fa = np.concatenate([west, low])
+        self.fb = np.concatenate([east, high])
+        self.kind = np.concatenate([tkind, zkind])
+        self.geo = np.concatenate([tgeo, zgeo])
+        # Boundary faces take the wall gradient of the parabola through the wall value and
+        # the first two cells (exact for the near-parabolic axial profile; two-point
+        # differences leave a 1 % load error at 12 axial cells). Flux toward the wall is
+        # geo*h^3*[alpha (p1 - pw) - beta (p2 - pw)], s1, s2 the cell-centre distances.
+        nf = self.fa.size
+        self.c2 = np.full(nf, -1)
+        self.alpha = np.ones(nf)
+        self.beta = np.zeros(nf)
+        for mask, cell, step, s1, s2 in (
+                (np.r_[tkind == 1, np.zeros(zkind.size, bool)], self.fb, n_z, dth / 2, 1.5 * dth),
+                (np.r_[tkind == 2, np.zeros(zkind.size, bool)], self.fa, -n_z, dth / 2, 1.5 * dth),
+                (np.r_[np.zeros(tkind.size, bool), zkind == 3], self.fb, 1, dz[0] / 2,
+                 dz[0] + dz[1] / 2 if n_z > 1 else np.inf),
+                (np.r_[np.zeros(tkind.size, bool), zkind == 4], self.fa, -1, dz[-1] / 2,
+                 dz[-1] + dz[-2] / 2 if n_z > 1 else np.inf)):
+            two = (n_theta > 1) if abs(step) == n_z else (n_z > 1)
+            if not two or not mask.any():
+                continue
+            self.c2[mask] = cell[mask] + step
+            self.alpha[mask] = s2 / (s2 - s1)
+            self.beta[mask] = s1**2 / (s2 * (s2 - s1))
+        self.couette_width = np.concatenate([dz[Tj], np.zeros(Zi.size)])
+        self.f_theta = np.concatenate([th_f[Ti], th_c[Zi]])
+        self.f_z = np.concatenate([zc[Tj], zf[Zj]])
+        self.n_theta_faces = Ti.size
+        # west / east theta face of each cell, for the circumferential pressure gradient
+        eidx = np.full(n, -1)
+        widx = np.full(n, -1)
+        tf = np.arange(Ti.size)
+        widx[east[east >= 0]] = tf[east >= 0]
+        eidx[west[west >= 0]] = tf[west >= 0]
+        self.west_face, self.east_face = widx, eidx
+
+        # film thickness pieces at cells, faces and vertices (vertices for the minimum film)
+        Vi, Vj = np.meshgrid(th_f, zf, indexing="ij")
+        self.v_theta, self.v_z = Vi.ravel(), Vj.ravel()
+        self.h0_c = film_profile(pad, clearance, self.theta_c)
+        self.h0_f = film_profile(pad, clearance, self.f_theta)
+        self.h0_v = film_profile(pad, clearance, self.v_theta)
+        self.g_c = film_sensitivities(pad, self.theta_c, self.z_c)
+        self.g_f = film_sensitivities(pad, self.f_theta, self.f_z)
+        self.g_v = film_sensitivities(pad, self.v_theta, self.v_z)
+
+        # signed face-to-cell incidence: R_cell = sum(out fluxes) - sum(in fluxes)
+        fidx = np.arange(nf)
+        ma, mb = self.fa >= 0, self.fb >= 0
+        self.incidence = sp.csr_matrix(
+            (np.concatenate([np.ones(ma.sum()), -np.ones(mb.sum())]),
+             (np.concatenate([self.fa[ma], self.fb[mb]]), np.concatenate([fidx[ma], fidx[mb]]))),
+            shape=(n, nf))
+        self._build_pattern()
+
+    def _build_pattern(self):
+        """Sparse pattern of the active-set matrix and where each contribution lands in it."""
+        fa, fb, n = self.fa, self.fb, self.n
+        inner = (fa >= 0) & (fb >= 0)
+        fi = np.flatnonzero(inner)
+        fbd = np.flatnonzero(~inner)
+        cb = np.where(fa[fbd] >= 0, fa[fbd], fb[fbd])
+        # Poiseuille (pressure columns)
+        f2 = fbd[self.c2[fbd] >= 0]
+        c1 = np.where(fa[f2] >= 0, fa[f2], fb[f2])
+        a_rows = np.concatenate([fa[fi], fb[fi], fa[fi], fb[fi], cb, c1])
+        a_cols = np.concatenate([fa[fi], fa[fi], fb[fi], fb[fi], cb, self.c2[f2]])
+        a_face = np.concatenate([fi, fi, fi, fi, fbd, f2])
+        a_sign = np.concatenate([np.ones(fi.size), -np.ones(fi.size), -np.ones(fi.size),
+                                 np.ones(fi.size), self.alpha[fbd], -self.beta[f2]])
+        # Couette film-fraction dependence on the upwind (owner) cell
+        ct = np.flatnonzero((self.couette_width > 0) & (fa >= 0))
+        ctb = ct[fb[ct] >= 0]
+        b_rows = np.concatenate([fa[ct], fb[ctb]])
+        b_cols = np.concatenate([fa[ct], fa[ctb]])
+        b_face = np.concatenate([ct, ctb])
+        b_sign = np.concatenate([-np.ones(ct.size), np.ones(ctb.size)])
+        diag = np.arange(n)
+        rows = np.concatenate([a_rows, b_rows, diag])
+        cols = np.concatenate([a_cols, b_cols, diag])
+        keys = cols.astype(np.int64) * n + rows
+        ukeys = np.unique(keys)
+        self.indices = (ukeys % n).astype(np.int32)
+        self.indptr = np.searchsorted(ukeys // n, np.arange(n + 1)).astype(np.int32)
+        self.nnz = ukeys.size
+        pos = np.searchsorted(ukeys, keys)
+        na, nb = a_rows.size, b_rows.size
+        self.a_pos, self.a_col, self.a_face, self.a_sign = pos[:na], a_cols, a_face, a_sign
+        self.b_pos, self.b_col, self.b_face, self.b_sign = pos[na:na + nb], b_cols, b_face, b_sign
+        self.d_pos = pos[na + nb:]
+
+    def film(self, q: np.ndarray, deformation=None):
+        """Film thickness at cells, faces and vertices for pad coordinates q (6,) [m]."""
+        hc = self.h0_c + self.g_c @ q
+        hf = self.h0_f + self.g_f @ q
+        hv = self.h0_v + self.g_v @ q
+        if deformation is not None:
+            hc = hc + deformation(self.theta_c, self.z_c)
+            hf = hf + deformation(self.f_theta, self.f_z)
+            hv = hv + deformation(self.v_theta, self.v_z)
+        return hc, hf, hv
+
+    def min_film(self, q: np.ndarray) -> float:
+        return float(np.min(self.h0_v + self.g_v @ q))
+
+
+@dataclass
+class PadSolution:
+    """Converged film of one pad. Arrays are (n_theta, n_z); SI units, gauge pressures."""
+
+    pressure_Pa: np.ndarray
+    film_fraction: np.ndarray
+    film_thickness_m: np.ndarray
+    generalized_force: np.ndarray  # (6,) int p g_k dA: [Fx, Fy, Mx, My] on journal, pad tilt, pitch
+    flow_in_m3_s: float
+    flow_out_m3_s: float
+    flow_left_m3_s: float
+    flow_right_m3_s: float
+    storage_m3_s: float
+    friction_torque_Nm: float
+    power_loss_W: float
+    min_film_m: float
+    max_pressure_Pa: float
+    active_sweeps: int
+    full: np.ndarray = field(repr=False)
+    _lin: tuple = field(repr=False, default=())
+
+    @property
+    def mass_imbalance_m3_s(self) -> float:
+        """Q_in - Q_out - Q_left - Q_right - d(volume)/dt: zero for a conservative model."""
+        return (self.flow_in_m3_s - self.flow_out_m3_s - self.flow_left_m3_s
+                - self.flow_right_m3_s - self.storage_m3_s)
+
+
+class PadFilm:
+    """Solve and linearise the Reynolds equation of one pad for given coordinates."""
+
+    def __init__(self, grid: PadGrid, cond: FilmConditions, max_sweeps: int = 60):
+        if cond.cavitation not in CAVITATION_MODELS:
+            raise ValueError(f"cavitation must be one of {CAVITATION_MODELS}")
+        self.grid, self.cond, self.max_sweeps = grid, cond, max_sweeps
+        g = grid
+        self.U = cond.omega_rad_s * g.radius
+        self.P0 = 6 * cond.viscosity_Pa_s * self.U * g.radius / g.clearance**2
+        self.S = self.U * g.clearance / 2
+        pb = np.zeros(g.fa.size)
+        for kind, p in ((1, cond.p_leading_Pa), (2, cond.p_trailing_Pa), (3, cond.p_side_Pa),
+                        (4, cond.p_side_Pa)):
+            pb[g.kind == kind] = (p - cond.p_cavitation_Pa) / self.P0
+        self.pbar_wall = pb
+        # wall values as they enter the face pressure difference (alpha - beta weighting)
+        self.pbar_a = np.where(g.fa < 0, pb * (g.alpha - g.beta), 0.0)
+        self.pbar_b = np.where(g.fb < 0, pb * (g.alpha - g.beta), 0.0)
+        self.storage_coef = 2 * g.area / (self.U * g.clearance)  # scaled d(theta h)/dt weight
+
+    # -- assembly -----------------------------------------------------------------------
+    def _matrix(self, K, hcw, full, jfo, diag):
+        g = self.grid
+        data = np.bincount(g.a_pos, g.a_sign * K[g.a_face] * full[g.a_col], minlength=g.nnz)
+        if jfo:
+            data += np.bincount(g.b_pos, g.b_sign * hcw[g.b_face] * ~full[g.b_col], minlength=g.nnz)
+        data += np.bincount(g.d_pos, diag, minlength=g.nnz)
+        return sp.csc_matrix((data, g.indices, g.indptr), shape=(g.n, g.n))
+
+    def solve(self, q, qdot=None, full0=None, deformation=None) -> PadSolution:
+        """Film at pad coordinates q (6,) and their rates qdot (6,) [m, rad, /s]."""
+        g, c = self.grid, self.cond
+        hc, hf, hv = g.film(np.asarray(q, float), deformation)
+        if hv.min() <= 0:
+            raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
+                                   residual=float(hv.min()))
+        Cb = g.clearance
+        hfb, hcb = hf / Cb, hc / Cb
+        K = hfb**3 * g.geo
+        hcw = hfb * g.couette_width
+        hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
+        st = self.storage_coef * hdot
+        flux0 = K * (self.pbar_a - self.pbar_b) + hcw
+        R0 = g.incidence @ flux0 + st
+        model = c.cavitation
+        full = np.ones(g.n, bool) if (full0 is None or model == "half_sommerfeld") else full0.copy()
+        jfo = model == "jfo"
+        for sweep in range(1, self.max_sweeps + 1):
+            cav = ~full
+            # cavitated column: film-fraction storage (JFO) or the Swift-Stieber slack
+            diag = np.where(cav, -st if jfo else -1.0, 0.0)
+            M = self._matrix(K, hcw, full, jfo, diag)
+            lu = splu(M, permc_spec="MMD_AT_PLUS_A")
+            u = lu.solve(-R0)
+            if model == "half_sommerfeld":
+                break
+            tol = 1e-12 * max(1.0, np.abs(u).max())
+            new = full.copy()
+            new[full & (u < -tol)] = False
+            new[cav & (u < -tol)] = True
+            if np.array_equal(new, full):
+                break
+            full = new
+        else:
+            raise ConvergenceError(
+                f"cavitation active set not settled after {self.max_sweeps} sweeps "
+                f"({np.count_nonzero(new != full)} cells still switching)",
+                residual=float(np.count_nonzero(new != full)))
+        if model == "half_sommerfeld":
+            full = u > 0
+        pbar = np.where(full, u, 0.0)
+        frac = np.where(full | (not jfo), 1.0, 1.0 - u)
+        return self._post(q, hc, hf, hv, K, hcw, pbar, frac, full, st, sweep, lu, hdot)
+
+    # -- post-processing ----------------------------------------------------------------
+    def _face_flux(self, K, hcw, pbar, frac):
+        g = self.grid
+        wall = (g.fa < 0) | (g.fb < 0)
+        p1 = np.where(g.fa >= 0, pbar[g.fa], pbar[g.fb])
+        p2 = np.where(g.c2 >= 0, pbar[g.c2], 0.0)
+        pw = self.pbar_wall
+        toward_wall = g.alpha * (p1 - pw) - g.beta * np.where(g.c2 >= 0, p2 - pw, 0.0)
+        inner = pbar[g.fa] - pbar[np.maximum(g.fb, 0)]
+        dp = np.where(wall, np.where(g.fb < 0, toward_wall, -toward_wall), inner)
+        th_up = np.where(g.fa >= 0, frac[g.fa], 1.0)
+        return K * dp + hcw * th_up, dp, th_up
+
+    def _post(self, q, hc, hf, hv, K, hcw, pbar, frac, full, st, sweep, lu, hdot):
+        g, c = self.grid, self.cond
+        p = c.p_cavitation_Pa + self.P0 * pbar
+        Q = g.g_c.T @ (g.area * p)
+        flux, dp, th_up = self._face_flux(K, hcw, pbar, frac)
+        fphys = flux * self.S
+        kind = g.kind
+        q_in = fphys[kind == 1].sum()
+        q_out = fphys[kind == 2].sum()
+        q_left = -fphys[kind == 3].sum()
+        q_right = fphys[kind == 4].sum()
+        storage = float(np.sum(g.area * frac * hdot))
+        # journal shear: Couette part carried by the oil fraction, Poiseuille part h/2 dp/dx
+        pwall = c.p_cavitation_Pa + self.P0 * self.pbar_wall
+        pface = np.where((g.fa >= 0) & (g.fb >= 0), 0.5 * (p[g.fa] + p[np.maximum(g.fb, 0)]), pwall)
+        dth = g.pad.arc_rad / g.n_theta
+        dpdx = (pface[g.east_face] - pface[g.west_face]) / (g.radius * dth)
+        dpdx = np.where(full, dpdx, 0.0)
+        tau = c.viscosity_Pa_s * self.U * frac / hc + 0.5 * hc * dpdx
+        torque = g.radius * np.sum(tau * g.area)
+        shape = (g.n_theta, g.n_z)
+        return PadSolution(
+            pressure_Pa=p.reshape(shape), film_fraction=frac.reshape(shape),
+            film_thickness_m=hc.reshape(shape), generalized_force=Q,
+            flow_in_m3_s=q_in, flow_out_m3_s=q_out, flow_left_m3_s=q_left,
+            flow_right_m3_s=q_right, storage_m3_s=storage, friction_torque_Nm=torque,
+            power_loss_W=torque * c.omega_rad_s, min_film_m=float(hv.min()),
+            max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
+            _lin=(lu, hf, K, hcw, dp, th_up, frac, hc))
+
+    # -- linearisation ------------------------------------------------------------------
+    def static_jacobian(self, sol: PadSolution) -> np.ndarray:
+        """dQ/dq (6 x 6) at fixed active set: Q generalised forces, q pad coordinates."""
+        g = self.grid
+        lu, hf, K, hcw, dp, th_up, frac, hc = sol._lin
+        dRdq = self._dR_dq(hf, dp, th_up)
+        du = -lu.solve(dRdq)
+        return self.P0 * g.g_c.T @ ((g.area * sol.full)[:, None] * du)
+
+    def _dR_dq(self, hf, dp, th_up):
+        g = self.grid
+        hfb = hf / g.clearance
+        dflux_dh = (3 * hfb**2 * g.geo * dp + g.couette_width * th_up) / g.clearance
+        return np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
+
+    def impedance(self, sol: PadSolution, whirl_rad_s: float) -> np.ndarray:
+        """Complex dQ/dq_hat (6 x 6) for harmonic motion q = q_hat exp(i Omega t).
+
+        Real part: stiffness of the generalised forces; imaginary part / Omega: damping. In
+        JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
+        """
+        g, c = self.grid, self.cond
+        lu, hf, K, hcw, dp, th_up, frac, hc = sol._lin
+        dRdq = self._dR_dq(hf, dp, th_up)
+        dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
+        full = sol.full
+        if c.cavitation == "jfo" and not full.all():
+            st = np.zeros(g.n)  # static state: the squeeze column is zero, add i Omega h storage
+            diag = np.where(full, 0.0, -1j * whirl_rad_s * self.storage_coef * hc)
+            Mr = self._matrix(K, hcw, full, True, st)
+            M = Mr.astype(complex) + sp.diags(diag, format="csc")
+            du = -splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(
+                (dRdq + 1j * whirl_rad_s * dRdqdot).astype(complex))
+        else:
+            du = -(lu.solve(dRdq) + 1j * whirl_rad_s * lu.solve(dRdqdot))
+        return self.P0 * g.g_c.T @ ((g.area * full)[:, None] * du)

@@ -1,0 +1,163 @@
+"""Static solve of a bearing case: equilibrium, performance figures, K and C, as one result.
+
+Two modes: ``solve_static`` (given load and optional moments -> journal position, misalignment
+and pad angles) and ``solve_at_position`` (given journal position -> pad angles and the load
+the film carries). Both return a ``StaticResult``; units are SI and stated in field names.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field, fields
+
+import numpy as np
+
+from .bearing import Bearing, MeshSettings
+from .coefficients import dynamic_coefficients
+from .config import Case
+from .equilibrium import Equilibrium, EquilibriumError, free_coordinates, solve_equilibrium
+from .geometry import N_JOURNAL
+
+
+@dataclass
+class PadResult:
+    """Per-pad figures (flows positive in the direction named: into the leading edge, out of
+    the trailing edge and out of each side)."""
+
+    pivot_deg: float
+    tilt_rad: float
+    pitch_rad: float
+    min_film_m: float
+    max_pressure_Pa: float
+    flow_in_m3_s: float
+    flow_out_m3_s: float
+    flow_left_m3_s: float
+    flow_right_m3_s: float
+    tilt_moment_Nm: float
+    pitch_moment_Nm: float
+    power_loss_W: float
+
+
+@dataclass
+class StaticResult:
+    """Static solution. Angles in degrees where the name says so, else radians."""
+
+    eccentricity_ratio: float
+    attitude_angle_deg: float | None
+    journal_position_m: list[float]
+    misalignment_rad: list[float]
+    min_film_thickness_m: float
+    max_pressure_Pa: float
+    pad_tilt_rad: list[float]
+    pad_pitch_rad: list[float]
+    power_loss_W: float
+    friction_torque_Nm: float
+    flow_in_m3_s: float
+    flow_out_m3_s: float
+    flow_side_m3_s: float
+    load_N: list[float]
+    moment_Nm: list[float]
+    stiffness_N_m: list[list[float]]
+    damping_N_s_m: list[list[float]]
+    whirl_rad_s: float
+    viscosity_Pa_s: float
+    speed_rpm: float
+    cavitation: str
+    iterations: int
+    residual: float
+    solve_time_s: float
+    pads: list[PadResult]
+    equilibrium: Equilibrium = field(repr=False, compare=False)
+    bearing: Bearing = field(repr=False, compare=False)
+
+    def to_dict(self) -> dict:
+        d = {f.name: getattr(self, f.name) for f in fields(self)
+             if f.name not in ("equilibrium", "bearing", "pads")}
+        d["pads"] = [asdict(p) for p in self.pads]
+        return d
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+
+def build_bearing(case: Case) -> Bearing:
+    s = case.solver
+    return Bearing(case.geometry, case.viscosity, case.operating.omega,
+                   mesh=MeshSettings(s.n_theta, s.n_z), sump_pressure=case.operating.sump_pressure_Pa,
+                   cavitation=s.cavitation, cavitation_pressure=s.cavitation_pressure_Pa,
+                   pad_inertia=case.pad_inertia_kg_m2)
+
+
+def solve_static(case: Case) -> StaticResult:
+    """Journal position (and misalignment when moments are given) and pad angles under load."""
+    t0 = time.perf_counter()
+    op = case.operating
+    bearing = build_bearing(case)
+    misaligned = op.moment_Nm is not None
+    applied = np.zeros(bearing.n_coords)
+    applied[:2] = op.load_N
+    if misaligned:
+        applied[2:4] = op.moment_Nm
+    free = free_coordinates(bearing, True, misaligned)
+    eq = solve_equilibrium(bearing, applied, np.zeros(bearing.n_coords), free,
+                           tol=case.solver.tol, max_iter=case.solver.max_iter)
+    return _result(case, bearing, eq, misaligned, t0)
+
+
+def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> StaticResult:
+    """Pads in equilibrium around a journal held at ``position_m`` [m]; returns the load
+    (minus the film force) needed to hold it there."""
+    t0 = time.perf_counter()
+    bearing = build_bearing(case)
+    coords = np.zeros(bearing.n_coords)
+    coords[:2] = position_m
+    coords[2:4] = misalignment_rad
+    if bearing.min_film(coords) <= 0:
+        raise EquilibriumError(f"journal position {list(position_m)} m lies outside the film", 0.0)
+    free = free_coordinates(bearing, False, False)
+    eq = solve_equilibrium(bearing, np.zeros(bearing.n_coords), coords, free,
+                           tol=case.solver.tol, max_iter=case.solver.max_iter)
+    return _result(case, bearing, eq, any(misalignment_rad), t0)
+
+
+def _result(case, bearing, eq, misaligned, t0) -> StaticResult:
+    g, op = case.geometry, case.operating
+    hmin = min(s.min_film_m for s in eq.films)
+    if hmin < case.solver.min_film_m:
+        worst = int(np.argmin([s.min_film_m for s in eq.films]))
+        raise EquilibriumError(
+            f"no equilibrium with a film above solver.min_film_m = {case.solver.min_film_m:g} m: "
+            f"the journal touches pad {worst + 1} (h_min = {hmin:.3g} m)", hmin)
+    whirl = case.solver.whirl_ratio * op.omega
+    K, C = dynamic_coefficients(bearing, eq, whirl, 4 if misaligned else 2)
+    x = eq.coords
+    load = -eq.film_force[:2]
+    e = math.hypot(x[0], x[1])
+    attitude = None
+    if np.linalg.norm(load) > 0 and e > 0:
+        a = math.atan2(x[1], x[0]) - math.atan2(load[1], load[0])
+        attitude = math.degrees((a + math.pi) % (2 * math.pi) - math.pi)
+    pads = []
+    for i, (p, s) in enumerate(zip(g.pads, eq.films)):
+        Q = s.generalized_force
+        pads.append(PadResult(
+            math.degrees(p.pivot_rad), float(x[N_JOURNAL + 2 * i]), float(x[N_JOURNAL + 2 * i + 1]),
+            s.min_film_m, s.max_pressure_Pa, s.flow_in_m3_s, s.flow_out_m3_s, s.flow_left_m3_s,
+            s.flow_right_m3_s, float(Q[4]), float(Q[5]), s.power_loss_W))
+    return StaticResult(
+        eccentricity_ratio=e / g.clearance_m, attitude_angle_deg=attitude,
+        journal_position_m=[float(x[0]), float(x[1])], misalignment_rad=[float(x[2]), float(x[3])],
+        min_film_thickness_m=hmin, max_pressure_Pa=max(s.max_pressure_Pa for s in eq.films),
+        pad_tilt_rad=[p.tilt_rad for p in pads], pad_pitch_rad=[p.pitch_rad for p in pads],
+        power_loss_W=sum(s.power_loss_W for s in eq.films),
+        friction_torque_Nm=sum(s.friction_torque_Nm for s in eq.films),
+        flow_in_m3_s=sum(s.flow_in_m3_s for s in eq.films),
+        flow_out_m3_s=sum(s.flow_out_m3_s for s in eq.films),
+        flow_side_m3_s=sum(s.flow_left_m3_s + s.flow_right_m3_s for s in eq.films),
+        load_N=[float(v) for v in load], moment_Nm=[float(v) for v in -eq.film_force[2:4]],
+        stiffness_N_m=K.tolist(), damping_N_s_m=C.tolist(), whirl_rad_s=whirl,
+        viscosity_Pa_s=case.viscosity, speed_rpm=op.speed_rpm, cavitation=case.solver.cavitation,
+        iterations=eq.iterations, residual=eq.residual, solve_time_s=time.perf_counter() - t0,
+        pads=pads, equilibrium=eq, bearing=bearing)
