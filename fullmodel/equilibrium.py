@@ -22,6 +22,12 @@ from .geometry import N_JOURNAL, film_profile, film_sensitivities
 from .reynolds import PadSolution
 
 
+# A scaled residual (force / load) below this is accepted, and reported, when no step reduces
+# it further: cells switching between full film and cavitation make the residual non-smooth,
+# which stalls Newton at 1e-8..1e-5 on nearly unloaded pads (far below the mesh error ~1e-3).
+STALL_TOL = 1e-4
+
+
 class EquilibriumError(ConvergenceError):
     """No static equilibrium was found (or it needs the journal to touch a pad)."""
 
@@ -109,14 +115,21 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
         if not continuation:
             raise EquilibriumError(str(first), first.residual) from None
         coords, sols, it = coords0.copy(), None, 0
-        try:
-            for frac in (0.1, 0.25, 0.5, 0.75, 1.0):
-                coords, sols, k, res = attempt(applied * frac, coords, sols and [x.full for x in sols])
-                it += k
-        except ConvergenceError as e:
-            raise EquilibriumError(
-                f"no static equilibrium found (direct Newton: {first}; load continuation stopped "
-                f"at {frac:.0%} of the load: {e})", e.residual) from None
+        done, inc = 0.0, 0.1
+        while done < 1.0:  # adaptive load continuation: halve the increment on failure
+            frac = min(1.0, done + inc)
+            try:
+                coords, sols, k, res = attempt(applied * frac, coords,
+                                               sols and [x.full for x in sols])
+            except ConvergenceError as e:
+                inc /= 2
+                if inc < 1e-3:
+                    raise EquilibriumError(
+                        f"no static equilibrium found (direct Newton: {first}; load continuation "
+                        f"stopped at {done:.1%} of the load: {e})", e.residual) from None
+                continue
+            it += k
+            done, inc = frac, min(2 * inc, 0.5)
     return Equilibrium(coords, free, sols, bearing.forces(sols), it, res,
                        time.perf_counter() - t0)
 
@@ -139,30 +152,52 @@ def _newton(bearing, applied, coords, free, s, rscale, tol, max_iter, warm):
         if norm < tol:
             return x, sols, it - 1, norm
         J = bearing.jacobian(sols)[np.ix_(free, free)] * s[free][None, :] / rscale[free][:, None]
-        step = np.linalg.lstsq(J, -r, rcond=1e-12)[0]
-        big = np.abs(step).max()
-        if big > 0.3:  # at most 0.3 clearance per iteration
-            step *= 0.3 / big
-        t = 1.0
-        while True:
-            trial = x.copy()
-            trial[free] += t * step * s[free]
-            if bearing.min_film(trial) > 0:
-                try:
-                    tsols = bearing.solve_films(trial, [q.full for q in sols])
-                    tr = residual(tsols)
-                    tnorm = np.linalg.norm(tr, np.inf)
-                    decrease = np.linalg.norm(tr) < (1 - 1e-4 * t) * np.linalg.norm(r)
-                    if (decrease or tnorm < tol) and loaded(tsols):
-                        break
-                except ConvergenceError:
-                    pass
-            t *= 0.5
-            if t < 1e-6:
-                raise ConvergenceError(
-                    f"line search failed at iteration {it} (scaled residual {norm:.3e})", norm)
-        x, sols, r, norm = trial, tsols, tr, tnorm
+        # Newton first; where the cavitation set changes along the step the frozen-set
+        # Jacobian may not give descent, then Levenberg-Marquardt steps of growing damping
+        for step in _steps(J, r):
+            accepted = _line_search(bearing, x, step, s, free, sols, r, residual, loaded, tol)
+            if accepted is not None:
+                break
+        else:
+            if norm < STALL_TOL:  # converged to the non-smoothness of the cavitation set
+                return x, sols, it, norm
+            raise ConvergenceError(
+                f"no descent step at iteration {it} (scaled residual {norm:.3e})", norm)
+        x, sols, r, norm = accepted
     if norm < tol:
         return x, sols, max_iter, norm
     raise ConvergenceError(f"Newton not converged in {max_iter} iterations "
                            f"(scaled residual {norm:.3e})", norm)
+
+
+def _steps(J, r):
+    yield np.linalg.lstsq(J, -r, rcond=1e-12)[0]
+    JtJ, Jtr = J.T @ J, J.T @ r
+    lam0 = np.trace(JtJ) / len(r)
+    for lam in lam0 * 10.0 ** np.arange(-6, 3):
+        yield np.linalg.solve(JtJ + lam * np.eye(len(r)), -Jtr)
+
+
+def _line_search(bearing, x, step, s, free, sols, r, residual, loaded, tol):
+    """Backtrack along ``step`` (scaled units, capped at 0.3 clearance) until the residual
+    drops, the journal stays clear of every pad and every tilting pad stays loaded."""
+    big = np.abs(step).max()
+    if big > 0.3:
+        step = step * (0.3 / big)
+    rn = np.linalg.norm(r)
+    t = 1.0
+    while t > 1e-3:
+        trial = x.copy()
+        trial[free] += t * step * s[free]
+        if bearing.min_film(trial) > 0:
+            try:
+                tsols = bearing.solve_films(trial, [q.full for q in sols])
+            except ConvergenceError:
+                tsols = None
+            if tsols is not None:
+                tr = residual(tsols)
+                tnorm = np.linalg.norm(tr, np.inf)
+                if (np.linalg.norm(tr) < (1 - 1e-4 * t) * rn or tnorm < tol) and loaded(tsols):
+                    return trial, tsols, tr, tnorm
+        t *= 0.5
+    return None

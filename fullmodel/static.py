@@ -17,7 +17,8 @@ import numpy as np
 from .bearing import Bearing, MeshSettings
 from .coefficients import dynamic_coefficients
 from .config import Case
-from .equilibrium import Equilibrium, EquilibriumError, free_coordinates, solve_equilibrium
+from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initial_tilts,
+                          solve_equilibrium)
 from .geometry import N_JOURNAL
 
 
@@ -114,6 +115,7 @@ def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> St
     coords = np.zeros(bearing.n_coords)
     coords[:2] = position_m
     coords[2:4] = misalignment_rad
+    coords = initial_tilts(bearing, coords)
     if bearing.min_film(coords) <= 0:
         raise EquilibriumError(f"journal position {list(position_m)} m lies outside the film", 0.0)
     free = free_coordinates(bearing, False, False)

@@ -1,0 +1,27 @@
+"""Shared case builders: plain dictionaries as a TOML file would give them."""
+
+import copy
+
+import pytest
+
+TEST_RIG = {
+    "bearing": {"kind": "tilting_pad", "n_pads": 5, "journal_radius_m": 0.070, "length_m": 0.056,
+                "bearing_clearance_m": 7.0e-5, "preload": 0.44, "pad_arc_deg": 56.3,
+                "pivot_offset": 0.5, "load_on": "pivot", "pad_thickness_m": 0.019},
+    "lubricant": {"nu40_cSt": 43.8, "nu100_cSt": 7.0, "density_kg_m3": 856.0},
+    "operating": {"speed_rpm": 8000.0, "load_N": [0.0, -2200.0], "temperature_C": 50.0},
+    "solver": {"cavitation": "jfo"},
+}
+
+
+def case_dict(base=TEST_RIG, **sections):
+    """A deep copy of ``base`` with the given sections updated key by key."""
+    d = copy.deepcopy(base)
+    for sec, upd in sections.items():
+        d.setdefault(sec, {}).update(upd)
+    return d
+
+
+@pytest.fixture
+def rig():
+    return case_dict()

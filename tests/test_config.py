@@ -1,0 +1,105 @@
+"""Bad input: one-line errors naming the field, exit code 2 from the CLI, nothing written."""
+
+import subprocess
+import sys
+
+import pytest
+from conftest import case_dict
+
+from fullmodel import ConfigError, make_case
+from fullmodel.cli import main
+
+BAD = [
+    ({"bearing": {"bearing_clearance_m": 0.0}}, "bearing.bearing_clearance_m"),
+    ({"bearing": {"bearing_clearance_m": -1e-5}}, "bearing.bearing_clearance_m"),
+    ({"bearing": {"preload": 1.0}}, "bearing.preload"),
+    ({"bearing": {"preload": -0.1}}, "bearing.preload"),
+    ({"bearing": {"pad_arc_deg": 80.0}}, "bearing.pad_arc_deg"),
+    ({"bearing": {"pivot_offset": 1.0}}, "bearing.pivot_offset"),
+    ({"bearing": {"pivot_offset": 0.0}}, "bearing.pivot_offset"),
+    ({"lubricant": {"nu40_cSt": None, "nu100_cSt": None, "density_kg_m3": None,
+                    "grade": "ISO VG47"}}, "lubricant.grade"),
+    ({"operating": {"speed_rpm": 0.0}}, "operating.speed_rpm"),
+    ({"operating": {"speed_rpm": -100.0}}, "operating.speed_rpm"),
+    ({"operating": {"load_N": [float("nan"), -2200.0]}}, "operating.load_N"),
+    ({"bearing": {"journal_radius_m": float("nan")}}, "bearing.journal_radius_m"),
+    ({"bearing": {"colour": "red"}}, "colour"),
+    ({"solver": {"cavitation": "elrod"}}, "solver.cavitation"),
+    ({"bearing": {"kind": "foil"}}, "bearing.kind"),
+    ({"bearing": {"pivot_angles_deg": [0.0, 30.0, 144.0, 216.0, 288.0]}}, "bearing.pivot_angles_deg"),
+]
+
+
+def _apply(d, upd):
+    for sec, kv in upd.items():
+        for k, v in kv.items():
+            if v is None:
+                d[sec].pop(k, None)
+            else:
+                d[sec][k] = v
+    return d
+
+
+@pytest.mark.parametrize("upd, field", BAD)
+def test_bad_input_names_the_field(upd, field):
+    with pytest.raises(ConfigError) as err:
+        make_case(_apply(case_dict(), upd))
+    msg = str(err.value)
+    assert field in msg and "\n" not in msg
+
+
+def test_pad_clearance_below_bearing_clearance_is_refused():
+    d = case_dict()
+    del d["bearing"]["preload"]
+    d["bearing"]["pad_clearance_m"] = 5e-5
+    with pytest.raises(ConfigError, match="bearing.pad_clearance_m"):
+        make_case(d)
+
+
+def _toml(d):
+    lines = []
+    for sec, kv in d.items():
+        lines.append(f"[{sec}]")
+        for k, v in kv.items():
+            lines.append(f"{k} = {v!r}".replace("'", '"') if not isinstance(v, list)
+                         else f"{k} = [{', '.join(map(repr, v))}]")
+    return "\n".join(lines).replace("nan", "nan")
+
+
+@pytest.mark.parametrize("upd, field", BAD[:3] + BAD[8:11] + BAD[12:13])
+def test_cli_exit_2_one_line_nothing_written(tmp_path, upd, field):
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(_apply(case_dict(), upd)))
+    out = tmp_path / "plots"
+    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg), "--plot", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stdout == "" and len(p.stderr.strip().splitlines()) == 1 and field in p.stderr
+    assert "Traceback" not in p.stderr and not out.exists()
+
+
+def test_cli_json_has_the_contract_keys(tmp_path, capsys):
+    import json
+
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(case_dict()))
+    assert main(["solve", str(cfg), "--json", "--plot", str(tmp_path / "fig")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("eccentricity_ratio", "attitude_angle_deg", "journal_position_m",
+                "min_film_thickness_m", "max_pressure_Pa", "pad_tilt_rad", "power_loss_W",
+                "flow_in_m3_s", "stiffness_N_m", "damping_N_s_m", "viscosity_Pa_s", "solve_time_s"):
+        assert key in data
+    assert len(data["pad_tilt_rad"]) == 5 and len(data["stiffness_N_m"]) == 2
+    # the film carries the load it was given, and the figures are there
+    assert data["load_N"][1] == pytest.approx(-2200.0, rel=1e-6)
+    assert sorted(p.name for p in (tmp_path / "fig").iterdir()) == [
+        "film_fraction.png", "film_thickness.png", "pressure.png"]
+
+
+def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(case_dict(operating={"load_N": [0.0, -1.0e8]})))
+    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg)],
+                       capture_output=True, text=True)
+    assert p.returncode == 3 and "Traceback" not in p.stderr
+    assert "min_film_m" in p.stderr or "residual" in p.stderr

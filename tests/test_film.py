@@ -1,0 +1,93 @@
+"""Film-level physics: mass conservation, mesh convergence, exact linearisation, scaling."""
+
+import numpy as np
+import pytest
+from conftest import case_dict
+
+from fullmodel import make_case, solve_at_position, solve_static
+from fullmodel.geometry import build_geometry
+from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+
+
+def test_jfo_conserves_mass_per_pad_and_swift_stieber_does_not():
+    lobed = {"kind": "fixed_pad", "n_pads": 3, "pad_arc_deg": 100.0, "preload": 0.5,
+             "load_on": "between"}
+    res = solve_static(make_case(case_dict(bearing=lobed)))
+    assert sum((~s.full).sum() for s in res.equilibrium.films) > 50  # the films do cavitate
+    for s in res.equilibrium.films:
+        assert abs(s.mass_imbalance_m3_s) < 1e-6 * s.flow_in_m3_s
+    res = solve_static(make_case(case_dict(bearing=lobed, solver={"cavitation": "reynolds"})))
+    assert max(abs(s.mass_imbalance_m3_s) / s.flow_in_m3_s for s in res.equilibrium.films) > 1e-3
+
+
+def test_jfo_conserves_mass_in_a_grooved_plain_bearing_with_reformation():
+    case = make_case({
+        "bearing": {"kind": "plain", "journal_radius_m": 0.05, "length_m": 0.04,
+                    "bearing_clearance_m": 5e-5, "groove_angle_deg": 90.0},
+        "lubricant": {"grade": "ISO VG32"},
+        "operating": {"speed_rpm": 3000.0, "load_N": [0.0, -4000.0], "temperature_C": 50.0}})
+    s = solve_static(case).equilibrium.films[0]
+    frac = s.film_fraction
+    assert frac.min() < 0.5 and (~s.full).sum() > 10
+    assert abs(s.mass_imbalance_m3_s) < 1e-6 * s.flow_in_m3_s
+
+
+@pytest.mark.parametrize("kind", ["tilting_pad", "plain"])
+def test_default_mesh_within_half_percent_of_refined_load(kind):
+    if kind == "plain":
+        base = {"bearing": {"kind": "plain", "journal_radius_m": 0.05, "length_m": 0.05,
+                            "bearing_clearance_m": 5e-5},
+                "lubricant": {"grade": "ISO VG46"},
+                "operating": {"speed_rpm": 3000.0}}
+        fine = {"n_theta": 480, "n_z": 48}
+    else:
+        base, fine = case_dict(), {"n_theta": 120, "n_z": 48}
+    pos = (0.0, -0.5 * 5e-5) if kind == "plain" else (0.0, -0.3 * 7e-5)
+    coarse = solve_at_position(make_case(case_dict(base)), pos)
+    ref = solve_at_position(make_case(case_dict(base, solver=fine)), pos)
+    W, Wref = np.hypot(*coarse.load_N), np.hypot(*ref.load_N)
+    assert abs(W / Wref - 1) < 0.005
+
+
+def test_load_converges_at_second_order():
+    """Halving the cells cuts the load error at least about four times (observed order)."""
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
+    F = []
+    for n in (1, 2, 4):
+        film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 15 * n, 6 * n),
+                       FilmConditions(0.02, 800.0))
+        F.append(film.solve(q).generalized_force[1])
+    order = np.log2((F[0] - F[1]) / (F[1] - F[2]))
+    assert 1.8 < order < 3.0
+
+
+@pytest.mark.parametrize("cavitation", ["jfo", "reynolds"])
+def test_film_jacobian_matches_finite_differences(cavitation):
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12),
+                   FilmConditions(0.02, 800.0, cavitation=cavitation))
+    q = np.array([1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4])
+    s = film.solve(q)
+    J = film.static_jacobian(s)
+    steps = np.array([7e-5, 7e-5, 2e-3, 2e-3, 7e-4, 2e-3]) * 1e-6
+    for k in range(6):
+        dq = np.zeros(6)
+        dq[k] = steps[k]
+        fd = (film.solve(q + dq, full0=s.full).generalized_force
+              - film.solve(q - dq, full0=s.full).generalized_force) / (2 * steps[k])
+        np.testing.assert_allclose(J[:, k], fd, rtol=1e-5, atol=1e-6 * np.abs(J).max())
+
+
+def test_load_proportional_to_viscosity_times_speed():
+    base = case_dict(lubricant={"viscosity_Pa_s": 0.02, "density_kg_m3": 860.0})
+    del base["lubricant"]["nu40_cSt"], base["lubricant"]["nu100_cSt"]
+    pos = (0.0, -0.3 * 7e-5)
+    W0 = np.array(solve_at_position(make_case(base), pos).load_N)
+    mu2 = case_dict(base, lubricant={"viscosity_Pa_s": 0.04})
+    rpm3 = case_dict(base, operating={"speed_rpm": 24000.0})
+    tol = dict(rtol=1e-7, atol=1e-7 * np.abs(W0).max())
+    np.testing.assert_allclose(solve_at_position(make_case(mu2), pos).load_N, 2 * W0, **tol)
+    np.testing.assert_allclose(solve_at_position(make_case(rpm3), pos).load_N, 3 * W0, **tol)
