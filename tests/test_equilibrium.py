@@ -72,3 +72,25 @@ def test_overload_is_reported_not_returned(load):
 def test_position_outside_clearance_is_reported():
     with pytest.raises(EquilibriumError, match="outside the film"):
         solve_at_position(make_case(case_dict()), (0.0, -2e-4))
+
+
+def test_misalignment_dofs_under_zero_and_applied_moment():
+    """Zero moment: the aligned solution (axial symmetry). An applied moment tilts the
+    journal against it, with a positive definite angular stiffness."""
+    aligned = solve_static(make_case(case_dict()))
+    d = case_dict(bearing={"pivot": "spherical"}, operating={"moment_Nm": [0.0, 0.0]})
+    res = solve_static(make_case(d))
+    assert np.abs(res.misalignment_rad).max() < 1e-12
+    np.testing.assert_allclose(res.journal_position_m, aligned.journal_position_m, rtol=1e-6,
+                               atol=1e-12)
+    K = np.array(res.stiffness_N_m)
+    assert K.shape == (4, 4)
+    np.testing.assert_allclose(K[:2, :2], aligned.stiffness_N_m, rtol=0.05)
+    moment = [0.5, 0.0]
+    tilted = solve_static(make_case(case_dict(d, operating={"moment_Nm": moment})))
+    np.testing.assert_allclose(tilted.moment_Nm, moment, rtol=1e-4, atol=1e-3)
+    assert np.linalg.eigvalsh(0.5 * (K[2:, 2:] + K[2:, 2:].T)).min() > 0
+    # small moment, linear response: phi ~ K^-1 M with the quasi-static (Omega -> 0) K
+    K0 = np.array(solve_static(make_case(case_dict(d, solver={"whirl_ratio": 1e-6}))).stiffness_N_m)
+    phi = np.linalg.solve(K0, [0.0, 0.0] + moment)[2:]
+    np.testing.assert_allclose(tilted.misalignment_rad, phi, rtol=0.05, atol=0.05 * np.abs(phi).max())
