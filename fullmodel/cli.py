@@ -68,7 +68,10 @@ def main(argv=None) -> int:
     except ConvergenceError as e:
         print(f"tpjb: no solution: {e}", file=sys.stderr)
         return 3
-    print(result.to_json() if args.json else format_table(result))
+    try:
+        print(result.to_json() if args.json else format_table(result), flush=True)
+    except BrokenPipeError:  # output piped into head & co.: not an error
+        sys.stdout = None
     if args.plot:
         from .plots import plot_fields
 
