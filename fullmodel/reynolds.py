@@ -268,7 +268,7 @@ class PadFilm:
             raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
                                    residual=float(hv.min()))
         Cb = g.clearance
-        hfb, hcb = hf / Cb, hc / Cb
+        hfb = hf / Cb
         K = hfb**3 * g.geo
         hcw = hfb * g.couette_width
         hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
@@ -303,7 +303,7 @@ class PadFilm:
             full = u > 0
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
-        return self._post(q, hc, hf, hv, K, hcw, pbar, frac, full, st, sweep, lu, hdot)
+        return self._post(hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot)
 
     # -- post-processing ----------------------------------------------------------------
     def _face_flux(self, K, hcw, pbar, frac):
@@ -318,7 +318,7 @@ class PadFilm:
         th_up = np.where(g.fa >= 0, frac[g.fa], 1.0)
         return K * dp + hcw * th_up, dp, th_up
 
-    def _post(self, q, hc, hf, hv, K, hcw, pbar, frac, full, st, sweep, lu, hdot):
+    def _post(self, hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
