@@ -26,6 +26,21 @@ class MeshSettings:
     n_z: int = 12
 
 
+@dataclass
+class BearingTangent:
+    """Derivatives of the film forces F (n_coords) and of the pad flows W (5 per pad:
+    Q_in, Q_out, Q_left, Q_right, storage [m3/s]) with respect to the coordinates (``_q``),
+    their rates (``_v``) and the edge conditions (``_e``, per pad: leading and trailing
+    pressure [Pa], inlet oil fraction)."""
+
+    F_q: np.ndarray
+    F_v: np.ndarray
+    F_e: np.ndarray
+    W_q: np.ndarray
+    W_v: np.ndarray
+    W_e: np.ndarray
+
+
 class Bearing:
     """All pad films of one bearing at one speed, viscosity and sump pressure."""
 
@@ -48,9 +63,16 @@ class Bearing:
     def min_film(self, coords: np.ndarray) -> float:
         return min(f.grid.min_film(self.pad_coords(coords, i)) for i, f in enumerate(self.films))
 
-    def solve_films(self, coords, warm=None) -> list[PadSolution]:
-        warm = warm or [None] * len(self.films)
-        return [f.solve(self.pad_coords(coords, i), full0=w)
+    def solve_films(self, coords, warm=None, rates=None, edges=None) -> list[PadSolution]:
+        """Films at ``coords`` (and coordinate ``rates``, default at rest) with per-pad edge
+        conditions ``edges`` (n_pads, 3): leading and trailing pressure [Pa], inlet oil
+        fraction (default: the sump pressure given at construction, flooded). ``warm``:
+        cavitation sets to start from."""
+        n = len(self.films)
+        warm = warm or [None] * n
+        return [f.solve(self.pad_coords(coords, i),
+                        None if rates is None else self.pad_coords(rates, i), full0=w,
+                        edges=None if edges is None else edges[i])
                 for i, (f, w) in enumerate(zip(self.films, warm))]
 
     def _assemble(self, blocks, dtype=float) -> np.ndarray:
@@ -70,8 +92,22 @@ class Bearing:
             F[N_JOURNAL + 2 * i:N_JOURNAL + 2 * i + 2] = s.generalized_force[N_JOURNAL:]
         return F
 
-    def jacobian(self, sols: list[PadSolution]) -> np.ndarray:
-        return self._assemble([f.static_jacobian(s) for f, s in zip(self.films, sols)])
+    def tangent(self, sols: list[PadSolution]) -> BearingTangent:
+        """Exact derivatives of film forces and pad flows at fixed cavitation sets."""
+        n, npad = self.n_coords, len(self.films)
+        T = BearingTangent(*(np.zeros(s) for s in ((n, n), (n, n), (n, 3 * npad), (5 * npad, n),
+                                                   (5 * npad, n), (5 * npad, 3 * npad))))
+        for i, (f, s) in enumerate(zip(self.films, sols)):
+            t = f.tangent(s)
+            idx = np.r_[0:N_JOURNAL, N_JOURNAL + 2 * i:N_JOURNAL + 2 * i + 2]
+            e, w = slice(3 * i, 3 * i + 3), slice(5 * i, 5 * i + 5)
+            T.F_q[np.ix_(idx, idx)] += t[:6, :6]
+            T.F_v[np.ix_(idx, idx)] += t[:6, 6:12]
+            T.F_e[idx, e] = t[:6, 12:]
+            T.W_q[w, idx] = t[6:, :6]
+            T.W_v[w, idx] = t[6:, 6:12]
+            T.W_e[w, e] = t[6:, 12:]
+        return T
 
     def impedance(self, sols: list[PadSolution], whirl: float) -> np.ndarray:
         return self._assemble([f.impedance(s, whirl) for f, s in zip(self.films, sols)], complex)

@@ -1,4 +1,8 @@
-"""Command line: ``tpjb solve CONFIG.toml [--json] [--plot DIR]``.
+"""Command line of the full model.
+
+    tpjb solve CONFIG.toml [--json] [--plot DIR]
+    tpjb transient CONFIG.toml [--t-end S] [--csv FILE] [--json] [--plot DIR]
+    tpjb validate flow-rates [--data FILE] [--json] [--plot DIR]
 
 Exit codes: 0 success, 2 bad input (one line naming the field), 3 numerical failure (no
 equilibrium or no convergence, with the last residual).
@@ -48,6 +52,83 @@ def format_table(r) -> str:
     return "\n".join(lines)
 
 
+def _emit(text: str) -> None:
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # output piped into head & co.: not an error
+        sys.stdout = None
+
+
+def _solve(args) -> int:
+    from .static import solve_static
+
+    result = solve_static(load_case(args.config))
+    _emit(result.to_json() if args.json else format_table(result))
+    if args.plot:
+        from .plots import plot_fields
+
+        for path in plot_fields(result, args.plot):
+            print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _transient(args) -> int:
+    import json
+
+    from .transient import plot_transient, simulate_case, write_csv
+
+    case = load_case(args.config)
+    t_end = args.t_end or (case.transient.t_end_s if case.transient else 1.0)
+    last = [0.0]
+
+    def progress(t):
+        if sys.stderr.isatty() and t - last[0] >= 0.02 * t_end:
+            last[0] = t
+            print(f"\r  t = {t:.4g} / {t_end:g} s", end="", file=sys.stderr, flush=True)
+
+    r = simulate_case(case, args.t_end, progress)
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    if args.csv:
+        print(f"wrote {write_csv(r, args.csv)}", file=sys.stderr)
+    if args.json:
+        _emit(json.dumps({"status": r.status, "n_steps": int(r.t_s.size), "n_rhs": r.n_rhs,
+                          "n_jacobians": r.n_jac, "wall_s": r.wall_s,
+                          "series": {k: v.tolist() for k, v in r.table().items()}}))
+    else:
+        cols = r.table()
+        final = {k: float(v[-1]) for k, v in cols.items()}
+        lines = [f"transient to t = {r.t_s[-1]:g} s: {r.status}; {r.t_s.size} steps, {r.n_rhs} "
+                 f"right-hand sides, {r.n_jac} Jacobians, {r.wall_s:.2f} s",
+                 "  final state (SI):"]
+        lines += [f"    {k:24s} {v: .6e}" for k, v in final.items() if k != "t_s"]
+        _emit("\n".join(lines))
+    if args.plot:
+        for path in plot_transient(r, args.plot):
+            print(f"wrote {path}", file=sys.stderr)
+    return 0 if r.status == "ok" else 3
+
+
+def _validate(args) -> int:
+    import json
+
+    from .validation import (default_data, format_report, plot_flow_rates, read_rows,
+                             validate_flow_rates)
+
+    rows = read_rows(args.data or default_data())
+    v = validate_flow_rates(rows)
+    if args.json:
+        keep = ("row", "measured_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min")
+        out = {"rows": [{k: o[k] for k in keep} for o in v["rows"]]}
+        out.update({k: x for k, x in v.items() if k != "rows"})
+        _emit(json.dumps(out, indent=2))
+    else:
+        _emit(format_report(v))
+    if args.plot:
+        print(f"wrote {plot_flow_rates(v, args.plot)}", file=sys.stderr)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="tpjb", description="Tilting-pad journal bearing toolkit")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -55,29 +136,33 @@ def main(argv=None) -> int:
     ps.add_argument("config", help="case file (TOML)")
     ps.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     ps.add_argument("--plot", metavar="DIR", help="write field plots (PNG) into DIR")
+    ps.set_defaults(run=_solve)
+    pt = sub.add_parser("transient", help="time integration of journal, pads and sumps")
+    pt.add_argument("config", help="case file (TOML) with [transient] (and [rotor_fraction])")
+    pt.add_argument("--t-end", type=float, metavar="S", help="override transient.t_end_s [s]")
+    pt.add_argument("--csv", metavar="FILE", help="write the time series (SI) as CSV")
+    pt.add_argument("--json", action="store_true", help="print the time series as JSON")
+    pt.add_argument("--plot", metavar="DIR", help="write time-series plots (PNG) into DIR")
+    pt.set_defaults(run=_transient)
+    pv = sub.add_parser("validate", help="validation against the seed's measured data")
+    pv.add_argument("what", choices=["flow-rates"], help="flow-rates: seed Step 1, Table 6.1")
+    pv.add_argument("--data", metavar="FILE", help="CSV with the columns of Table 6.1 "
+                    "(row, pressure_MPa, speed_rad_s, temperature_K, flow_l_min)")
+    pv.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    pv.add_argument("--plot", metavar="DIR", help="write flow_rates.png into DIR")
+    pv.set_defaults(run=_validate)
     args = parser.parse_args(argv)
-
-    from .static import solve_static
-
+    if getattr(args, "t_end", None) is not None and args.t_end <= 0:
+        print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)
+        return 2
     try:
-        case = load_case(args.config)
-        result = solve_static(case)
+        return args.run(args)
     except ConfigError as e:
         print(f"tpjb: error: {e}", file=sys.stderr)
         return 2
     except ConvergenceError as e:
         print(f"tpjb: no solution: {e}", file=sys.stderr)
         return 3
-    try:
-        print(result.to_json() if args.json else format_table(result), flush=True)
-    except BrokenPipeError:  # output piped into head & co.: not an error
-        sys.stdout = None
-    if args.plot:
-        from .plots import plot_fields
-
-        for path in plot_fields(result, args.plot):
-            print(f"wrote {path}", file=sys.stderr)
-    return 0
 
 
 if __name__ == "__main__":

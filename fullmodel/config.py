@@ -17,6 +17,8 @@ from .errors import ConfigError, check_number
 from .geometry import BearingGeometry, build_geometry
 from .lubricant import Lubricant, make_lubricant
 from .reynolds import CAVITATION_MODELS
+from .dynamics import RotorFraction
+from .supply import Supply
 
 KINDS = ("tilting_pad", "fixed_pad", "plain")
 SECTIONS = {
@@ -25,6 +27,13 @@ SECTIONS = {
                 "pad_thickness_m", "pivot", "pad_inertia_kg_m2", "groove_angle_deg", "feed"),
     "lubricant": None,  # checked by lubricant.make_lubricant
     "operating": ("speed_rpm", "load_N", "moment_Nm", "temperature_C", "sump_pressure_Pa"),
+    "supply": ("supply_pressure_Pa", "orifice_diameter_m", "orifices_per_sump", "orifice_Cd",
+               "leakage_area_m2", "leakage_Cd", "sump_volume_m3", "bulk_modulus_Pa",
+               "density_kg_m3", "smoothing_Pa"),
+    "rotor_fraction": ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2"),
+    "transient": ("t_end_s", "rtol", "max_step_s", "start", "supply_pressure_schedule", "journal",
+                  "orbit_center_m", "orbit_amplitude_m", "orbit_frequency_Hz", "step_from_m",
+                  "step_to_m", "step_time_s", "step_ramp_s"),
     "solver": ("cavitation", "n_theta", "n_z", "cavitation_pressure_Pa", "whirl_ratio", "tol",
                "max_iter", "min_film_m"),
 }
@@ -56,6 +65,26 @@ class Solver:
 
 
 @dataclass(frozen=True)
+class TransientSettings:
+    """``[transient]``: horizon [s], BDF tolerance, start, inputs. ``journal`` is "free" (rotor
+    fraction dynamics), "orbit" (imposed ellipse) or "step" (imposed cosine-ramped move)."""
+
+    t_end_s: float = 1.0
+    rtol: float = 1e-4
+    max_step_s: float = math.inf
+    start: str = "cold"
+    supply_pressure_schedule: tuple | None = None
+    journal: str = "free"
+    orbit_center_m: tuple[float, float] = (0.0, 0.0)
+    orbit_amplitude_m: tuple[float, float] = (0.0, 0.0)
+    orbit_frequency_Hz: float = 0.0
+    step_from_m: tuple[float, float] = (0.0, 0.0)
+    step_to_m: tuple[float, float] = (0.0, 0.0)
+    step_time_s: float = 0.0
+    step_ramp_s: float = 1e-3
+
+
+@dataclass(frozen=True)
 class Case:
     """A validated bearing case: geometry, lubricant, operating point, solver settings."""
 
@@ -64,6 +93,9 @@ class Case:
     operating: Operating
     solver: Solver
     pad_inertia_kg_m2: tuple[float, float] | None = None
+    supply: Supply | None = None
+    rotor: RotorFraction | None = None
+    transient: TransientSettings | None = None
 
     @property
     def viscosity(self) -> float:
@@ -154,7 +186,81 @@ def make_case(data: dict) -> Case:
         raise ConfigError(f"solver.cavitation_pressure_Pa: must be <= operating.sump_pressure_Pa "
                           f"= {operating.sump_pressure_Pa:g}, got {solver.cavitation_pressure_Pa:g}")
     lubricant.viscosity(operating.temperature_C)  # range check of the film temperature
-    return Case(geometry, lubricant, operating, solver, inertia)
+    supply = None
+    if "supply" in data:
+        if "sump_pressure_Pa" in op:
+            raise ConfigError("operating.sump_pressure_Pa: not with a [supply] section "
+                              "(the sump pressures are then solved for)")
+        if geometry.kind == "plain" and geometry.pads[0].periodic:
+            raise ConfigError("supply: needs pad edges to feed (bearing.feed = 'groove')")
+        supply = _supply(data["supply"], float(lubricant.density(operating.temperature_C)))
+    rotor = transient = None
+    if "rotor_fraction" in data:
+        r = data["rotor_fraction"]
+        rotor = RotorFraction(
+            _num(r, "mass_kg", "rotor_fraction", 0.0, 1e7),
+            _num(r, "polar_inertia_kg_m2", "rotor_fraction", 0.0, 1e7, lo_ok=True, default=0.0),
+            _num(r, "transverse_inertia_kg_m2", "rotor_fraction", 0.0, 1e7, lo_ok=True, default=0.0))
+    if "transient" in data:
+        transient = _transient(data["transient"], geometry, supply)
+    return Case(geometry, lubricant, operating, solver, inertia, supply, rotor, transient)
+
+
+def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> TransientSettings:
+    s, d = "transient", TransientSettings()
+    sched = t.get("supply_pressure_schedule")
+    if sched is not None:
+        if supply is None:
+            raise ConfigError("transient.supply_pressure_schedule: needs a [supply] section")
+        ok = (isinstance(sched, list) and len(sched) >= 1
+              and all(isinstance(p, list) and len(p) == 2 for p in sched))
+        if not ok:
+            raise ConfigError("transient.supply_pressure_schedule: must be [[t_s, p_Pa], ...]")
+        pts = [(check_number(a, f"{s}.supply_pressure_schedule[{i}][0]", 0.0, lo_ok=True),
+                check_number(b, f"{s}.supply_pressure_schedule[{i}][1]", 0.0, 1e8, lo_ok=True))
+               for i, (a, b) in enumerate(sched)]
+        if any(b[0] <= a[0] for a, b in zip(pts, pts[1:])):
+            raise ConfigError("transient.supply_pressure_schedule: times must increase")
+        sched = tuple(pts)
+    journal = _choice(t, "journal", s, ("free", "orbit", "step"), "free")
+    c = geometry.clearance_m
+    out = TransientSettings(
+        t_end_s=_num(t, "t_end_s", s, 0.0, 1e6, default=d.t_end_s),
+        rtol=_num(t, "rtol", s, 1e-10, 0.1, default=d.rtol),
+        max_step_s=_num(t, "max_step_s", s, 0.0, default=d.max_step_s),
+        start=_choice(t, "start", s, ("cold", "static"), d.start),
+        supply_pressure_schedule=sched, journal=journal,
+        orbit_center_m=_vector(t, "orbit_center_m", s, 2, d.orbit_center_m),
+        orbit_amplitude_m=_vector(t, "orbit_amplitude_m", s, 2, d.orbit_amplitude_m),
+        orbit_frequency_Hz=_num(t, "orbit_frequency_Hz", s, 0.0, 1e6, lo_ok=True, default=0.0),
+        step_from_m=_vector(t, "step_from_m", s, 2, d.step_from_m),
+        step_to_m=_vector(t, "step_to_m", s, 2, d.step_to_m),
+        step_time_s=_num(t, "step_time_s", s, 0.0, lo_ok=True, default=0.0),
+        step_ramp_s=_num(t, "step_ramp_s", s, 0.0, default=d.step_ramp_s))
+    for key in ("orbit_center_m", "orbit_amplitude_m", "step_from_m", "step_to_m"):
+        v = getattr(out, key)
+        if math.hypot(*v) >= c and key != "orbit_amplitude_m":
+            raise ConfigError(f"transient.{key}: must lie inside the clearance circle "
+                              f"(|.| < {c:g} m), got {list(v)}")
+    if journal == "orbit" and math.hypot(*out.orbit_center_m) + max(map(abs, out.orbit_amplitude_m)) >= c:
+        raise ConfigError(f"transient.orbit_amplitude_m: the orbit must stay inside the clearance "
+                          f"circle (|center| + amplitude < {c:g} m)")
+    return out
+
+
+def _supply(t: dict, density: float) -> Supply:
+    s = "supply"
+    return Supply(
+        supply_pressure_Pa=_num(t, "supply_pressure_Pa", s, 0.0, 1e8, lo_ok=True),
+        orifice_diameter_m=_num(t, "orifice_diameter_m", s, 0.0, 1.0),
+        orifice_Cd=_num(t, "orifice_Cd", s, 0.0, 1.0, default=0.61),
+        leakage_area_m2=_num(t, "leakage_area_m2", s, 0.0, 1.0),
+        leakage_Cd=_num(t, "leakage_Cd", s, 0.0, 1.0),
+        sump_volume_m3=_num(t, "sump_volume_m3", s, 0.0, 1.0),
+        bulk_modulus_Pa=_num(t, "bulk_modulus_Pa", s, 1e3, 1e11, default=1.4e9),
+        density_kg_m3=_num(t, "density_kg_m3", s, 100.0, 3000.0, default=density),
+        orifices_per_sump=_int(t, "orifices_per_sump", s, 1, 100, 1),
+        smoothing_Pa=_num(t, "smoothing_Pa", s, 0.0, 1e4, default=100.0))
 
 
 def _bearing(b: dict):

@@ -1,8 +1,9 @@
 """Static equilibrium of journal and pads, all unknowns together, by damped Newton.
 
-Unknowns: the free coordinates among ``[x, y, phi_x, phi_y, tilt_i, pitch_i]``. Equations:
-film forces plus applied load (and moments) vanish on the journal, film moments vanish on
-every tilting pad. The Jacobian is exact for the converged cavitation set (``reynolds``), the
+Unknowns: the free coordinates among ``[x, y, phi_x, phi_y, tilt_i, pitch_i]`` and, with a
+supply (``supply.SumpNetwork``), the sump pressures. Equations: film forces plus applied load
+(and moments) vanish on the journal, film moments vanish on every tilting pad, and each sump's
+flows balance (orifice + upstream trailing edge = downstream leading edge + leakage). The Jacobian is exact for the converged cavitation set (``reynolds``), the
 step is a least-squares Newton step in clearance-scaled units (a pad whose film carries no
 pressure leaves a null direction, which the minimum-norm step leaves alone), capped and
 backtracked so the journal never enters a pad. If the direct solve stalls, the load is
@@ -20,6 +21,7 @@ from .bearing import Bearing
 from .errors import ConvergenceError
 from .geometry import N_JOURNAL, film_profile, film_sensitivities
 from .reynolds import PadSolution
+from .supply import SumpFlows, SumpNetwork
 
 
 # A scaled residual (force / load) below this is accepted, and reported, when no step reduces
@@ -34,7 +36,8 @@ class EquilibriumError(ConvergenceError):
 
 @dataclass
 class Equilibrium:
-    """Converged state: all coordinates [m, rad], the pad films, Newton statistics."""
+    """Converged state: all coordinates [m, rad], the pad films, Newton statistics and, with
+    a supply, the sump states and flows."""
 
     coords: np.ndarray
     free: np.ndarray
@@ -43,6 +46,8 @@ class Equilibrium:
     iterations: int
     residual: float
     solve_time_s: float
+    sump_state: np.ndarray | None = None  # see supply: pressure [Pa], or gas fraction below p_cav
+    sump_flows: SumpFlows | None = None
 
 
 def free_coordinates(bearing: Bearing, journal_free: bool, misalignment: bool) -> np.ndarray:
@@ -90,37 +95,106 @@ def _scales(bearing: Bearing) -> np.ndarray:
     return s
 
 
+class _System:
+    """Scaled residual and Jacobian of the static equations over z = [coords[free], p_sump]."""
+
+    def __init__(self, bearing, applied, free, network, p_supply, force_scale):
+        g = bearing.geometry
+        self.bearing, self.applied, self.free, self.net = bearing, applied, free, network
+        self.p_supply = p_supply
+        self.s = _scales(bearing)
+        W = float(np.linalg.norm(applied[:2]))
+        fref = force_scale or max(W, bearing.films[0].P0 * g.radius_m * g.length_m * 1e-3)
+        self.rscale = fref * g.clearance_m / self.s  # same virtual work per coordinate
+        self.n_s = 0 if network is None else network.n
+        if network is not None:
+            sup = network.supply
+            self.p_scale = max(p_supply, 1e3)
+            self.q_scale = sup.orifice_CdA * np.sqrt(2 * self.p_scale / sup.density_kg_m3)
+            self.s_neg = sup.bulk_modulus_Pa  # state per unit oil-fraction deficit (starved)
+        self.tilting = [p.tilting for p in g.pads]
+
+    def edges(self, p):
+        return None if self.n_s == 0 else self.net.edges(p)[0]
+
+    def evaluate(self, coords, p, warm):
+        sols = self.bearing.solve_films(coords, warm, edges=self.edges(p))
+        r = ((self.bearing.forces(sols) + self.applied) / self.rscale)[self.free]
+        if self.n_s:
+            r = np.r_[r, self.net.flows(sols, p, self.p_supply).net / self.q_scale]
+        return sols, r
+
+    def jacobian(self, sols, p):
+        T = self.bearing.tangent(sols)
+        f, s, rs = self.free, self.s, self.rscale
+        J = T.F_q[np.ix_(f, f)] * s[f][None, :] / rs[f][:, None]
+        if not self.n_s:
+            return J
+        _, D = self.net.edges(p)
+        d_q, _, d_p, _ = self.net.net_derivatives(T, p, self.p_supply)
+        ds = self._ds_dsigma(p)
+        top = (T.F_e @ D)[f] * ds[None, :] / rs[f][:, None]
+        bottom = np.c_[d_q[:, f] * s[f][None, :], d_p * ds[None, :]] / self.q_scale
+        return np.r_[np.c_[J, top], bottom]
+
+    # The sump unknowns are stepped in sigma: pressure above the cavitation pressure in units
+    # of the supply pressure, oil-fraction deficit below it (see supply), so that both a
+    # pressurised and a starved sump move by O(1) per Newton step.
+    def _ds_dsigma(self, p):
+        return np.where(p >= self.net.p_cav, self.p_scale, self.s_neg)
+
+    def move(self, coords, p, step, t):
+        x = coords.copy()
+        x[self.free] += t * step[:self.free.size] * self.s[self.free]
+        if not self.n_s:
+            return x, p
+        pc = self.net.p_cav
+        sigma = (p - pc) / self._ds_dsigma(p) + t * step[self.free.size:]
+        return x, pc + sigma * np.where(sigma >= 0, self.p_scale, self.s_neg)
+
+    def loaded(self, sols, p):
+        """A tilting pad whose film carries no pressure above its edges is the spurious
+        neutral state of a fully diverging wedge."""
+        E = self.edges(p)
+        for i, (sol, film, t) in enumerate(zip(sols, self.bearing.films, self.tilting)):
+            edge = max(film.edges) if E is None else E[i].max()
+            floor = max(film.cond.p_cavitation_Pa, edge) + 1e-9 * film.P0
+            if t and sol.max_pressure_Pa <= floor:
+                return False
+        return True
+
+
 def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray, free: np.ndarray,
-                      *, tol: float = 1e-9, max_iter: int = 60, continuation: bool = True,
+                      *, network: SumpNetwork | None = None, p_supply: float = 0.0,
+                      tol: float = 1e-9, max_iter: int = 60, continuation: bool = True,
                       force_scale: float | None = None) -> Equilibrium:
-    """Find the free coordinates where film forces balance ``applied`` (n_coords,) [N, N m].
+    """Find the free coordinates (and sump pressures, with ``network`` fed at gauge supply
+    pressure ``p_supply`` [Pa]) where film forces balance ``applied`` (n_coords,) [N, N m].
 
     ``coords0`` holds the fixed coordinates and the first guess of the free ones.
     Raises ``EquilibriumError`` with the last scaled residual when Newton fails.
     """
     t0 = time.perf_counter()
-    g = bearing.geometry
-    s = _scales(bearing)
-    W = float(np.linalg.norm(applied[:2]))
-    fref = force_scale or max(W, bearing.films[0].P0 * g.radius_m * g.length_m * 1e-3)
-    rscale = fref * g.clearance_m / s  # residual scale: same virtual work per coordinate
+    system = _System(bearing, applied, free, network, p_supply, force_scale)
+    p0 = None if network is None else network.initial_pressures(p_supply)
 
-    def attempt(target, x0, warm):
-        return _newton(bearing, target, x0, free, s, rscale, tol, max_iter, warm)
+    def attempt(target, x0, q0, warm):
+        system.applied = target
+        return _newton(system, x0, q0, tol, max_iter, warm)
 
     coords0 = initial_tilts(bearing, coords0)
     try:
-        coords, sols, it, res = attempt(applied, coords0, None)
+        coords, p, sols, it, res = attempt(applied, coords0, p0, None)
     except ConvergenceError as first:
         if not continuation:
             raise EquilibriumError(str(first), first.residual) from None
-        coords, sols, it = coords0.copy(), None, 0
+        coords, p, sols, it = coords0.copy(), p0, None, 0
         done, inc = 0.0, 0.1
         while done < 1.0:  # adaptive load continuation: halve the increment on failure
             frac = min(1.0, done + inc)
             try:
-                coords, sols, k, res = attempt(applied * frac, coords,
-                                               sols and [x.full for x in sols])
+                coords, p, sols, k, res = attempt(applied * frac, coords, p,
+                                                  sols and [x.full for x in sols])
             except ConvergenceError as e:
                 inc /= 2
                 if inc < 1e-3:
@@ -130,42 +204,33 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
                 continue
             it += k
             done, inc = frac, min(2 * inc, 0.5)
+    flows = None if network is None else network.flows(sols, p, p_supply)
     return Equilibrium(coords, free, sols, bearing.forces(sols), it, res,
-                       time.perf_counter() - t0)
+                       time.perf_counter() - t0, p, flows)
 
 
-def _newton(bearing, applied, coords, free, s, rscale, tol, max_iter, warm):
+def _newton(system, coords, p, tol, max_iter, warm):
     x = coords.astype(float).copy()
-    sols = bearing.solve_films(x, warm)
-    tilting = [p.tilting for p in bearing.geometry.pads]
-    p_floor = bearing.films[0].cond.p_cavitation_Pa + 1e-9 * bearing.films[0].P0
-
-    def residual(sols):
-        return ((bearing.forces(sols) + applied) / rscale)[free]
-
-    def loaded(sols):  # a tilting pad without pressure is the spurious neutral state
-        return all(s.max_pressure_Pa > p_floor for s, t in zip(sols, tilting) if t)
-
-    r = residual(sols)
+    sols, r = system.evaluate(x, p, warm)
     norm = np.linalg.norm(r, np.inf)
     for it in range(1, max_iter + 1):
         if norm < tol:
-            return x, sols, it - 1, norm
-        J = bearing.jacobian(sols)[np.ix_(free, free)] * s[free][None, :] / rscale[free][:, None]
+            return x, p, sols, it - 1, norm
+        J = system.jacobian(sols, p)
         # Newton first; where the cavitation set changes along the step the frozen-set
         # Jacobian may not give descent, then Levenberg-Marquardt steps of growing damping
         for step in _steps(J, r):
-            accepted = _line_search(bearing, x, step, s, free, sols, r, residual, loaded, tol)
+            accepted = _line_search(system, x, p, step, sols, r, tol)
             if accepted is not None:
                 break
         else:
             if norm < STALL_TOL:  # converged to the non-smoothness of the cavitation set
-                return x, sols, it, norm
+                return x, p, sols, it, norm
             raise ConvergenceError(
                 f"no descent step at iteration {it} (scaled residual {norm:.3e})", norm)
-        x, sols, r, norm = accepted
+        x, p, sols, r, norm = accepted
     if norm < tol:
-        return x, sols, max_iter, norm
+        return x, p, sols, max_iter, norm
     raise ConvergenceError(f"Newton not converged in {max_iter} iterations "
                            f"(scaled residual {norm:.3e})", norm)
 
@@ -178,26 +243,25 @@ def _steps(J, r):
         yield np.linalg.solve(JtJ + lam * np.eye(len(r)), -Jtr)
 
 
-def _line_search(bearing, x, step, s, free, sols, r, residual, loaded, tol):
-    """Backtrack along ``step`` (scaled units, capped at 0.3 clearance) until the residual
-    drops, the journal stays clear of every pad and every tilting pad stays loaded."""
+def _line_search(system, x, p, step, sols, r, tol):
+    """Backtrack along ``step`` (scaled units, capped at 0.3) until the residual drops, the
+    journal stays clear of every pad and every tilting pad stays loaded."""
     big = np.abs(step).max()
     if big > 0.3:
         step = step * (0.3 / big)
     rn = np.linalg.norm(r)
     t = 1.0
     while t > 1e-3:
-        trial = x.copy()
-        trial[free] += t * step * s[free]
-        if bearing.min_film(trial) > 0:
+        tx, tp = system.move(x, p, step, t)
+        if system.bearing.min_film(tx) > 0:
             try:
-                tsols = bearing.solve_films(trial, [q.full for q in sols])
-            except ConvergenceError:
+                tsols, tr = system.evaluate(tx, tp, [q.full for q in sols])
+            except (ConvergenceError, ValueError):
                 tsols = None
             if tsols is not None:
-                tr = residual(tsols)
                 tnorm = np.linalg.norm(tr, np.inf)
-                if (np.linalg.norm(tr) < (1 - 1e-4 * t) * rn or tnorm < tol) and loaded(tsols):
-                    return trial, tsols, tr, tnorm
+                if (np.linalg.norm(tr) < (1 - 1e-4 * t) * rn or tnorm < tol) and \
+                        system.loaded(tsols, tp):
+                    return tx, tp, tsols, tr, tnorm
         t *= 0.5
     return None

@@ -38,6 +38,11 @@ from .errors import ConvergenceError
 from .geometry import Pad, film_profile, film_sensitivities
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
+CYCLE_TOL = 1e-4
+TANGENT_OUTPUTS = ("F_x", "F_y", "M_x", "M_y", "M_tilt", "M_pitch",
+                   "Q_in", "Q_out", "Q_left", "Q_right", "storage")
+TANGENT_INPUTS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch", "dx", "dy", "dphi_x",
+                  "dphi_y", "dtilt", "dpitch", "p_leading", "p_trailing", "theta_inlet")
 
 
 @dataclass(frozen=True)
@@ -99,23 +104,23 @@ class PadGrid:
         self.fb = np.concatenate([east, high])
         self.kind = np.concatenate([tkind, zkind])
         self.geo = np.concatenate([tgeo, zgeo])
-        # Boundary faces take the wall gradient of the parabola through the wall value and
-        # the first two cells (exact for the near-parabolic axial profile; two-point
-        # differences leave a 1 % load error at 12 axial cells). Flux toward the wall is
+        # Side faces take the wall gradient of the parabola through the wall value and the
+        # first two cells (exact for the near-parabolic axial profile; two-point differences
+        # leave a 1 % load error at 12 axial cells). Flux toward the wall is
         # geo*h^3*[alpha (p1 - pw) - beta (p2 - pw)], s1, s2 the cell-centre distances.
+        # Leading and trailing edges keep two-point differences: there the film may cavitate
+        # next to the wall (a starved inlet), and the parabola's negative weight on the second
+        # cell would make the cavitation problem non-monotone (active-set cycling).
         nf = self.fa.size
         self.c2 = np.full(nf, -1)
         self.alpha = np.ones(nf)
         self.beta = np.zeros(nf)
         for mask, cell, step, s1, s2 in (
-                (np.r_[tkind == 1, np.zeros(zkind.size, bool)], self.fb, n_z, dth / 2, 1.5 * dth),
-                (np.r_[tkind == 2, np.zeros(zkind.size, bool)], self.fa, -n_z, dth / 2, 1.5 * dth),
                 (np.r_[np.zeros(tkind.size, bool), zkind == 3], self.fb, 1, dz[0] / 2,
                  dz[0] + dz[1] / 2 if n_z > 1 else np.inf),
                 (np.r_[np.zeros(tkind.size, bool), zkind == 4], self.fa, -1, dz[-1] / 2,
                  dz[-1] + dz[-2] / 2 if n_z > 1 else np.inf)):
-            two = (n_theta > 1) if abs(step) == n_z else (n_z > 1)
-            if not two or not mask.any():
+            if n_z < 2:
                 continue
             self.c2[mask] = cell[mask] + step
             self.alpha[mask] = s2 / (s2 - s1)
@@ -241,15 +246,18 @@ class PadFilm:
         self.U = cond.omega_rad_s * g.radius
         self.P0 = 6 * cond.viscosity_Pa_s * self.U * g.radius / g.clearance**2
         self.S = self.U * g.clearance / 2
-        pb = np.zeros(g.fa.size)
-        for kind, p in ((1, cond.p_leading_Pa), (2, cond.p_trailing_Pa), (3, cond.p_side_Pa),
-                        (4, cond.p_side_Pa)):
-            pb[g.kind == kind] = (p - cond.p_cavitation_Pa) / self.P0
-        self.pbar_wall = pb
-        # wall values as they enter the face pressure difference (alpha - beta weighting)
-        self.pbar_a = np.where(g.fa < 0, pb * (g.alpha - g.beta), 0.0)
-        self.pbar_b = np.where(g.fb < 0, pb * (g.alpha - g.beta), 0.0)
+        self.edges = (cond.p_leading_Pa, cond.p_trailing_Pa, 1.0)
         self.storage_coef = 2 * g.area / (self.U * g.clearance)  # scaled d(theta h)/dt weight
+        self._lead = g.kind == 1
+        self._trail = g.kind == 2
+
+    def _walls(self, edges):
+        """Scaled wall pressure on every face (0 on inner faces) for (p_leading, p_trailing)."""
+        g, c = self.grid, self.cond
+        pb = np.zeros(g.fa.size)
+        for mask, p in ((self._lead, edges[0]), (self._trail, edges[1]), (g.kind >= 3, c.p_side_Pa)):
+            pb[mask] = (p - c.p_cavitation_Pa) / self.P0
+        return pb
 
     # -- assembly -----------------------------------------------------------------------
     def _matrix(self, K, hcw, full, jfo, diag):
@@ -260,9 +268,22 @@ class PadFilm:
         data += np.bincount(g.d_pos, diag, minlength=g.nnz)
         return sp.csc_matrix((data, g.indices, g.indptr), shape=(g.n, g.n))
 
-    def solve(self, q, qdot=None, full0=None, deformation=None) -> PadSolution:
-        """Film at pad coordinates q (6,) and their rates qdot (6,) [m, rad, /s]."""
+    def solve(self, q, qdot=None, full0=None, deformation=None, edges=None) -> PadSolution:
+        """Film at pad coordinates q (6,) and their rates qdot (6,) [m, rad, /s].
+
+        ``edges = (p_leading, p_trailing, theta_inlet)``: gauge edge pressures [Pa] and the
+        oil fraction of the inflow at the leading edge (below 1 for a starved sump);
+        default: the conditions' pressures and a flooded inlet.
+        """
         g, c = self.grid, self.cond
+        edges = self.edges if edges is None else edges
+        if min(edges[:2]) < c.p_cavitation_Pa:
+            raise ValueError(f"edge pressures {edges[:2]} Pa below the cavitation pressure "
+                             f"{c.p_cavitation_Pa:g} Pa")
+        if not 0.0 <= edges[2] <= 1.0:
+            raise ValueError(f"inlet oil fraction must be in [0, 1], got {edges[2]:g}")
+        pb = self._walls(edges)
+        ab = pb * (g.alpha - g.beta)  # wall values as they enter the face pressure difference
         hc, hf, hv = g.film(np.asarray(q, float), deformation)
         if hv.min() <= 0:
             raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
@@ -271,13 +292,15 @@ class PadFilm:
         hfb = hf / Cb
         K = hfb**3 * g.geo
         hcw = hfb * g.couette_width
+        th_wall = np.where(self._lead, edges[2], 1.0)  # Couette inflow carries the inlet oil
         hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
         st = self.storage_coef * hdot
-        flux0 = K * (self.pbar_a - self.pbar_b) + hcw
+        flux0 = K * (np.where(g.fa < 0, ab, 0.0) - np.where(g.fb < 0, ab, 0.0)) + hcw * th_wall
         R0 = g.incidence @ flux0 + st
         model = c.cavitation
         full = np.ones(g.n, bool) if (full0 is None or model == "half_sommerfeld") else full0.copy()
         jfo = model == "jfo"
+        seen, damped, best = set(), False, None
         for sweep in range(1, self.max_sweeps + 1):
             cav = ~full
             # cavitated column: film-fraction storage (JFO) or the Swift-Stieber slack
@@ -288,41 +311,57 @@ class PadFilm:
             if model == "half_sommerfeld":
                 break
             tol = 1e-12 * max(1.0, np.abs(u).max())
-            new = full.copy()
-            new[full & (u < -tol)] = False
-            new[cav & (u < -tol)] = True
-            if np.array_equal(new, full):
+            flip = u < -tol  # negative pressure in a full cell, theta > 1 in a cavitated one
+            if not flip.any():
                 break
-            full = new
+            # The JFO matrix is not an M-matrix, so the full active-set update can cycle. On
+            # a repeated set only the worst cell switches; a set revisited even so is a
+            # degenerate front cell (p = p_cav with theta = 1): the least-violating set is
+            # accepted when its violation (scaled pressure, film fraction) is below
+            # CYCLE_TOL, as an exact linear solve it still conserves mass.
+            violation = -u.min()
+            if best is None or violation < best[0]:
+                best = (violation, full, u, lu)
+            key = full.tobytes()
+            if key in seen:
+                if damped and best[0] < CYCLE_TOL:
+                    _, full, u, lu = best
+                    break
+                damped = True
+            seen.add(key)
+            if damped:
+                flip = np.zeros_like(flip)
+                flip[np.argmin(u)] = True
+            full = full ^ flip
         else:
-            raise ConvergenceError(
-                f"cavitation active set not settled after {self.max_sweeps} sweeps "
-                f"({np.count_nonzero(new != full)} cells still switching)",
-                residual=float(np.count_nonzero(new != full)))
+            if best[0] >= CYCLE_TOL:
+                raise ConvergenceError(
+                    f"cavitation active set not settled after {self.max_sweeps} sweeps "
+                    f"(violation {best[0]:.2e})", residual=float(best[0]))
+            _, full, u, lu = best
         if model == "half_sommerfeld":
             full = u > 0
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
-        return self._post(hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot)
+        return self._post(hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot, pb, th_wall)
 
     # -- post-processing ----------------------------------------------------------------
-    def _face_flux(self, K, hcw, pbar, frac):
+    def _face_flux(self, K, hcw, pbar, frac, pw, th_wall):
         g = self.grid
         wall = (g.fa < 0) | (g.fb < 0)
         p1 = np.where(g.fa >= 0, pbar[g.fa], pbar[g.fb])
         p2 = np.where(g.c2 >= 0, pbar[g.c2], 0.0)
-        pw = self.pbar_wall
         toward_wall = g.alpha * (p1 - pw) - g.beta * np.where(g.c2 >= 0, p2 - pw, 0.0)
         inner = pbar[g.fa] - pbar[np.maximum(g.fb, 0)]
         dp = np.where(wall, np.where(g.fb < 0, toward_wall, -toward_wall), inner)
-        th_up = np.where(g.fa >= 0, frac[g.fa], 1.0)
+        th_up = np.where(g.fa >= 0, frac[g.fa], th_wall)
         return K * dp + hcw * th_up, dp, th_up
 
-    def _post(self, hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot):
+    def _post(self, hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot, pb, th_wall):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
-        flux, dp, th_up = self._face_flux(K, hcw, pbar, frac)
+        flux, dp, th_up = self._face_flux(K, hcw, pbar, frac, pb, th_wall)
         fphys = flux * self.S
         kind = g.kind
         q_in = fphys[kind == 1].sum()
@@ -331,7 +370,7 @@ class PadFilm:
         q_right = fphys[kind == 4].sum()
         storage = float(np.sum(g.area * frac * hdot))
         # journal shear: Couette part carried by the oil fraction, Poiseuille part h/2 dp/dx
-        pwall = c.p_cavitation_Pa + self.P0 * self.pbar_wall
+        pwall = c.p_cavitation_Pa + self.P0 * pb
         pface = np.where((g.fa >= 0) & (g.fb >= 0), 0.5 * (p[g.fa] + p[np.maximum(g.fb, 0)]), pwall)
         dth = g.pad.arc_rad / g.n_theta
         dpdx = (pface[g.east_face] - pface[g.west_face]) / (g.radius * dth)
@@ -346,16 +385,60 @@ class PadFilm:
             flow_right_m3_s=q_right, storage_m3_s=storage, friction_torque_Nm=torque,
             power_loss_W=torque * c.omega_rad_s, min_film_m=float(hv.min()),
             max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
-            _lin=(lu, hf, K, hcw, dp, th_up, frac, hc))
+            _lin=(lu, hf, K, hcw, dp, th_up, frac, hc, hdot))
 
     # -- linearisation ------------------------------------------------------------------
-    def static_jacobian(self, sol: PadSolution) -> np.ndarray:
-        """dQ/dq (6 x 6) at fixed active set: Q generalised forces, q pad coordinates."""
-        g = self.grid
-        lu, hf, K, hcw, dp, th_up, frac, hc = sol._lin
-        dRdq = self._dR_dq(hf, dp, th_up)
-        du = -lu.solve(dRdq)
-        return self.P0 * g.g_c.T @ ((g.area * sol.full)[:, None] * du)
+    def tangent(self, sol: PadSolution) -> np.ndarray:
+        """Exact derivative (11 x 15) of the film outputs at fixed cavitation set.
+
+        Rows ``TANGENT_OUTPUTS``: the 6 generalised forces, then Q_in, Q_out, Q_left, Q_right
+        and the storage rate [m3/s]. Columns ``TANGENT_INPUTS``: the 6 pad coordinates, their
+        6 rates, the two edge pressures [Pa] and the inlet oil fraction. The film unknowns
+        follow from ``M du = -dR``, reusing the converged factorisation; the flows also depend
+        on the inputs directly through the boundary-face fluxes.
+        """
+        g, c = self.grid, self.cond
+        lu, hf, K, hcw, dp, th_up, frac, hc, hdot = sol._lin
+        n, full = g.n, sol.full
+        cav_jfo = ~full if c.cavitation == "jfo" else np.zeros(n, bool)
+        wall = (g.fa < 0) | (g.fb < 0)
+        side = np.where(g.fb < 0, 1.0, -1.0)  # flux sign of the wall gradient (see _face_flux)
+        ab = (g.alpha - g.beta) / self.P0  # d(dp)/d(p_wall) per Pa, up to the sign
+        dflux_dh = (3 * (hf / g.clearance)**2 * g.geo * dp + g.couette_width * th_up) / g.clearance
+        dR = np.zeros((n, 15))
+        dR[:, :6] = np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
+        dR[:, 6:12] = (self.storage_coef * frac)[:, None] * g.g_c
+        dR[:, 12] = g.incidence @ np.where(self._lead, K * ab, 0.0)
+        dR[:, 13] = g.incidence @ np.where(self._trail, -K * ab, 0.0)
+        dR[:, 14] = g.incidence @ np.where(self._lead, hcw, 0.0)
+        du = -lu.solve(dR)
+
+        # outputs as functions of the unknowns u (pressure in full cells, 1 - theta in
+        # JFO cavitated cells) and, directly, of the inputs
+        rows = {1: 6, 2: 7, 3: 8, 4: 9}
+        out_sign = {1: 1.0, 2: 1.0, 3: -1.0, 4: 1.0}
+        dY_du = np.zeros((11, n))
+        dY_du[:6] = self.P0 * (g.g_c * (g.area * full)[:, None]).T
+        direct = np.zeros((11, 15))
+        for kind, row in rows.items():
+            f = np.flatnonzero(g.kind == kind)
+            w = self.S * out_sign[kind]
+            c1 = np.where(g.fa[f] >= 0, g.fa[f], g.fb[f])
+            np.add.at(dY_du[row], c1, w * side[f] * K[f] * g.alpha[f] * full[c1])
+            two = g.c2[f] >= 0
+            c2 = g.c2[f][two]
+            np.add.at(dY_du[row], c2, -w * side[f][two] * K[f][two] * g.beta[f][two] * full[c2])
+            up = g.fa[f] >= 0
+            ca = g.fa[f][up]
+            np.add.at(dY_du[row], ca, -w * hcw[f][up] * cav_jfo[ca])
+            direct[row, :6] = w * dflux_dh[f] @ g.g_f[f]
+            if kind in (1, 2):
+                direct[row, 11 + kind] = -w * np.sum(side[f] * K[f] * ab[f] * wall[f])
+            if kind == 1:
+                direct[row, 14] = w * np.sum(hcw[f])
+        dY_du[10] = -g.area * hdot * cav_jfo
+        direct[10, 6:12] = (g.area * frac) @ g.g_c
+        return direct + dY_du @ du
 
     def _dR_dq(self, hf, dp, th_up):
         g = self.grid
@@ -370,7 +453,7 @@ class PadFilm:
         JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
         """
         g, c = self.grid, self.cond
-        lu, hf, K, hcw, dp, th_up, frac, hc = sol._lin
+        lu, hf, K, hcw, dp, th_up, frac, hc, _ = sol._lin
         dRdq = self._dR_dq(hf, dp, th_up)
         dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
         full = sol.full

@@ -2,7 +2,9 @@
 
 Two modes: ``solve_static`` (given load and optional moments -> journal position, misalignment
 and pad angles) and ``solve_at_position`` (given journal position -> pad angles and the load
-the film carries). Both return a ``StaticResult``; units are SI and stated in field names.
+the film carries). Both return a ``StaticResult``; units are SI and stated in field names. With a ``[supply]``
+section the sump pressures are unknowns too, and the result carries the supply (orifice) and
+sump-leakage flows: at equilibrium ``supply = sump leakage + pad side leakage``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from .config import Case
 from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initial_tilts,
                           solve_equilibrium)
 from .geometry import N_JOURNAL
+from .supply import SumpNetwork
 
 
 @dataclass
@@ -70,8 +73,15 @@ class StaticResult:
     residual: float
     solve_time_s: float
     pads: list[PadResult]
-    equilibrium: Equilibrium = field(repr=False, compare=False)
-    bearing: Bearing = field(repr=False, compare=False)
+    supply_pressure_Pa: float | None = None
+    sump_pressure_Pa: list[float] | None = None
+    sump_oil_fraction: list[float] | None = None
+    sump_orifice_flow_m3_s: list[float] | None = None
+    sump_leakage_flow_m3_s: list[float] | None = None
+    supply_flow_m3_s: float | None = None
+    leakage_flow_m3_s: float | None = None
+    equilibrium: Equilibrium | None = field(default=None, repr=False, compare=False)
+    bearing: Bearing | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in fields(self)
@@ -103,8 +113,16 @@ def solve_static(case: Case) -> StaticResult:
         applied[2:4] = op.moment_Nm
     free = free_coordinates(bearing, True, misaligned)
     eq = solve_equilibrium(bearing, applied, np.zeros(bearing.n_coords), free,
-                           tol=case.solver.tol, max_iter=case.solver.max_iter)
+                           **_supply_args(case, bearing), tol=case.solver.tol,
+                           max_iter=case.solver.max_iter)
     return _result(case, bearing, eq, misaligned, t0)
+
+
+def _supply_args(case: Case, bearing: Bearing) -> dict:
+    if case.supply is None:
+        return {}
+    return {"network": SumpNetwork(bearing, case.supply),
+            "p_supply": case.supply.supply_pressure_Pa}
 
 
 def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> StaticResult:
@@ -120,7 +138,8 @@ def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> St
         raise EquilibriumError(f"journal position {list(position_m)} m lies outside the film", 0.0)
     free = free_coordinates(bearing, False, False)
     eq = solve_equilibrium(bearing, np.zeros(bearing.n_coords), coords, free,
-                           tol=case.solver.tol, max_iter=case.solver.max_iter)
+                           **_supply_args(case, bearing), tol=case.solver.tol,
+                           max_iter=case.solver.max_iter)
     return _result(case, bearing, eq, any(misalignment_rad), t0)
 
 
@@ -162,4 +181,15 @@ def _result(case, bearing, eq, misaligned, t0) -> StaticResult:
         stiffness_N_m=K.tolist(), damping_N_s_m=C.tolist(), whirl_rad_s=whirl,
         viscosity_Pa_s=case.viscosity, speed_rpm=op.speed_rpm, cavitation=case.solver.cavitation,
         iterations=eq.iterations, residual=eq.residual, solve_time_s=time.perf_counter() - t0,
-        pads=pads, equilibrium=eq, bearing=bearing)
+        pads=pads, equilibrium=eq, bearing=bearing, **_sump_fields(case, eq))
+
+
+def _sump_fields(case: Case, eq: Equilibrium) -> dict:
+    if eq.sump_flows is None:
+        return {}
+    f = eq.sump_flows
+    return dict(supply_pressure_Pa=case.supply.supply_pressure_Pa,
+                sump_pressure_Pa=f.pressure.tolist(),
+                sump_oil_fraction=f.oil_fraction.tolist(),
+                sump_orifice_flow_m3_s=f.orifice.tolist(), sump_leakage_flow_m3_s=f.leakage.tolist(),
+                supply_flow_m3_s=float(f.orifice.sum()), leakage_flow_m3_s=float(f.leakage.sum()))

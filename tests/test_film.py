@@ -63,22 +63,34 @@ def test_load_converges_at_second_order():
     assert 1.8 < order < 3.0
 
 
+def _outputs(s):
+    return np.r_[s.generalized_force, s.flow_in_m3_s, s.flow_out_m3_s, s.flow_left_m3_s,
+                 s.flow_right_m3_s, s.storage_m3_s]
+
+
 @pytest.mark.parametrize("cavitation", ["jfo", "reynolds"])
-def test_film_jacobian_matches_finite_differences(cavitation):
+def test_film_tangent_matches_finite_differences(cavitation):
+    """Forces and edge flows vs coordinates, their rates, the sump (edge) pressures and the
+    inlet oil fraction of a starved leading edge."""
     geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
                          pad_arc=np.radians(56.3), pad_thickness=0.019)
     film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12),
                    FilmConditions(0.02, 800.0, cavitation=cavitation))
-    q = np.array([1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4])
-    s = film.solve(q)
-    J = film.static_jacobian(s)
-    steps = np.array([7e-5, 7e-5, 2e-3, 2e-3, 7e-4, 2e-3]) * 1e-6
-    for k in range(6):
-        dq = np.zeros(6)
-        dq[k] = steps[k]
-        fd = (film.solve(q + dq, full0=s.full).generalized_force
-              - film.solve(q - dq, full0=s.full).generalized_force) / (2 * steps[k])
-        np.testing.assert_allclose(J[:, k], fd, rtol=1e-5, atol=1e-6 * np.abs(J).max())
+    x = np.r_[1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4, 1e-3, -2e-3, 1e-2, 0.0, 5e-3, 1e-2, 4e4, 2e4, 0.9]
+    s = film.solve(x[:6], x[6:12], edges=x[12:])
+    assert 0 < np.count_nonzero(~s.full) < s.full.size  # both regimes are exercised
+    T = film.tangent(s)
+    steps = np.r_[np.array([7e-5, 7e-5, 2e-3, 2e-3, 7e-4, 2e-3]) * 1e-6, np.full(6, 1e-6), 1.0, 1.0,
+                  1e-6]
+    fd = np.zeros_like(T)
+    for k in range(15):
+        d = np.zeros(15)
+        d[k] = steps[k]
+        plus = film.solve((x + d)[:6], (x + d)[6:12], full0=s.full, edges=(x + d)[12:])
+        minus = film.solve((x - d)[:6], (x - d)[6:12], full0=s.full, edges=(x - d)[12:])
+        fd[:, k] = (_outputs(plus) - _outputs(minus)) / (2 * steps[k])
+    for row in range(11):
+        np.testing.assert_allclose(T[row], fd[row], rtol=1e-5, atol=1e-6 * np.abs(fd[row]).max())
 
 
 def test_load_proportional_to_viscosity_times_speed():

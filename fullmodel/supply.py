@@ -1,0 +1,185 @@
+"""Lubricant supply sumps between the pads (seed section 3.4, eqs 3.74-3.76).
+
+One sump sits in the cavity upstream of each pad's leading edge: sump ``i`` feeds pad ``i``
+and receives the trailing-edge outflow of the pad before it in the direction of rotation.
+Its pressure is the Reynolds boundary value on both of those edges. Flows [m3/s] into sump
+``i`` (gauge pressures [Pa], relative to the environment)::
+
+    Q_orif  = Cd_o A_o sqrt(2 (p_supply - p_i) / rho)      supply orifices (eq 3.74)
+    Q_leak  = Cd_l A_l sqrt(2 p_i / rho)  if p_i > 0, else 0  leakage to the environment (3.75)
+    V / beta dp_i/dt = Q_out,prev - Q_in,i + Q_orif - Q_leak  capacitance (eq 3.76)
+
+A sump cannot be drawn below the cavitation pressure: when the films take more oil than the
+orifice delivers, the sump fills with gas (air enters through the leakage section) and the
+downstream pad runs starved. The sump state ``s`` is therefore a universal variable: above
+the cavitation pressure it is the pressure, below it the oil fraction of the sump is
+``1 - (p_cav - s) / beta`` at pressure ``p_cav``. Then ``V / beta ds/dt`` is the net oil
+inflow on both branches, and the downstream pad's Couette inflow carries that oil fraction.
+
+The square roots are regularised over ``smoothing_Pa`` so Newton and the stiff integrator
+see finite derivatives at zero pressure difference: the orifice law is odd and smooth
+(``dp / (dp^2 + d^2)^(1/4)``), the leakage law is exactly zero at and below the environment
+pressure and C1 above it (``dp^2 / (dp^2 + d^2)^(3/4)``). Both are within 3e-6 of the
+square root once the difference exceeds 500 ``smoothing_Pa`` (0.05 MPa at the default).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bearing import Bearing, BearingTangent
+from .reynolds import PadSolution
+
+
+@dataclass(frozen=True)
+class Supply:
+    """Supply plant seen by one bearing: orifices into each sump, leakage out of each sump.
+
+    Per sump: ``orifices_per_sump`` holes of ``orifice_diameter_m``, a leakage section
+    ``leakage_area_m2`` with ``leakage_Cd``, volume ``sump_volume_m3``. Pressures gauge [Pa].
+    ``bulk_modulus_Pa`` sets only the sump dynamics, not the steady state.
+    """
+
+    supply_pressure_Pa: float
+    orifice_diameter_m: float
+    orifice_Cd: float
+    leakage_area_m2: float
+    leakage_Cd: float
+    sump_volume_m3: float
+    bulk_modulus_Pa: float
+    density_kg_m3: float
+    orifices_per_sump: int = 1
+    smoothing_Pa: float = 100.0
+
+    @property
+    def orifice_CdA(self) -> float:
+        return self.orifice_Cd * self.orifices_per_sump * math.pi * self.orifice_diameter_m**2 / 4
+
+    @property
+    def leakage_CdA(self) -> float:
+        return self.leakage_Cd * self.leakage_area_m2
+
+    @property
+    def capacitance_m3_Pa(self) -> float:
+        """Fluid capacitance V / beta of one sump (eq 3.64)."""
+        return self.sump_volume_m3 / self.bulk_modulus_Pa
+
+
+def orifice_flow(dp, CdA, rho, smoothing):
+    """Signed, smooth orifice flow Cd A sqrt(2 |dp| / rho) sign(dp) and its derivative.
+
+    Relative deviation from the square root: (1 + (d/dp)^2)^(-1/4) - 1, i.e. -2.5e-5 at
+    dp = 100 d and negligible for the sump pressure differences of a running bearing.
+    """
+    dp = np.asarray(dp, float)
+    k = CdA * math.sqrt(2.0 / rho)
+    s = dp * dp + smoothing * smoothing
+    q = k * dp * s**-0.25
+    return q, k * s**-0.25 * (1.0 - 0.5 * dp * dp / s)
+
+
+def leakage_flow(dp, CdA, rho, smoothing):
+    """Leakage through the sump sides: zero for dp <= 0, C1 and tending to the square-root
+    law above (relative deviation -7.5e-5 at dp = 100 d). Returns (flow, derivative)."""
+    dp = np.asarray(dp, float)
+    k = CdA * math.sqrt(2.0 / rho)
+    pos = np.maximum(dp, 0.0)
+    s = pos * pos + smoothing * smoothing
+    q = k * pos * pos * s**-0.75
+    dq = k * pos * s**-0.75 * (2.0 - 1.5 * pos * pos / s)
+    return q, dq
+
+
+def smooth_ramp(d, width):
+    """max(d, 0), blended quadratically (C1) over |d| < width. Returns (value, derivative)."""
+    d = np.asarray(d, float)
+    blend = np.abs(d) < width
+    val = np.where(d >= width, d, np.where(blend, (d + width)**2 / (4 * width), 0.0))
+    der = np.where(d >= width, 1.0, np.where(blend, (d + width) / (2 * width), 0.0))
+    return val, der
+
+
+@dataclass
+class SumpFlows:
+    """Sump pressures [Pa], oil fractions and flows into each sump [m3/s] (arrays over
+    sumps); ``net`` is
+    ``from_pad + orifice - to_pad - leakage``, the capacitive term V/beta ds/dt."""
+
+    pressure: np.ndarray
+    oil_fraction: np.ndarray
+    orifice: np.ndarray
+    leakage: np.ndarray
+    from_pad: np.ndarray
+    to_pad: np.ndarray
+    net: np.ndarray
+
+
+class SumpNetwork:
+    """The sumps of one bearing and how they connect to its pad edges."""
+
+    def __init__(self, bearing: Bearing, supply: Supply):
+        g = bearing.geometry
+        if any(p.periodic for p in g.pads):
+            raise ValueError("a periodic (groove-less) film has no edges to feed from sumps")
+        self.bearing, self.supply = bearing, supply
+        self.n = g.n_pads
+        order = np.argsort([p.leading_rad % (2 * math.pi) for p in g.pads])
+        self.upstream = np.empty(self.n, int)  # pad whose trailing edge feeds sump i
+        self.upstream[order] = np.roll(order, 1)
+        self.p_cav = bearing.films[0].cond.p_cavitation_Pa
+
+    def pressure(self, s: np.ndarray):
+        """Physical sump pressure [Pa] from the sump state and its derivative."""
+        r, dr = smooth_ramp(np.asarray(s) - self.p_cav, self.supply.smoothing_Pa)
+        return self.p_cav + r, dr
+
+    def oil_fraction(self, s: np.ndarray):
+        """Oil fraction of each sump from the sump state and its derivative."""
+        r, dr = smooth_ramp(self.p_cav - np.asarray(s), self.supply.smoothing_Pa)
+        return 1.0 - r / self.supply.bulk_modulus_Pa, dr / self.supply.bulk_modulus_Pa
+
+    def initial_pressures(self, p_supply: float) -> np.ndarray:
+        """Orifice-leakage balance with the films ignored: the cold-start guess."""
+        r2 = (self.supply.orifice_CdA / self.supply.leakage_CdA)**2
+        return np.full(self.n, p_supply * r2 / (1 + r2))
+
+    def edges(self, s: np.ndarray):
+        """Per-pad edge conditions (n_pads, 3): leading and trailing pressure [Pa], inlet oil
+        fraction; and the derivative of their flattened form by the sump states (3 n, n)."""
+        p, dp = self.pressure(s)
+        th, dth = self.oil_fraction(s)
+        idx = np.arange(self.n)
+        down = np.empty(self.n, int)  # sump at the trailing edge of each pad
+        down[self.upstream] = idx
+        E = np.c_[p, p[down], th]
+        D = np.zeros((3 * self.n, self.n))
+        D[3 * idx, idx] = dp
+        D[3 * idx + 1, down] = dp[down]
+        D[3 * idx + 2, idx] = dth
+        return E, D
+
+    def flows(self, sols: list[PadSolution], s: np.ndarray, p_supply: float) -> SumpFlows:
+        sup = self.supply
+        p, _ = self.pressure(s)
+        q_or, _ = orifice_flow(p_supply - p, sup.orifice_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        q_lk, _ = leakage_flow(p, sup.leakage_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        from_pad = np.array([sols[j].flow_out_m3_s for j in self.upstream])
+        to_pad = np.array([x.flow_in_m3_s for x in sols])
+        return SumpFlows(p, self.oil_fraction(s)[0], q_or, q_lk, from_pad, to_pad,
+                         from_pad + q_or - to_pad - q_lk)
+
+    def net_derivatives(self, tangent: BearingTangent, s: np.ndarray, p_supply: float):
+        """d(net)/d(coords), d(net)/d(rates), d(net)/ds (sump states), d(net)/dp_supply."""
+        sup = self.supply
+        p, dp = self.pressure(s)
+        _, dor = orifice_flow(p_supply - p, sup.orifice_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        _, dlk = leakage_flow(p, sup.leakage_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        _, D = self.edges(s)
+        rows_out = 5 * self.upstream + 1  # Q_out of the upstream pad
+        rows_in = 5 * np.arange(self.n)  # Q_in of the pad fed
+        sel = lambda A: A[rows_out] - A[rows_in]  # noqa: E731
+        d_s = sel(tangent.W_e) @ D - np.diag((dor + dlk) * dp)
+        return sel(tangent.W_q), sel(tangent.W_v), d_s, dor

@@ -1,0 +1,108 @@
+"""Transient of a bearing case (``[transient]``, ``[rotor_fraction]``): set-up, CSV, plots.
+
+Builds the inputs of ``dynamics.simulate`` from a ``Case``: the start (cold: journal centred,
+sumps at environment; static: the static solution), the supply-pressure schedule and the
+imposed journal motion. Units SI; the plots show um, kPa and l/min.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .config import Case
+from .dynamics import RotorFraction, Transient, orbit, schedule, simulate, step
+from .errors import ConfigError
+from .static import build_bearing, solve_static
+from .supply import SumpNetwork
+
+
+def simulate_case(case: Case, t_end: float | None = None, progress=None) -> Transient:
+    tr = case.transient
+    if tr is None:
+        raise ConfigError("config: missing section [transient]")
+    motion = None
+    if tr.journal == "orbit":
+        motion = orbit(tr.orbit_center_m, tr.orbit_amplitude_m, tr.orbit_frequency_Hz)
+    elif tr.journal == "step":
+        motion = step(tr.step_from_m, tr.step_to_m, tr.step_time_s, tr.step_ramp_s)
+    elif case.rotor is None:
+        raise ConfigError("config: a free journal (transient.journal = 'free') needs "
+                          "[rotor_fraction] mass_kg")
+    rotor = case.rotor or RotorFraction(1.0)
+    bearing = build_bearing(case)
+    network = None if case.supply is None else SumpNetwork(bearing, case.supply)
+    applied = np.zeros(bearing.n_coords)
+    applied[:2] = case.operating.load_N
+    coords0 = sump0 = None
+    if tr.start == "static":
+        st = solve_static(case)
+        coords0 = st.equilibrium.coords.copy()
+        sump0 = st.equilibrium.sump_state
+        if motion is not None:
+            coords0[:4] = motion(0.0)[0]
+    p_supply = None if tr.supply_pressure_schedule is None else schedule(tr.supply_pressure_schedule)
+    try:
+        return simulate(bearing, rotor, applied, t_end or tr.t_end_s, network=network,
+                        supply_pressure=p_supply, journal_motion=motion, coords0=coords0,
+                        sump0=sump0, rtol=tr.rtol, max_step=tr.max_step_s, progress=progress)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+
+
+def write_csv(result: Transient, path) -> Path:
+    path = Path(path)
+    cols = result.table()
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        w.writerows(np.column_stack(list(cols.values())).tolist())
+    return path
+
+
+def plot_transient(result: Transient, outdir) -> list[Path]:
+    """Journal position, pad tilts, sump pressures and supply flow vs time (PNG files)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    t = result.t_s
+    logx = t[-1] > 100 * max(t[1] if t.size > 1 else 1.0, 1e-12)
+    n_pads = (result.coords.shape[1] - 4) // 2
+    panels = [
+        ("journal.png", "journal centre [um]",
+         [("x", result.coords[:, 0] * 1e6), ("y", result.coords[:, 1] * 1e6)]),
+        ("pad_tilts.png", "pad tilt [mrad]",
+         [(f"pad {i + 1}", result.coords[:, 4 + 2 * i] * 1e3) for i in range(n_pads)]),
+        ("sump_pressures.png", "sump pressure [kPa]",
+         [(f"sump {j + 1}", result.sump_pressure_Pa[:, j] / 1e3)
+          for j in range(result.sump_pressure_Pa.shape[1])]),
+        ("flows.png", "flow [l/min]",
+         [("supply (orifices)", result.supply_flow_m3_s * 6e4),
+          ("sump leakage", result.leakage_flow_m3_s * 6e4),
+          ("pad side leakage", result.side_flow_m3_s * 6e4)]),
+    ]
+    paths = []
+    for name, label, series in panels:
+        if not series:
+            continue
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for lab, y in series:
+            ax.plot(t[1:] if logx else t, y[1:] if logx else y, label=lab)
+        if logx:
+            ax.set_xscale("log")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        ax.set_title(f"{label} ({result.status})")
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+        paths.append(out / name)
+    return paths

@@ -1,0 +1,204 @@
+"""Seed Step-1 validation: bearing supply flow against the measured Table 6.1 (seed section 7.1).
+
+The GEJB200M-05 four-pad bearing (seed Table 7.1) on its four supply sumps is solved at each
+measured operating point (supply pressure drop, speed, supply temperature); the model flow is
+the sum of the orifice flows into the sumps (seed eq 6.1). Side by side: the ideal orifice
+(eq 1.9) and the GE formula (eqs 1.11-1.13) with the Table 7.2 parameters. Flows in l/min in
+the printout, m3/s inside.
+
+Parameters are the seed's as printed; what the seed does not print is an explicit assumption,
+listed in ``ASSUMPTIONS`` and printed with every run. Nothing is calibrated on the data.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .config import Case, make_case
+from .errors import ConfigError
+from .lumped import GE_FORMULA_READING, ge_orifice_flow, ideal_orifice_flow
+from .static import solve_static
+
+# Seed Table 7.1 (bearing, sumps) and Table 7.2 (lumped formulas).
+STEP1_CASE = {
+    "bearing": {"kind": "tilting_pad", "n_pads": 4, "journal_radius_m": 0.08, "length_m": 0.14,
+                "bearing_clearance_m": 2.54e-4, "pad_clearance_m": 3.71e-4, "pad_arc_deg": 74.0,
+                "pivot_offset": 41.0 / 74.0, "pivot_angles_deg": [-45.0, -135.0, -225.0, -315.0],
+                "pad_inertia_kg_m2": [1.13e-2, 9.24e-3]},
+    "lubricant": {"grade": "ISO VG32"},
+    "operating": {"speed_rpm": 3790.0, "load_N": [0.0, -981.0], "temperature_C": 50.44},
+    "supply": {"supply_pressure_Pa": 5.0e5, "orifice_diameter_m": 0.004, "orifices_per_sump": 1,
+               "orifice_Cd": 0.6587, "leakage_area_m2": 1.1e-3, "leakage_Cd": 0.0178,
+               "sump_volume_m3": 1.54e-4, "bulk_modulus_Pa": 1.4e7, "density_kg_m3": 880.0},
+    "rotor_fraction": {"mass_kg": 100.0, "polar_inertia_kg_m2": 4.0,
+                       "transverse_inertia_kg_m2": 420.0},
+}
+TABLE_7_2 = {"duct_diameter_m": 1.25 * 0.0254, "beta": 0.121, "A0_m2": 5.0265e-5, "Cd": 0.6689,
+             "density_kg_m3": 880.0, "n_orifices": 4}
+
+ASSUMPTIONS = (
+    "axial length L = 0.14 m (not printed): sump volume / sump cross-section = 1.54e-4 / 1.1e-3 m, "
+    "i.e. the sump taken as a prism of the bearing length (L/D = 0.875)",
+    "lubricant ISO VG32, Walther law through nu40 = 32 and nu100 = 5.4 cSt (the seed's property "
+    "polynomials are not printed); isothermal film at the supply temperature",
+    "density 880 kg/m3 (Table 7.2) in the orifice and leakage laws of the sumps",
+    "one 4 mm supply hole per sump (Table 7.2: A0 = 5.0265e-5 m2 = 4 x pi 4^2/4 mm2), "
+    "sump leakage area 1.1e-3 m2 and volume 1.54e-4 m3 per sump",
+    "load = weight of the 100 kg rotor fraction, 981 N downward, between pivots "
+    "(pivots at -45, -135, -225, -315 deg); journal spins counter-clockwise",
+    "pressure column in MPa (the printed header says Pa; see the data file's note)",
+    "JFO cavitation at environment pressure; a sump the films drain below it runs aerated and "
+    "starves the downstream pad",
+    "GE formula: " + GE_FORMULA_READING,
+)
+
+COLUMNS = ("row", "pressure_MPa", "speed_rad_s", "temperature_K", "flow_l_min")
+
+
+@dataclass(frozen=True)
+class FlowRow:
+    row: str
+    pressure_MPa: float
+    speed_rad_s: float
+    temperature_K: float
+    flow_l_min: float
+
+
+def default_data() -> Path:
+    return Path(str(resources.files("fullmodel") / "data" / "table61_flow_rates.csv"))
+
+
+def read_rows(path) -> list[FlowRow]:
+    """Rows of a CSV with the columns of ``COLUMNS`` ('#' lines are comments)."""
+    try:
+        with open(path, newline="") as fh:
+            lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    except OSError as e:
+        raise ConfigError(f"data: cannot read {path} ({e.strerror})") from None
+    reader = csv.DictReader(lines)
+    missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+    if missing:
+        raise ConfigError(f"data: missing column(s) {', '.join(missing)} (needed: {', '.join(COLUMNS)})")
+    bounds = {"pressure_MPa": (0.0, 100.0), "speed_rad_s": (0.0, 1e5),
+              "temperature_K": (223.15, 573.15), "flow_l_min": (0.0, 1e6)}
+    rows = []
+    for k, rec in enumerate(reader, start=1):
+        vals = {}
+        for col, (lo, hi) in bounds.items():
+            try:
+                v = float(rec[col])
+            except (TypeError, ValueError):
+                raise ConfigError(f"data row {k}: {col} must be a number, got {rec[col]!r}") from None
+            if not (lo < v <= hi) or not math.isfinite(v):
+                raise ConfigError(f"data row {k}: {col} must be in ({lo:g}, {hi:g}], got {v:g}")
+            vals[col] = v
+        rows.append(FlowRow(str(rec["row"]), **vals))
+    if not rows:
+        raise ConfigError(f"data: no rows in {path}")
+    return rows
+
+
+def row_case(row: FlowRow, base: dict | None = None) -> Case:
+    d = {k: dict(v) for k, v in (base or STEP1_CASE).items()}
+    d["operating"]["speed_rpm"] = row.speed_rad_s * 30.0 / math.pi
+    d["operating"]["temperature_C"] = row.temperature_K - 273.15
+    d["supply"]["supply_pressure_Pa"] = row.pressure_MPa * 1e6
+    return make_case(d)
+
+
+def lumped_flows(dp_Pa):
+    """(ideal orifice, GE formula) flows [m3/s] with the Table 7.2 parameters."""
+    t = TABLE_7_2
+    ideal = ideal_orifice_flow(dp_Pa, t["A0_m2"], t["Cd"], t["density_kg_m3"])
+    ge = ge_orifice_flow(dp_Pa, t["duct_diameter_m"], t["beta"], t["density_kg_m3"], t["n_orifices"])
+    return ideal, ge
+
+
+def validate_flow_rates(rows: list[FlowRow]) -> dict:
+    """Per row: measured, full-model, ideal-orifice and GE flows [l/min]; mean / max absolute
+    relative errors (fractions) of each against the measurements."""
+    out = []
+    for r in rows:
+        res = solve_static(row_case(r))
+        ideal, ge = lumped_flows(r.pressure_MPa * 1e6)
+        out.append({"row": r.row, "pressure_MPa": r.pressure_MPa, "temperature_K": r.temperature_K,
+                    "speed_rad_s": r.speed_rad_s, "measured_l_min": r.flow_l_min,
+                    "model_l_min": res.supply_flow_m3_s * 6e4, "ideal_orifice_l_min": ideal * 6e4,
+                    "ge_formula_l_min": ge * 6e4,
+                    "sump_pressure_kPa": [p / 1e3 for p in res.sump_pressure_Pa],
+                    "sump_oil_fraction": res.sump_oil_fraction})
+    meas = np.array([o["measured_l_min"] for o in out])
+
+    def errors(key):
+        e = np.abs(np.array([o[key] for o in out]) / meas - 1.0)
+        return float(e.mean()), float(e.max())
+
+    result = {"rows": out, "assumptions": list(ASSUMPTIONS)}
+    result["mean_abs_rel_error"], result["max_abs_rel_error"] = errors("model_l_min")
+    for key, name in (("ideal_orifice_l_min", "ideal_orifice"), ("ge_formula_l_min", "ge_formula")):
+        result[f"{name}_mean_abs_rel_error"], result[f"{name}_max_abs_rel_error"] = errors(key)
+    return result
+
+
+def format_report(v: dict) -> str:
+    lines = ["Seed Step 1: GEJB200M-05 supply flow vs measured (Table 6.1), flows in l/min",
+             "  row  dp[MPa]  T[K]    speed[rad/s]  measured   model (err)       ideal orifice (err)"
+             "   GE formula (err)"]
+    for o in v["rows"]:
+        m = o["measured_l_min"]
+        cells = "".join(f"  {o[k]:8.2f} ({100 * (o[k] / m - 1):+5.1f}%)"
+                        for k in ("model_l_min", "ideal_orifice_l_min", "ge_formula_l_min"))
+        lines.append(f"  {o['row']:>3}  {o['pressure_MPa']:7.3f}  {o['temperature_K']:6.2f}  "
+                     f"{o['speed_rad_s']:12.4f}  {m:8.2f}{cells}")
+    lines.append(f"  mean |rel err|: model {100 * v['mean_abs_rel_error']:.2f} %, ideal orifice "
+                 f"{100 * v['ideal_orifice_mean_abs_rel_error']:.2f} %, GE formula "
+                 f"{100 * v['ge_formula_mean_abs_rel_error']:.2f} %")
+    lines.append(f"  max  |rel err|: model {100 * v['max_abs_rel_error']:.2f} %, ideal orifice "
+                 f"{100 * v['ideal_orifice_max_abs_rel_error']:.2f} %, GE formula "
+                 f"{100 * v['ge_formula_max_abs_rel_error']:.2f} %")
+    lines.append("  no parameter calibrated on these rows; assumptions:")
+    lines += [f"  - {a}" for a in v["assumptions"]]
+    return "\n".join(lines)
+
+
+def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
+    """Flow vs supply pressure at the design (~50 C) and high (~65 C) temperature, like seed
+    Figs 7.11-7.12: measured points, the full model along a pressure sweep, both formulas."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = v["rows"]
+    temps = np.array([o["temperature_K"] for o in rows])
+    groups = [g for g in (temps < 330.0, temps >= 330.0) if g.any()]
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    for ax, g in zip(axes[0], groups):
+        sel = [o for o, k in zip(rows, g) if k]
+        T = float(np.mean([o["temperature_K"] for o in sel]))
+        w = float(np.mean([o["speed_rad_s"] for o in sel]))
+        p = np.linspace(0.1, 1.2, n_sweep)
+        model = [solve_static(row_case(FlowRow("", x, w, T, 1.0))).supply_flow_m3_s * 6e4 for x in p]
+        ideal, ge = lumped_flows(p * 1e6)
+        ax.plot(p, model, "-", label="full model (sumps)")
+        ax.plot(p, ideal * 6e4, "--", label="ideal orifice")
+        ax.plot(p, ge * 6e4, ":", label="GE formula")
+        ax.plot([o["pressure_MPa"] for o in sel], [o["measured_l_min"] for o in sel], "ko",
+                label="measured (Table 6.1)")
+        ax.set_xlabel("supply pressure drop [MPa]")
+        ax.set_ylabel("bearing flow [l/min]")
+        ax.set_title(f"T = {T - 273.15:.1f} C, {w:.0f} rad/s")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / "flow_rates.png", dpi=120)
+    plt.close(fig)
+    return out / "flow_rates.png"

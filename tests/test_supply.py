@@ -1,0 +1,159 @@
+"""Supply sumps: flow laws, static mass balance, starvation, transients against the static
+solution and against the analytic (linearised) sump response."""
+
+import copy
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from fullmodel import make_case, solve_static
+from fullmodel.dynamics import RotorFraction, _Model, simulate
+from fullmodel.static import build_bearing
+from fullmodel.supply import SumpNetwork, leakage_flow, orifice_flow
+from fullmodel.validation import STEP1_CASE
+
+COARSE = {"n_theta": 16, "n_z": 6}
+
+
+def step1(**sections):
+    d = copy.deepcopy(STEP1_CASE)
+    for sec, upd in sections.items():
+        d.setdefault(sec, {}).update(upd)
+    return make_case(d)
+
+
+def test_flow_laws_tend_to_the_square_root_and_are_smooth_at_zero():
+    k = 1e-5 * np.sqrt(2 / 880.0)
+    dp = np.array([1e5, 1e6, 1e7])  # >= 1000 x the 100 Pa smoothing
+    for law in (orifice_flow, leakage_flow):
+        q, dq = law(dp, 1e-5, 880.0, 100.0)
+        np.testing.assert_allclose(q, k * np.sqrt(dp), rtol=1e-6)
+        np.testing.assert_allclose(dq, 0.5 * k / np.sqrt(dp), rtol=1e-5)
+    # the orifice law is odd and has a finite slope through zero
+    q, dq = orifice_flow(np.array([-50.0, 0.0, 50.0]), 1e-5, 880.0, 100.0)
+    assert q[0] == pytest.approx(-q[2]) and q[1] == 0 and np.isfinite(dq).all() and dq[1] > 0
+    # leakage: exactly zero at and below the environment, C1 through zero (slope 0 from above)
+    q, dq = leakage_flow(np.array([-1e5, -1.0, 0.0]), 1e-5, 880.0, 100.0)
+    assert np.all(q == 0) and np.all(dq == 0)
+    h = 1e-6
+    q, dq = leakage_flow(np.array([h]), 1e-5, 880.0, 100.0)
+    assert dq[0] < 1e-6 * k and q[0] < 1e-9 * k
+
+
+@pytest.mark.parametrize("rows", [{"supply_pressure_Pa": 5e5},  # pressurised sumps
+                                  {"supply_pressure_Pa": 2e5}])  # one sump drained: starved pad
+def test_static_sump_mass_balance_closes(rows):
+    c = step1(supply=rows, operating={"temperature_C": 63.2})
+    r = solve_static(c)
+    f = r.equilibrium.sump_flows
+    q_supply = r.supply_flow_m3_s
+    assert np.abs(f.net).max() < 1e-9 * q_supply
+    # bearing as a whole: what the orifices deliver leaves through the sump and pad sides
+    assert abs(q_supply - r.leakage_flow_m3_s - r.flow_side_m3_s) < 1e-9 * q_supply
+    assert all(abs(p.flow_in_m3_s - p.flow_out_m3_s - p.flow_left_m3_s - p.flow_right_m3_s)
+               < 1e-12 * q_supply for p in r.pads)
+
+
+def test_drained_sump_has_no_leakage_and_starves_its_pad():
+    r = solve_static(step1(supply={"supply_pressure_Pa": 2e5}, operating={"temperature_C": 63.2}))
+    p = np.array(r.sump_pressure_Pa)
+    theta = np.array(r.sump_oil_fraction)
+    starved = theta < 1
+    assert starved.any() and np.all(p[starved] == 0.0)  # held at the environment pressure
+    assert np.all(np.array(r.sump_leakage_flow_m3_s)[p <= 0] == 0.0)
+    assert np.all(np.array(r.sump_leakage_flow_m3_s)[p > 1e3] > 0)
+    # a starved sump lets through the orifice flow of the full pressure drop
+    sup = r.bearing and make_case(copy.deepcopy(STEP1_CASE)).supply
+    q_full = sup.orifice_CdA * np.sqrt(2 * 2e5 / sup.density_kg_m3)
+    np.testing.assert_allclose(np.array(r.sump_orifice_flow_m3_s)[starved], q_full, rtol=1e-5)
+
+
+def test_model_jacobian_matches_finite_differences():
+    c = step1(solver=COARSE)
+    b = build_bearing(c)
+    net = SumpNetwork(b, c.supply)
+    applied = np.zeros(b.n_coords)
+    applied[:2] = c.operating.load_N
+    m = _Model(b, net, RotorFraction(100.0, 4.0, 420.0), applied, lambda t: 5e5, None)
+    st = solve_static(c)
+    x = st.equilibrium.coords
+    y = np.concatenate([x[m.dyn] * (1 + 1e-3), 1e-4 * np.arange(1, m.n_d + 1) * 1e-3,
+                        st.equilibrium.sump_state * 1.01])
+    J = m.jac(0.0, y)
+    f0 = m.rhs(0.0, y)
+    warm = m.warm
+    fd = np.zeros_like(J)
+    for k in range(y.size):
+        h = 1e-7 * max(abs(y[k]), 1e-6 if k < 2 * m.n_d else 1.0)
+        yp, ym = y.copy(), y.copy()
+        yp[k] += h
+        ym[k] -= h
+        m.warm = warm
+        fp = m.rhs(0.0, yp)
+        m.warm = warm
+        fm = m.rhs(0.0, ym)
+        fd[:, k] = (fp - fm) / (2 * h)
+    scale = np.abs(fd).max(axis=1, keepdims=True)
+    assert f0.shape == y.shape
+    assert np.all(np.abs(J - fd) <= 1e-4 * scale + 1e-12)
+
+
+def test_cold_start_transient_settles_on_the_static_solution():
+    c = step1(solver=COARSE)
+    b = build_bearing(c)
+    applied = np.zeros(b.n_coords)
+    applied[:2] = c.operating.load_N
+    tr = simulate(b, RotorFraction(100.0, 4.0, 420.0), applied, 5.0,
+                  network=SumpNetwork(b, c.supply))
+    st = solve_static(c)
+    assert tr.status == "ok"
+    Cb = c.geometry.clearance_m
+    assert np.abs(tr.coords[-1, :2] - st.journal_position_m).max() < 1e-3 * Cb
+    assert np.abs(tr.coords[-1, 4::2] - st.pad_tilt_rad).max() < 1e-3 * Cb / 0.08
+    assert abs(tr.supply_flow_m3_s[-1] / st.supply_flow_m3_s - 1) < 1e-3
+    np.testing.assert_allclose(tr.sump_pressure_Pa[-1], st.sump_pressure_Pa, rtol=1e-3)
+    # it did start cold: centred journal, sumps at the environment (within the smoothing)
+    assert np.all(tr.coords[0, :2] == 0) and np.all(tr.sump_pressure_Pa[0] <= 25.0)
+
+
+def test_sump_pressure_step_follows_the_linearised_analytic_response():
+    """Rigid journal held in place, fixed pads: after a small supply-pressure step the sump
+    states follow s_inf + expm(A t)(s_0 - s_inf), A = (beta / V) d(net)/ds (finite differences
+    of steady film solves, independent of the code's own Jacobian)."""
+    d = copy.deepcopy(STEP1_CASE)
+    d["bearing"].update(kind="fixed_pad")
+    del d["bearing"]["pad_inertia_kg_m2"]
+    d["solver"] = dict(COARSE)
+    c = make_case(d)
+    st = solve_static(c)
+    b, x = st.bearing, st.equilibrium.coords
+    net = SumpNetwork(b, c.supply)
+    p0, p1 = 5e5, 5e5 * 1.01
+
+    def net_flow(s, ps):
+        sols = b.solve_films(x, edges=net.edges(s)[0])
+        return net.flows(sols, s, ps).net
+
+    s0 = st.equilibrium.sump_state
+    # new equilibrium of the sumps at p1 (Newton on the finite-difference Jacobian)
+    G = np.zeros((net.n, net.n))
+    for k in range(net.n):
+        e = np.zeros(net.n)
+        e[k] = 1.0
+        G[:, k] = (net_flow(s0 + e, p1) - net_flow(s0 - e, p1)) / 2
+    s_inf = s0.copy()
+    for _ in range(6):
+        s_inf = s_inf - np.linalg.solve(G, net_flow(s_inf, p1))
+    A = G / c.supply.capacitance_m3_Pa
+    held = lambda t: (x[:4], np.zeros(4))  # noqa: E731
+    tr = simulate(b, RotorFraction(1.0), np.zeros(b.n_coords), 8.0 / np.abs(np.linalg.eigvals(A)).min(),
+                  network=net, supply_pressure=lambda t: p1, journal_motion=held, coords0=x,
+                  sump0=s0, rtol=1e-6)
+    assert tr.status == "ok"
+    analytic = np.array([s_inf + expm(A * t) @ (s0 - s_inf) for t in tr.t_s])
+    step = np.abs(s_inf - s0).max()
+    assert step > 100.0  # a visible step (Pa)
+    assert np.abs(tr.sump_pressure_Pa - analytic).max() < 1e-2 * step  # 1.8e-3 measured
+    # time constant check: halfway through the slowest mode the analytic and simulated agree
+    assert np.abs(tr.sump_pressure_Pa[-1] - s_inf).max() < 1e-2 * step
