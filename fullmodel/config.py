@@ -227,14 +227,14 @@ def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> Tra
     out = TransientSettings(
         t_end_s=_num(t, "t_end_s", s, 0.0, 1e6, default=d.t_end_s),
         rtol=_num(t, "rtol", s, 1e-10, 0.1, default=d.rtol),
-        max_step_s=_num(t, "max_step_s", s, 0.0, default=d.max_step_s),
+        max_step_s=(_num(t, "max_step_s", s, 0.0) if "max_step_s" in t else d.max_step_s),
         start=_choice(t, "start", s, ("cold", "static"), d.start),
         supply_pressure_schedule=sched, journal=journal,
-        orbit_center_m=_vector(t, "orbit_center_m", s, 2, d.orbit_center_m),
-        orbit_amplitude_m=_vector(t, "orbit_amplitude_m", s, 2, d.orbit_amplitude_m),
+        orbit_center_m=_vector(t, "orbit_center_m", s, 2, list(d.orbit_center_m)),
+        orbit_amplitude_m=_vector(t, "orbit_amplitude_m", s, 2, list(d.orbit_amplitude_m)),
         orbit_frequency_Hz=_num(t, "orbit_frequency_Hz", s, 0.0, 1e6, lo_ok=True, default=0.0),
-        step_from_m=_vector(t, "step_from_m", s, 2, d.step_from_m),
-        step_to_m=_vector(t, "step_to_m", s, 2, d.step_to_m),
+        step_from_m=_vector(t, "step_from_m", s, 2, list(d.step_from_m)),
+        step_to_m=_vector(t, "step_to_m", s, 2, list(d.step_to_m)),
         step_time_s=_num(t, "step_time_s", s, 0.0, lo_ok=True, default=0.0),
         step_ramp_s=_num(t, "step_ramp_s", s, 0.0, default=d.step_ramp_s))
     for key in ("orbit_center_m", "orbit_amplitude_m", "step_from_m", "step_to_m"):

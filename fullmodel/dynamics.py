@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -68,7 +68,7 @@ class Transient:
     n_rhs: int
     n_jac: int
     wall_s: float
-    clearance_m: float = field(repr=False, default=0.0)
+    n_states: int
 
     def table(self) -> dict[str, np.ndarray]:
         """Flat columns (SI) for CSV / JSON export."""
@@ -282,4 +282,4 @@ def _series(model, ts, ys, status, wall) -> Transient:
             f = model.net.flows(sols, s, ps[k])
             sp[k], so[k], qs[k], ql[k] = f.pressure, f.oil_fraction, f.orifice.sum(), f.leakage.sum()
     return Transient(ts, coords, rates, sp, so, ps, qs, ql, qside, force, hmin, power, status,
-                     model.n_rhs, model.n_jac, wall, b.geometry.clearance_m)
+                     model.n_rhs, model.n_jac, wall, ys.shape[1])

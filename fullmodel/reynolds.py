@@ -398,7 +398,7 @@ class PadFilm:
         on the inputs directly through the boundary-face fluxes.
         """
         g, c = self.grid, self.cond
-        lu, hf, K, hcw, dp, th_up, frac, hc, hdot = sol._lin
+        lu, hf, K, hcw, dp, th_up, frac, _, hdot = sol._lin
         n, full = g.n, sol.full
         cav_jfo = ~full if c.cavitation == "jfo" else np.zeros(n, bool)
         wall = (g.fa < 0) | (g.fb < 0)

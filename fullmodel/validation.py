@@ -30,7 +30,7 @@ STEP1_CASE = {
     "bearing": {"kind": "tilting_pad", "n_pads": 4, "journal_radius_m": 0.08, "length_m": 0.14,
                 "bearing_clearance_m": 2.54e-4, "pad_clearance_m": 3.71e-4, "pad_arc_deg": 74.0,
                 "pivot_offset": 41.0 / 74.0, "pivot_angles_deg": [-45.0, -135.0, -225.0, -315.0],
-                "pad_inertia_kg_m2": [1.13e-2, 9.24e-3]},
+                "pivot": "spherical", "pad_inertia_kg_m2": [1.13e-2, 9.24e-3]},
     "lubricant": {"grade": "ISO VG32"},
     "operating": {"speed_rpm": 3790.0, "load_N": [0.0, -981.0], "temperature_C": 50.44},
     "supply": {"supply_pressure_Pa": 5.0e5, "orifice_diameter_m": 0.004, "orifices_per_sump": 1,
@@ -48,6 +48,7 @@ ASSUMPTIONS = (
     "lubricant ISO VG32, Walther law through nu40 = 32 and nu100 = 5.4 cSt (the seed's property "
     "polynomials are not printed); isothermal film at the supply temperature",
     "density 880 kg/m3 (Table 7.2) in the orifice and leakage laws of the sumps",
+    "pad pitch inertia 9.24e-3 kg m2 (exponent unreadable in the OCR), spherical pivots",
     "one 4 mm supply hole per sump (Table 7.2: A0 = 5.0265e-5 m2 = 4 x pi 4^2/4 mm2), "
     "sump leakage area 1.1e-3 m2 and volume 1.54e-4 m3 per sump",
     "load = weight of the 100 kg rotor fraction, 981 N downward, between pivots "

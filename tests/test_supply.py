@@ -129,7 +129,7 @@ def test_sump_pressure_step_follows_the_linearised_analytic_response():
     st = solve_static(c)
     b, x = st.bearing, st.equilibrium.coords
     net = SumpNetwork(b, c.supply)
-    p0, p1 = 5e5, 5e5 * 1.01
+    p1 = 1.01 * c.supply.supply_pressure_Pa  # the static solve was at 5e5 Pa
 
     def net_flow(s, ps):
         sols = b.solve_films(x, edges=net.edges(s)[0])

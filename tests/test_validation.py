@@ -1,0 +1,108 @@
+"""Seed Step 1: supply flow of the GEJB200M-05 bearing against the measured Table 6.1, and
+the command that prints it."""
+
+import copy
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fullmodel.cli import main
+from fullmodel.validation import STEP1_CASE, default_data, read_rows, validate_flow_rates
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gejb200m05_step1.toml"
+
+
+@pytest.fixture(scope="module")
+def report():
+    return validate_flow_rates(read_rows(default_data()))
+
+
+def test_bundled_example_is_the_validated_case():
+    with open(EXAMPLE, "rb") as fh:
+        ex = tomllib.load(fh)
+    for sec, table in STEP1_CASE.items():
+        for key, value in table.items():
+            if isinstance(value, str):
+                assert ex[sec][key] == value, f"{sec}.{key}"
+            else:
+                np.testing.assert_allclose(ex[sec][key], value, rtol=1e-12, err_msg=f"{sec}.{key}")
+
+
+def test_model_beats_both_lumped_formulas_on_the_measured_flows(report):
+    """The seed's claim: the bearing coupled to its sumps predicts the flow better than the
+    lumped formulas (here 5.9 % mean against 8.4 % and 8.1 %)."""
+    assert len(report["rows"]) == 12
+    assert report["mean_abs_rel_error"] < report["ideal_orifice_mean_abs_rel_error"]
+    assert report["mean_abs_rel_error"] < report["ge_formula_mean_abs_rel_error"]
+    assert report["max_abs_rel_error"] < report["ideal_orifice_max_abs_rel_error"]
+    # the issue quotes about 8 % mean for the ideal orifice on these rows
+    assert 0.07 < report["ideal_orifice_mean_abs_rel_error"] < 0.09
+
+
+@pytest.mark.xfail(strict=True, reason="target missed: mean 5.9 %, max 9.5 % with the seed's "
+                   "parameters as printed (see README, Step-1 validation)")
+def test_flow_rate_target_of_the_issue(report):
+    assert report["mean_abs_rel_error"] <= 0.02 and report["max_abs_rel_error"] <= 0.05
+
+
+def test_flow_grows_with_supply_pressure_and_speed_does_not_matter(report):
+    rows = sorted(report["rows"], key=lambda o: (o["temperature_K"] > 330, o["pressure_MPa"]))
+    for a, b in zip(rows, rows[1:]):
+        if (a["temperature_K"] > 330) == (b["temperature_K"] > 330) and \
+                b["pressure_MPa"] > a["pressure_MPa"]:
+            assert b["model_l_min"] > a["model_l_min"]
+    # rows 1 and 19: same pressure and temperature, speeds 396.9 / 399.3 rad/s
+    r1, r19 = (next(o for o in report["rows"] if o["row"] == k) for k in ("1", "19"))
+    assert r19["model_l_min"] == pytest.approx(r1["model_l_min"], rel=2e-3)
+
+
+def test_validate_command_json_and_bad_data(tmp_path, capsys):
+    data = tmp_path / "two.csv"
+    data.write_text("row,pressure_MPa,speed_rad_s,temperature_K,flow_l_min\n"
+                    "a,0.5,396.9,323.6,62.8\nb,1.1,396.8,336.4,93.0\n")
+    assert main(["validate", "flow-rates", "--data", str(data), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["row"] for r in out["rows"]] == ["a", "b"]
+    assert set(out["rows"][0]) == {"row", "measured_l_min", "model_l_min", "ideal_orifice_l_min",
+                                   "ge_formula_l_min"}
+    errs = [abs(r["model_l_min"] / r["measured_l_min"] - 1) for r in out["rows"]]
+    assert out["mean_abs_rel_error"] == pytest.approx(np.mean(errs))
+    assert out["max_abs_rel_error"] == pytest.approx(max(errs))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("row,pressure_MPa,speed_rad_s,temperature_K,flow_l_min\n1,-0.5,396,323,60\n")
+    assert main(["validate", "flow-rates", "--data", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "pressure_MPa" in err and "(0, 100]" in err and len(err.splitlines()) == 1
+    missing = tmp_path / "cols.csv"
+    missing.write_text("row,pressure\n1,0.5\n")
+    assert main(["validate", "flow-rates", "--data", str(missing)]) == 2
+    assert "missing column" in capsys.readouterr().err
+
+
+def test_transient_command_writes_series_and_rejects_bad_input(tmp_path, capsys):
+    with open(EXAMPLE, "rb") as fh:
+        d = tomllib.load(fh)
+    d = copy.deepcopy(d)
+    d["solver"] = {"n_theta": 12, "n_z": 4}
+    d["transient"]["t_end_s"] = 0.05
+    lines = []
+    for sec, table in d.items():
+        lines.append(f"[{sec}]")
+        lines += [f"{k} = {json.dumps(v)}" for k, v in table.items()]
+    cfg = tmp_path / "case.toml"
+    cfg.write_text("\n".join(lines))
+    csv_path = tmp_path / "series.csv"
+    assert main(["transient", str(cfg), "--csv", str(csv_path)]) == 0
+    header, *rows = csv_path.read_text().splitlines()
+    cols = header.split(",")
+    assert cols[0] == "t_s" and "sump4_Pa" in cols and "supply_flow_m3_s" in cols
+    t = np.array([float(r.split(",")[0]) for r in rows])
+    assert t[0] == 0 and t[-1] == pytest.approx(0.05) and np.all(np.diff(t) > 0)
+    capsys.readouterr()
+    cfg.write_text(cfg.read_text().replace('start = "cold"', 'start = "warm"'))
+    assert main(["transient", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "transient.start" in err and "cold, static" in err
