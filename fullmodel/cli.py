@@ -2,7 +2,7 @@
 
     tpjb solve CONFIG.toml [--json] [--plot DIR]
     tpjb transient CONFIG.toml [--t-end S] [--csv FILE] [--json] [--plot DIR]
-    tpjb validate flow-rates [--data FILE] [--json] [--plot DIR]
+    tpjb validate flow-rates [--data FILE] [--json] [--plot DIR] [--calibrate P --rows R,..]
 
 Exit codes: 0 success, 2 bad input (one line naming the field), 3 numerical failure (no
 equilibrium or no convergence, with the last residual).
@@ -36,8 +36,19 @@ def format_table(r) -> str:
         f"  flow out of the sides   {r.flow_side_m3_s * 6e4:.4f} l/min",
         f"  Newton iterations       {r.iterations} (scaled residual {r.residual:.1e}), "
         f"{r.solve_time_s * 1e3:.1f} ms",
-        "  pad  pivot[deg]  tilt[mrad]  h_min[um]  p_max[MPa]  Q_in[l/min]  Q_side[l/min]",
     ]
+    if r.sump_pressure_Pa is not None:
+        lines += [
+            f"  supply pressure         {r.supply_pressure_Pa / 1e6:.4f} MPa (gauge)",
+            f"  supply flow (orifices)  {r.supply_flow_m3_s * 6e4:.4f} l/min",
+            f"  sump leakage            {r.leakage_flow_m3_s * 6e4:.4f} l/min",
+            "  sump  p[kPa]   oil fraction  Q_orifice[l/min]  Q_leak[l/min]  (sump i feeds pad i)",
+        ]
+        lines += [f"  {j + 1:4d}  {p / 1e3:7.2f}  {th:12.4f}  {qo * 6e4:16.4f}  {ql * 6e4:13.4f}"
+                  for j, (p, th, qo, ql) in enumerate(zip(
+                      r.sump_pressure_Pa, r.sump_oil_fraction, r.sump_orifice_flow_m3_s,
+                      r.sump_leakage_flow_m3_s))]
+    lines.append("  pad  pivot[deg]  tilt[mrad]  h_min[um]  p_max[MPa]  Q_in[l/min]  Q_side[l/min]")
     for i, p in enumerate(r.pads):
         lines.append(f"  {i + 1:3d}  {p.pivot_deg:10.2f}  {p.tilt_rad * 1e3:10.4f}  "
                      f"{p.min_film_m * 1e6:9.3f}  {p.max_pressure_Pa / 1e6:10.4f}  "
@@ -116,7 +127,11 @@ def _validate(args) -> int:
                              validate_flow_rates)
 
     rows = read_rows(args.data or default_data())
-    v = validate_flow_rates(rows)
+    if (args.calibrate is None) != (args.rows is None):
+        raise ConfigError("--calibrate and --rows: give both or neither")
+    calibration = None if args.calibrate is None else (
+        args.calibrate, [k.strip() for k in args.rows.split(",") if k.strip()])
+    v = validate_flow_rates(rows, calibration)
     if args.json:
         keep = ("row", "measured_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min")
         out = {"rows": [{k: o[k] for k in keep} for o in v["rows"]]}
@@ -150,6 +165,9 @@ def main(argv=None) -> int:
                     "(row, pressure_MPa, speed_rad_s, temperature_K, flow_l_min)")
     pv.add_argument("--json", action="store_true", help="print the comparison as JSON")
     pv.add_argument("--plot", metavar="DIR", help="write flow_rates.png into DIR")
+    pv.add_argument("--calibrate", metavar="PARAM", help="fit one global parameter first "
+                    "(orifice_Cd or leakage_Cd; reported as calibrated, off by default)")
+    pv.add_argument("--rows", metavar="R1,R2,..", help="rows to calibrate on (with --calibrate)")
     pv.set_defaults(run=_validate)
     args = parser.parse_args(argv)
     if getattr(args, "t_end", None) is not None and args.t_end <= 0:

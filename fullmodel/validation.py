@@ -7,7 +7,9 @@ the sum of the orifice flows into the sumps (seed eq 6.1). Side by side: the ide
 the printout, m3/s inside.
 
 Parameters are the seed's as printed; what the seed does not print is an explicit assumption,
-listed in ``ASSUMPTIONS`` and printed with every run. Nothing is calibrated on the data.
+listed in ``ASSUMPTIONS`` and printed with every run. Nothing is calibrated on the data,
+unless asked: ``calibrate`` fits one named global parameter (a supply-orifice or leakage flow
+coefficient) on named rows, and the report then gives the errors of the other rows apart.
 """
 
 from __future__ import annotations
@@ -59,6 +61,7 @@ ASSUMPTIONS = (
     "GE formula: " + GE_FORMULA_READING,
 )
 
+CALIBRATABLE = {"orifice_Cd": (0.3, 1.0), "leakage_Cd": (1e-4, 0.5)}  # [supply] keys, bounds
 COLUMNS = ("row", "pressure_MPa", "speed_rad_s", "temperature_K", "flow_l_min")
 
 
@@ -105,8 +108,10 @@ def read_rows(path) -> list[FlowRow]:
     return rows
 
 
-def row_case(row: FlowRow, base: dict | None = None) -> Case:
-    d = {k: dict(v) for k, v in (base or STEP1_CASE).items()}
+def row_case(row: FlowRow, supply: dict | None = None) -> Case:
+    """The Step-1 case at one measured point; ``supply`` overrides ``[supply]`` keys."""
+    d = {k: dict(v) for k, v in STEP1_CASE.items()}
+    d["supply"].update(supply or {})
     d["operating"]["speed_rpm"] = row.speed_rad_s * 30.0 / math.pi
     d["operating"]["temperature_C"] = row.temperature_K - 273.15
     d["supply"]["supply_pressure_Pa"] = row.pressure_MPa * 1e6
@@ -121,12 +126,43 @@ def lumped_flows(dp_Pa):
     return ideal, ge
 
 
-def validate_flow_rates(rows: list[FlowRow]) -> dict:
+def model_flow_l_min(row: FlowRow, supply: dict | None = None) -> float:
+    return solve_static(row_case(row, supply)).supply_flow_m3_s * 6e4
+
+
+def calibrate(rows: list[FlowRow], parameter: str, on_rows: list[str]) -> float:
+    """Value of one ``[supply]`` flow coefficient minimising the squared relative flow errors
+    of the rows named ``on_rows`` (bounded scalar search)."""
+    from scipy.optimize import minimize_scalar
+
+    if parameter not in CALIBRATABLE:
+        raise ConfigError(f"--calibrate: must be one of {', '.join(CALIBRATABLE)}, got {parameter!r}")
+    names = [r.row for r in rows]
+    unknown = [k for k in on_rows if k not in names]
+    if unknown or not on_rows:
+        raise ConfigError(f"--rows: must name rows of the data ({', '.join(names)}), "
+                          f"got {', '.join(on_rows) or 'none'}")
+    cal = [r for r in rows if r.row in on_rows]
+
+    def cost(v):
+        return sum((model_flow_l_min(r, {parameter: v}) / r.flow_l_min - 1.0) ** 2 for r in cal)
+
+    lo, hi = CALIBRATABLE[parameter]
+    return float(minimize_scalar(cost, bounds=(lo, hi), method="bounded",
+                                 options={"xatol": 1e-5}).x)
+
+
+def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] | None = None) -> dict:
     """Per row: measured, full-model, ideal-orifice and GE flows [l/min]; mean / max absolute
-    relative errors (fractions) of each against the measurements."""
+    relative errors (fractions) of each against the measurements. ``calibration = (parameter,
+    row names)`` first fits that parameter on those rows (see ``calibrate``)."""
+    supply, cal_rows = {}, []
+    if calibration is not None:
+        parameter, cal_rows = calibration
+        supply = {parameter: calibrate(rows, parameter, cal_rows)}
     out = []
     for r in rows:
-        res = solve_static(row_case(r))
+        res = solve_static(row_case(r, supply))
         ideal, ge = lumped_flows(r.pressure_MPa * 1e6)
         out.append({"row": r.row, "pressure_MPa": r.pressure_MPa, "temperature_K": r.temperature_K,
                     "speed_rad_s": r.speed_rad_s, "measured_l_min": r.flow_l_min,
@@ -144,6 +180,15 @@ def validate_flow_rates(rows: list[FlowRow]) -> dict:
     result["mean_abs_rel_error"], result["max_abs_rel_error"] = errors("model_l_min")
     for key, name in (("ideal_orifice_l_min", "ideal_orifice"), ("ge_formula_l_min", "ge_formula")):
         result[f"{name}_mean_abs_rel_error"], result[f"{name}_max_abs_rel_error"] = errors(key)
+    if calibration is not None:
+        held = [o for o in out if o["row"] not in cal_rows]
+        e = np.abs([o["model_l_min"] / o["measured_l_min"] - 1.0 for o in held])
+        (name, value), = supply.items()
+        result["calibration"] = {
+            "parameter": name, "value": value, "seed_value": STEP1_CASE["supply"][name],
+            "rows": list(cal_rows), "held_out_rows": [o["row"] for o in held],
+            "held_out_mean_abs_rel_error": float(e.mean()) if e.size else None,
+            "held_out_max_abs_rel_error": float(e.max()) if e.size else None}
     return result
 
 
@@ -163,7 +208,17 @@ def format_report(v: dict) -> str:
     lines.append(f"  max  |rel err|: model {100 * v['max_abs_rel_error']:.2f} %, ideal orifice "
                  f"{100 * v['ideal_orifice_max_abs_rel_error']:.2f} %, GE formula "
                  f"{100 * v['ge_formula_max_abs_rel_error']:.2f} %")
-    lines.append("  no parameter calibrated on these rows; assumptions:")
+    cal = v.get("calibration")
+    if cal is None:
+        lines.append("  no parameter calibrated on these rows; assumptions:")
+    else:
+        held = ("no rows held out" if cal["held_out_mean_abs_rel_error"] is None else
+                f"held-out rows {', '.join(cal['held_out_rows'])}: mean "
+                f"{100 * cal['held_out_mean_abs_rel_error']:.2f} %, max "
+                f"{100 * cal['held_out_max_abs_rel_error']:.2f} %")
+        lines.append(f"  CALIBRATED: {cal['parameter']} = {cal['value']:.5g} (seed "
+                     f"{cal['seed_value']:g}) on rows {', '.join(cal['rows'])}; {held}")
+        lines.append("  assumptions:")
     lines += [f"  - {a}" for a in v["assumptions"]]
     return "\n".join(lines)
 
@@ -185,9 +240,12 @@ def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
         T = float(np.mean([o["temperature_K"] for o in sel]))
         w = float(np.mean([o["speed_rad_s"] for o in sel]))
         p = np.linspace(0.1, 1.2, n_sweep)
-        model = [solve_static(row_case(FlowRow("", x, w, T, 1.0))).supply_flow_m3_s * 6e4 for x in p]
+        cal = v.get("calibration")
+        supply = None if cal is None else {cal["parameter"]: cal["value"]}
+        model = [model_flow_l_min(FlowRow("", x, w, T, 1.0), supply) for x in p]
         ideal, ge = lumped_flows(p * 1e6)
-        ax.plot(p, model, "-", label="full model (sumps)")
+        ax.plot(p, model, "-", label="full model (sumps)" + ("" if cal is None else
+                                                               f", {cal['parameter']} calibrated"))
         ax.plot(p, ideal * 6e4, "--", label="ideal orifice")
         ax.plot(p, ge * 6e4, ":", label="GE formula")
         ax.plot([o["pressure_MPa"] for o in sel], [o["measured_l_min"] for o in sel], "ko",

@@ -103,3 +103,30 @@ def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 3 and "Traceback" not in p.stderr
     assert "min_film_m" in p.stderr or "residual" in p.stderr
+
+
+SUPPLY = {"supply_pressure_Pa": 5e5, "orifice_diameter_m": 0.004, "leakage_area_m2": 1.1e-3,
+          "leakage_Cd": 0.0178, "sump_volume_m3": 1.5e-4}
+BAD_SUPPLY = [
+    ({"supply": {"orifice_Cd": 1.5}}, "supply.orifice_Cd"),
+    ({"supply": {"leakage_Cd": None}}, "supply.leakage_Cd"),
+    ({"supply": {"supply_pressure_Pa": -1.0}}, "supply.supply_pressure_Pa"),
+    ({"supply": {"orifices_per_sump": 0}}, "supply.orifices_per_sump"),
+    ({"operating": {"sump_pressure_Pa": 1e4}}, "operating.sump_pressure_Pa"),
+    ({"transient": {"start": "warm"}}, "transient.start"),
+    ({"transient": {"journal": "orbit", "orbit_center_m": [0.0, -5e-5],
+                    "orbit_amplitude_m": [3e-5, 3e-5]}}, "transient.orbit_amplitude_m"),
+    ({"transient": {"supply_pressure_schedule": [[1.0, 5e5], [0.5, 4e5]]}},
+     "transient.supply_pressure_schedule"),
+    ({"rotor_fraction": {"mass_kg": 0.0}}, "rotor_fraction.mass_kg"),
+    ({"transient": {"dt": 1.0}}, "dt"),
+]
+
+
+@pytest.mark.parametrize("upd, field", BAD_SUPPLY)
+def test_bad_supply_and_transient_input_names_the_field(upd, field):
+    d = case_dict(supply=SUPPLY, transient={}, rotor_fraction={"mass_kg": 100.0})
+    with pytest.raises(ConfigError) as err:
+        make_case(_apply(d, upd))
+    msg = str(err.value)
+    assert field in msg and "\n" not in msg

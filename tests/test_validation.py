@@ -106,3 +106,24 @@ def test_transient_command_writes_series_and_rejects_bad_input(tmp_path, capsys)
     assert main(["transient", str(cfg)]) == 2
     err = capsys.readouterr().err
     assert "transient.start" in err and "cold, static" in err
+
+
+def test_calibration_recovers_a_known_coefficient_and_is_reported(tmp_path, capsys):
+    from fullmodel.validation import FlowRow, calibrate, model_flow_l_min
+
+    rows = [FlowRow(k, p, 397.0, 330.0, 1.0) for k, p in (("a", 0.3), ("b", 0.9))]
+    rows = [FlowRow(r.row, r.pressure_MPa, r.speed_rad_s, r.temperature_K,
+                    model_flow_l_min(r, {"orifice_Cd": 0.62})) for r in rows]
+    assert calibrate(rows, "orifice_Cd", ["a"]) == pytest.approx(0.62, abs=1e-4)
+    data = tmp_path / "d.csv"
+    data.write_text("row,pressure_MPa,speed_rad_s,temperature_K,flow_l_min\n"
+                    + "".join(f"{r.row},{r.pressure_MPa},{r.speed_rad_s},{r.temperature_K},"
+                              f"{r.flow_l_min}\n" for r in rows))
+    assert main(["validate", "flow-rates", "--data", str(data), "--json",
+                 "--calibrate", "orifice_Cd", "--rows", "a"]) == 0
+    cal = json.loads(capsys.readouterr().out)["calibration"]
+    assert cal["parameter"] == "orifice_Cd" and cal["rows"] == ["a"] and cal["held_out_rows"] == ["b"]
+    assert cal["held_out_max_abs_rel_error"] < 1e-3  # the other row follows
+    assert main(["validate", "flow-rates", "--data", str(data), "--calibrate", "orifice_Cd",
+                 "--rows", "zz"]) == 2
+    assert "--rows" in capsys.readouterr().err
