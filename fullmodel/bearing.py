@@ -92,6 +92,10 @@ class Bearing:
             F[N_JOURNAL + 2 * i:N_JOURNAL + 2 * i + 2] = s.generalized_force[N_JOURNAL:]
         return F
 
+    def force_jacobian(self, sols: list[PadSolution]) -> np.ndarray:
+        """dF/dcoords only (n_coords square): the cheap part of ``tangent``."""
+        return self._assemble([f.tangent(s, forces_only=True) for f, s in zip(self.films, sols)])
+
     def tangent(self, sols: list[PadSolution]) -> BearingTangent:
         """Exact derivatives of film forces and pad flows at fixed cavitation sets."""
         n, npad = self.n_coords, len(self.films)

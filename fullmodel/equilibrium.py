@@ -125,11 +125,11 @@ class _System:
         return sols, r
 
     def jacobian(self, sols, p):
-        T = self.bearing.tangent(sols)
         f, s, rs = self.free, self.s, self.rscale
-        J = T.F_q[np.ix_(f, f)] * s[f][None, :] / rs[f][:, None]
         if not self.n_s:
-            return J
+            return self.bearing.force_jacobian(sols)[np.ix_(f, f)] * s[f][None, :] / rs[f][:, None]
+        T = self.bearing.tangent(sols)
+        J = T.F_q[np.ix_(f, f)] * s[f][None, :] / rs[f][:, None]
         _, D = self.net.edges(p)
         d_q, _, d_p, _ = self.net.net_derivatives(T, p, self.p_supply)
         ds = self._ds_dsigma(p)

@@ -250,6 +250,12 @@ class PadFilm:
         self.storage_coef = 2 * g.area / (self.U * g.clearance)  # scaled d(theta h)/dt weight
         self._lead = g.kind == 1
         self._trail = g.kind == 2
+        # per boundary kind: its faces, their cell, the flux sign of the wall gradient
+        self._walls_of = {}
+        for kind in (1, 2, 3, 4):
+            f = np.flatnonzero(g.kind == kind)
+            self._walls_of[kind] = (f, np.where(g.fa[f] >= 0, g.fa[f], g.fb[f]),
+                                    np.where(g.fb[f] < 0, 1.0, -1.0))
 
     def _walls(self, edges):
         """Scaled wall pressure on every face (0 on inner faces) for (p_leading, p_trailing)."""
@@ -388,23 +394,25 @@ class PadFilm:
             _lin=(lu, hf, K, hcw, dp, th_up, frac, hc, hdot))
 
     # -- linearisation ------------------------------------------------------------------
-    def tangent(self, sol: PadSolution) -> np.ndarray:
+    def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
         """Exact derivative (11 x 15) of the film outputs at fixed cavitation set.
 
         Rows ``TANGENT_OUTPUTS``: the 6 generalised forces, then Q_in, Q_out, Q_left, Q_right
         and the storage rate [m3/s]. Columns ``TANGENT_INPUTS``: the 6 pad coordinates, their
         6 rates, the two edge pressures [Pa] and the inlet oil fraction. The film unknowns
         follow from ``M du = -dR``, reusing the converged factorisation; the flows also depend
-        on the inputs directly through the boundary-face fluxes.
+        on the inputs directly through the boundary-face fluxes. ``forces_only``: just the
+        6 x 6 force-coordinate block (what a static solve without sumps needs).
         """
         g, c = self.grid, self.cond
         lu, hf, K, hcw, dp, th_up, frac, _, hdot = sol._lin
         n, full = g.n, sol.full
-        cav_jfo = ~full if c.cavitation == "jfo" else np.zeros(n, bool)
-        wall = (g.fa < 0) | (g.fb < 0)
-        side = np.where(g.fb < 0, 1.0, -1.0)  # flux sign of the wall gradient (see _face_flux)
-        ab = (g.alpha - g.beta) / self.P0  # d(dp)/d(p_wall) per Pa, up to the sign
         dflux_dh = (3 * (hf / g.clearance)**2 * g.geo * dp + g.couette_width * th_up) / g.clearance
+        dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
+        if forces_only:
+            return dQ_du @ -lu.solve(np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f)))
+        cav_jfo = ~full if c.cavitation == "jfo" else np.zeros(n, bool)
+        ab = (g.alpha - g.beta) / self.P0  # d(dp)/d(p_wall) per Pa, up to the sign
         dR = np.zeros((n, 15))
         dR[:, :6] = np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
         dR[:, 6:12] = (self.storage_coef * frac)[:, None] * g.g_c
@@ -415,25 +423,23 @@ class PadFilm:
 
         # outputs as functions of the unknowns u (pressure in full cells, 1 - theta in
         # JFO cavitated cells) and, directly, of the inputs
-        rows = {1: 6, 2: 7, 3: 8, 4: 9}
-        out_sign = {1: 1.0, 2: 1.0, 3: -1.0, 4: 1.0}
         dY_du = np.zeros((11, n))
-        dY_du[:6] = self.P0 * (g.g_c * (g.area * full)[:, None]).T
+        dY_du[:6] = dQ_du
         direct = np.zeros((11, 15))
-        for kind, row in rows.items():
-            f = np.flatnonzero(g.kind == kind)
-            w = self.S * out_sign[kind]
-            c1 = np.where(g.fa[f] >= 0, g.fa[f], g.fb[f])
-            np.add.at(dY_du[row], c1, w * side[f] * K[f] * g.alpha[f] * full[c1])
+        for kind, (row, sign) in enumerate(((6, 1.0), (7, 1.0), (8, -1.0), (9, 1.0)), start=1):
+            f, c1, side = self._walls_of[kind]
+            w = self.S * sign
+            wk = w * side * K[f]
+            np.add.at(dY_du[row], c1, wk * g.alpha[f] * full[c1])
             two = g.c2[f] >= 0
             c2 = g.c2[f][two]
-            np.add.at(dY_du[row], c2, -w * side[f][two] * K[f][two] * g.beta[f][two] * full[c2])
+            np.add.at(dY_du[row], c2, -wk[two] * g.beta[f][two] * full[c2])
             up = g.fa[f] >= 0
             ca = g.fa[f][up]
             np.add.at(dY_du[row], ca, -w * hcw[f][up] * cav_jfo[ca])
             direct[row, :6] = w * dflux_dh[f] @ g.g_f[f]
             if kind in (1, 2):
-                direct[row, 11 + kind] = -w * np.sum(side[f] * K[f] * ab[f] * wall[f])
+                direct[row, 11 + kind] = -np.sum(wk * ab[f])
             if kind == 1:
                 direct[row, 14] = w * np.sum(hcw[f])
         dY_du[10] = -g.area * hdot * cav_jfo
