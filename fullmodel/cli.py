@@ -3,6 +3,7 @@
     tpjb solve CONFIG.toml [--json] [--plot DIR]
     tpjb transient CONFIG.toml [--t-end S] [--csv FILE] [--json] [--plot DIR]
     tpjb validate flow-rates [--data FILE] [--json] [--plot DIR] [--calibrate P --rows R,..]
+    tpjb train design|extend|run|status ...   (see training.cli)
 
 Exit codes: 0 success, 2 bad input (one line naming the field), 3 numerical failure (no
 equilibrium or no convergence, with the last residual).
@@ -169,6 +170,9 @@ def main(argv=None) -> int:
                     "(orifice_Cd or leakage_Cd; reported as calibrated, off by default)")
     pv.add_argument("--rows", metavar="R1,R2,..", help="rows to calibrate on (with --calibrate)")
     pv.set_defaults(run=_validate)
+    from training.cli import register  # the training commands live with the training package
+
+    register(sub)
     args = parser.parse_args(argv)
     if getattr(args, "t_end", None) is not None and args.t_end <= 0:
         print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)

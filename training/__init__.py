@@ -1,1 +1,2 @@
-"""Designs of experiments, runners and the crash-safe dataset store (issue 5; not built yet)."""
+"""Training data for the surrogates: parameter spaces, designs of experiments, the crash-safe
+dataset store and the local / Dask runners (`tpjb train`)."""

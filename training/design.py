@@ -1,0 +1,133 @@
+"""Designs of experiments over a ``Space``: Sobol, Latin hypercube, full factorial, CSV.
+
+A design is the list of points in the unit cube and in physical units, with the method, seed
+and the space it belongs to, saved as one JSON file. Designs are reproducible by seed and
+extendable: ``extend`` appends points without changing the earlier ones (the next points of
+the same scrambled Sobol sequence; for LHS a new, independently seeded hypercube batch).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import qmc
+
+from fullmodel.errors import ConfigError
+
+from .provenance import provenance
+from .space import Space, make_space
+
+METHODS = ("sobol", "lhs", "grid", "csv")
+
+
+@dataclass
+class Design:
+    space: Space
+    method: str
+    seed: int
+    unit: np.ndarray  # (n, d) in [0, 1]
+    points: np.ndarray  # (n, d) physical values, columns = space.names
+    batches: int = 1
+    provenance: dict | None = None
+
+    def __len__(self):
+        return len(self.points)
+
+    def samples(self) -> list[dict]:
+        return [dict(zip(self.space.names, map(float, row))) for row in self.points]
+
+    def to_dict(self) -> dict:
+        return {"space": self.space.to_dict(), "space_hash": self.space.hash(),
+                "method": self.method, "seed": self.seed, "batches": self.batches,
+                "names": self.space.names, "unit": self.unit.tolist(),
+                "points": self.points.tolist(), "provenance": self.provenance or provenance()}
+
+    def save(self, path) -> Path:
+        path = Path(path)
+        tmp = path.with_suffix(path.suffix + ".tmp")
+        tmp.write_text(json.dumps(self.to_dict(), indent=1))
+        tmp.replace(path)  # atomic: a crash leaves the old design or the new, never half
+        return path
+
+
+def load_design(path) -> Design:
+    try:
+        d = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"design: file not found: {path}") from None
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"design: not a design file ({e})") from None
+    sp = d["space"]
+    space = make_space({"base": sp["base"], "fixed": sp["fixed"], "parameters": sp["parameters"]})
+    return Design(space, d["method"], d["seed"], np.array(d["unit"]), np.array(d["points"]),
+                  d.get("batches", 1), d.get("provenance"))
+
+
+def _unit_points(method: str, d: int, n: int, seed: int, skip: int = 0, batch: int = 0,
+                 levels: int | None = None) -> np.ndarray:
+    if method == "sobol":  # balance is best for powers of 2; other sizes are allowed
+        s = qmc.Sobol(d, scramble=True, seed=seed)
+        if skip:
+            s.fast_forward(skip)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            return s.random(n)
+    if method == "lhs":
+        return qmc.LatinHypercube(d, seed=np.random.default_rng([seed, batch])).random(n)
+    if method == "grid":
+        k = levels or max(2, round(n ** (1.0 / d)))
+        axes = [np.linspace(0.0, 1.0, k) for _ in range(d)]
+        return np.array(np.meshgrid(*axes, indexing="ij")).reshape(d, -1).T
+    raise ConfigError(f"design method: must be one of {', '.join(METHODS)}, got {method!r}")
+
+
+def _physical(space: Space, unit: np.ndarray) -> np.ndarray:
+    return np.column_stack([p.from_unit(unit[:, k]) for k, p in enumerate(space.parameters)])
+
+
+def make_design(space: Space, n: int, method: str = "sobol", seed: int = 0,
+                levels: int | None = None) -> Design:
+    """``n`` points (for "grid", ``levels`` per axis, default round(n^(1/d)), giving
+    levels^d points including the corners)."""
+    if n < 1:
+        raise ConfigError(f"-n: must be >= 1, got {n}")
+    unit = _unit_points(method, len(space.parameters), n, seed, levels=levels)
+    return Design(space, method, seed, unit, _physical(space, unit))
+
+
+def extend(design: Design, n: int) -> Design:
+    """The design with ``n`` more points; the first ``len(design)`` are unchanged."""
+    if design.method not in ("sobol", "lhs"):
+        raise ConfigError(f"design: a {design.method} design cannot be extended (sobol, lhs can)")
+    d = len(design.space.parameters)
+    more = _unit_points(design.method, d, n, design.seed, skip=len(design), batch=design.batches)
+    unit = np.vstack([design.unit, more])
+    return Design(design.space, design.method, design.seed, unit,
+                  np.vstack([design.points, _physical(design.space, more)]), design.batches + 1)
+
+
+def design_from_csv(space: Space, path) -> Design:
+    """User points: a CSV whose header names the space's parameters (physical units)."""
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except FileNotFoundError:
+        raise ConfigError(f"design csv: file not found: {path}") from None
+    missing = [nm for nm in space.names if rows and nm not in rows[0]]
+    if not rows or missing:
+        raise ConfigError(f"design csv: needs columns {', '.join(space.names)}"
+                          + (f" (missing {', '.join(missing)})" if missing else " and rows"))
+    pts = np.array([[float(r[nm]) for nm in space.names] for r in rows])
+    unit = np.empty_like(pts)
+    for k, p in enumerate(space.parameters):
+        x = pts[:, k]
+        if np.any(x < p.low) or np.any(x > p.high):
+            raise ConfigError(f"design csv: {p.name} outside [{p.low:g}, {p.high:g}] {p.unit}")
+        unit[:, k] = (np.log(x / p.low) / np.log(p.high / p.low) if p.scale == "log"
+                      else (x - p.low) / (p.high - p.low))
+    return Design(space, "csv", 0, unit, pts)

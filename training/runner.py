@@ -1,0 +1,212 @@
+"""Run a design through the full model: a local process pool or a Dask cluster.
+
+``evaluate`` is the one sample task: a pure function of (space, index, parameter values)
+returning a record (inputs, scalar outputs, fields on the pad mesh, status, error and
+traceback on failure, wall time, provenance). Workers only compute; the coordinating process
+writes each record as it arrives (``Store.write``, atomic), so finished samples survive a
+crash, Ctrl-C or a killed worker, and a rerun computes only what is missing (and, on
+request, what failed). Each local worker runs one BLAS thread.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import traceback
+from functools import lru_cache
+
+import numpy as np
+
+from .design import Design
+from .provenance import provenance
+from .space import make_space
+from .store import Store
+
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@lru_cache(maxsize=4)
+def _space(space_json: str):
+    import json
+
+    return make_space(json.loads(space_json))
+
+
+def evaluate(space_json: str, index: int, values: dict) -> dict:
+    """One sample: static solve of the space's case at ``values`` (never raises)."""
+    from fullmodel.config import make_case
+    from fullmodel.static import solve_static
+
+    t0 = time.perf_counter()
+    space = _space(space_json)
+    rec = {"index": index, "inputs": values, "status": "ok", "error": "", "traceback": "",
+           "outputs": {}, "fields": {}, "provenance": provenance(), "config_hash": space.hash(),
+           "solver": {}}
+    try:
+        case = make_case(space.case_dict(values))
+        rec["solver"] = {"n_theta": case.solver.n_theta, "n_z": case.solver.n_z,
+                         "cavitation": case.solver.cavitation, "tol": case.solver.tol}
+        r = solve_static(case)
+        rec["outputs"] = scalar_outputs(case, r)
+        sols = r.equilibrium.films
+        rec["fields"] = {
+            "pressure_Pa": np.stack([s.pressure_Pa for s in sols]).astype(np.float32),
+            "film_thickness_m": np.stack([s.film_thickness_m for s in sols]).astype(np.float32),
+            "film_fraction": np.stack([s.film_fraction for s in sols]).astype(np.float32)}
+    except Exception as e:  # a failed sample is data too: recorded with its error
+        rec.update(status="failed", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc())
+    rec["wall_s"] = time.perf_counter() - t0
+    return rec
+
+
+def scalar_outputs(case, r) -> dict:
+    g, op = case.geometry, case.operating
+    W = float(np.hypot(*r.load_N))
+    N = op.speed_rpm / 60.0
+    S = (case.viscosity * N * g.length_m * 2 * g.radius_m / W * (g.radius_m / g.clearance_m) ** 2
+         if W > 0 else math.inf)
+    K, C = np.array(r.stiffness_N_m), np.array(r.damping_N_s_m)
+    out = {"sommerfeld_number": S, "eccentricity_ratio": r.eccentricity_ratio,
+           "attitude_angle_deg": np.nan if r.attitude_angle_deg is None else r.attitude_angle_deg,
+           "min_film_thickness_m": r.min_film_thickness_m, "max_pressure_Pa": r.max_pressure_Pa,
+           "power_loss_W": r.power_loss_W, "flow_in_m3_s": r.flow_in_m3_s,
+           "flow_side_m3_s": r.flow_side_m3_s, "viscosity_Pa_s": r.viscosity_Pa_s,
+           "pad_tilt_rad": r.pad_tilt_rad}
+    for i, a in enumerate("xy"):
+        for j, b in enumerate("xy"):
+            out[f"K{a}{b}_N_m"] = K[i, j]
+            out[f"C{a}{b}_N_s_m"] = C[i, j]
+    if r.supply_flow_m3_s is not None:
+        out.update(supply_flow_m3_s=r.supply_flow_m3_s, leakage_flow_m3_s=r.leakage_flow_m3_s,
+                   sump_pressure_Pa=r.sump_pressure_Pa)
+    return out
+
+
+class Progress:
+    """One-line progress on stderr: done / total, failures, rate, ETA."""
+
+    def __init__(self, total: int, already: int = 0, stream=sys.stderr):
+        self.total, self.done, self.failed, self.stream = total, already, 0, stream
+        self.start, self.t0_done, self.last = time.perf_counter(), already, 0.0
+        self.tty = getattr(stream, "isatty", lambda: False)()
+
+    def update(self, ok: bool) -> None:
+        self.done += 1
+        self.failed += not ok
+        now = time.perf_counter()
+        if not self.tty and now - self.last < 5.0 and self.done < self.total:
+            return
+        self.last = now
+        rate = (self.done - self.t0_done) / max(now - self.start, 1e-9)
+        eta = (self.total - self.done) / rate if rate > 0 else math.inf
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * int(30 * frac) + "." * (30 - int(30 * frac))
+        line = (f"[{bar}] {self.done}/{self.total}  failed {self.failed}  {rate:.2f} samples/s  "
+                f"ETA {eta:.0f} s")
+        print(("\r" if self.tty else "") + line, end="" if self.tty else "\n", file=self.stream,
+              flush=True)
+
+    def close(self) -> None:
+        if self.tty:
+            print(file=self.stream)
+
+
+def pending(design: Design, store: Store, retry_failed: bool = False) -> list[int]:
+    """Samples still to run: those without a record (and the failed ones on request)."""
+    done = {}
+    for i in store.indices():
+        done[i] = store.read(i)["status"]
+    return [i for i in range(len(design))
+            if i not in done or (retry_failed and done[i] != "ok")]
+
+
+def run(design: Design, store: Store, *, workers: int | None = None, scheduler: str | None = None,
+        retry_failed: bool = False, progress: bool = True) -> dict:
+    """Run the missing samples of ``design`` into ``store``. Returns a summary with
+    ``computed`` and ``stopped`` ("" when every sample ran, else why it stopped early)."""
+    import json
+
+    client = None if scheduler is None else connect(scheduler)  # fail before touching the store
+    store.attach(design)
+    todo = pending(design, store, retry_failed)
+    space_json = json.dumps(design.space.to_dict(), sort_keys=True)
+    samples = design.samples()
+    bar = Progress(len(design), len(design) - len(todo)) if progress else None
+    summary = {"computed": 0, "stopped": "", "pending_before": len(todo)}
+
+    def record(rec):
+        store.write(rec)
+        summary["computed"] += 1
+        if bar:
+            bar.update(rec["status"] == "ok")
+
+    try:
+        if not todo:
+            return summary
+        if client is not None:
+            _run_dask(client, space_json, samples, todo, record)
+        else:
+            _run_local(workers or default_workers(), space_json, samples, todo, record, summary)
+    except KeyboardInterrupt:
+        summary["stopped"] = "interrupted (Ctrl-C): finished samples are kept"
+    finally:
+        if bar:
+            bar.close()
+        if client is not None:
+            client.close()
+    return summary
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count())
+
+
+def _run_local(workers, space_json, samples, todo, record, summary):
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+    import multiprocessing as mp
+
+    for v in THREAD_VARS:  # spawned workers inherit this before they import numpy
+        os.environ[v] = "1"
+    if workers == 1:
+        for i in todo:
+            record(evaluate(space_json, i, samples[i]))
+        return
+    ex = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    try:
+        # keep a bounded window in flight: flat memory for any design size
+        queue, running = list(reversed(todo)), set()
+        while queue or running:
+            while queue and len(running) < 4 * workers:
+                i = queue.pop()
+                running.add(ex.submit(evaluate, space_json, i, samples[i]))
+            finished, running = wait(running, return_when=FIRST_COMPLETED)
+            for f in finished:
+                record(f.result())
+    except BrokenProcessPool:
+        summary["stopped"] = ("a worker process died (killed or out of memory): finished samples "
+                              "are kept; run again to compute the rest")
+    finally:
+        ex.shutdown(wait=False, cancel_futures=True)
+
+
+def connect(address: str):
+    """A Dask client for the scheduler at ``address`` (ConfigError if unreachable)."""
+    from distributed import Client
+
+    from fullmodel.errors import ConfigError
+
+    try:
+        return Client(address, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as e:
+        raise ConfigError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({e})") from None
+
+
+def _run_dask(client, space_json, samples, todo, record):
+    from distributed import as_completed
+
+    futures = [client.submit(evaluate, space_json, i, samples[i], pure=False) for i in todo]
+    for f in as_completed(futures):
+        record(f.result())

@@ -1,0 +1,202 @@
+"""Parameter spaces: named physical parameters with units, bounds and scales over a base case.
+
+A space is read from TOML::
+
+    [base]                       # a bearing case, as for `tpjb solve` (path relative to the
+    case = "test_rig_5pad_lop.toml"   # space file), or the case tables inline under [base.*]
+
+    [parameters.speed_rpm]       # one table per varied parameter
+    low = 4000.0
+    high = 12000.0
+    scale = "log"                # "linear" (default) or "log"
+
+    [fixed]                      # parameters held at a value (override the base case)
+    supply_temperature_C = 50.0
+
+The parameter names are a fixed physical vocabulary (``PARAMETERS``: operating point and
+geometry on the same footing), each with its unit and the case key it sets, so a space file
+cannot silently address a key that does not exist. Derived groups (the Sommerfeld number) are
+computed per sample by the runner and stored with the outputs.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fullmodel.config import make_case
+from fullmodel.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    unit: str
+    description: str
+    integer: bool = False
+
+
+PARAMETERS = {
+    "speed_rpm": ParameterInfo("rpm", "journal speed"),
+    "load_N": ParameterInfo("N", "static load magnitude, along the base case's load direction"),
+    "supply_pressure_Pa": ParameterInfo("Pa", "gauge supply pressure (needs [supply])"),
+    "supply_temperature_C": ParameterInfo("C", "supply temperature (isothermal film: the film "
+                                               "temperature)"),
+    "clearance_m": ParameterInfo("m", "bearing radial clearance Cb"),
+    "preload": ParameterInfo("-", "preload m = 1 - Cb / Cp"),
+    "L_over_D": ParameterInfo("-", "length over diameter"),
+    "pad_arc_deg": ParameterInfo("deg", "pad arc"),
+    "pivot_offset": ParameterInfo("-", "pivot offset (pivot - leading edge) / arc"),
+    "n_pads": ParameterInfo("-", "number of pads", integer=True),
+}
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One varied parameter: bounds in its unit, linear or log scale."""
+
+    name: str
+    low: float
+    high: float
+    scale: str = "linear"
+
+    @property
+    def unit(self) -> str:
+        return PARAMETERS[self.name].unit
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Map [0, 1] to the parameter's range (integers rounded to the nearest level)."""
+        if self.scale == "log":
+            x = self.low * (self.high / self.low) ** u
+        else:
+            x = self.low + (self.high - self.low) * u
+        return np.round(x) if PARAMETERS[self.name].integer else x
+
+
+@dataclass(frozen=True)
+class Space:
+    base: dict  # the base case as a config mapping
+    parameters: tuple[Parameter, ...]
+    fixed: dict
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.parameters]
+
+    def to_dict(self) -> dict:
+        return {"base": self.base, "fixed": self.fixed,
+                "parameters": {p.name: {"low": p.low, "high": p.high, "scale": p.scale}
+                               for p in self.parameters}}
+
+    def hash(self) -> str:
+        """SHA-256 of the canonical JSON of the space: the config hash of its datasets."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+
+    def case_dict(self, values: dict) -> dict:
+        """The base case with the fixed and the given parameter values applied."""
+        d = copy.deepcopy(self.base)
+        for name, v in {**self.fixed, **values}.items():
+            apply_parameter(d, name, float(v))
+        return d
+
+
+def apply_parameter(d: dict, name: str, v: float) -> None:
+    """Set parameter ``name`` to ``v`` in the case mapping ``d`` (in place)."""
+    b, op = d.setdefault("bearing", {}), d.setdefault("operating", {})
+    if name == "speed_rpm":
+        op["speed_rpm"] = v
+    elif name == "load_N":
+        direction = np.asarray(op.get("load_N", [0.0, -1.0]), float)
+        norm = np.linalg.norm(direction)
+        direction = direction / norm if norm > 0 else np.array([0.0, -1.0])
+        op["load_N"] = (v * direction).tolist()
+    elif name == "supply_pressure_Pa":
+        if "supply" not in d:
+            raise ConfigError("space: supply_pressure_Pa needs a [supply] section in the base case")
+        d["supply"]["supply_pressure_Pa"] = v
+    elif name == "supply_temperature_C":
+        op["temperature_C"] = v
+    elif name == "clearance_m":
+        if "pad_clearance_m" in b:  # keep the preload, not the pad clearance
+            b["preload"] = 1.0 - b["bearing_clearance_m"] / b.pop("pad_clearance_m")
+        b["bearing_clearance_m"] = v
+    elif name == "preload":
+        b.pop("pad_clearance_m", None)
+        b["preload"] = v
+    elif name == "L_over_D":
+        b["length_m"] = v * 2.0 * b["journal_radius_m"]
+    elif name == "pad_arc_deg":
+        b["pad_arc_deg"] = v
+    elif name == "pivot_offset":
+        b["pivot_offset"] = v
+    elif name == "n_pads":
+        b["n_pads"] = int(v)
+        b.pop("pivot_angles_deg", None)
+    else:
+        raise ConfigError(f"space: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
+
+
+def load_space(path) -> Space:
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"space: file not found: {path}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"space: not valid TOML ({e})") from None
+    return make_space(data, path.parent)
+
+
+def make_space(data: dict, root: Path = Path(".")) -> Space:
+    for key in data:
+        if key not in ("base", "parameters", "fixed"):
+            raise ConfigError(f"space: unknown section [{key}] (admissible: base, parameters, fixed)")
+    base = dict(data.get("base", {}))
+    if "case" in base:
+        case_path = root / base.pop("case")
+        try:
+            with open(case_path, "rb") as fh:
+                base = {**tomllib.load(fh), **base}
+        except FileNotFoundError:
+            raise ConfigError(f"base.case: file not found: {case_path}") from None
+    if not base:
+        raise ConfigError("space: missing [base] (a case file or inline case tables)")
+    params = []
+    for name, t in data.get("parameters", {}).items():
+        if name not in PARAMETERS:
+            raise ConfigError(f"space: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
+        extra = set(t) - {"low", "high", "scale"}
+        if extra:
+            raise ConfigError(f"parameters.{name}: unknown key(s) {', '.join(sorted(extra))} "
+                              "(admissible: low, high, scale)")
+        try:
+            lo, hi = float(t["low"]), float(t["high"])
+        except (KeyError, TypeError, ValueError):
+            raise ConfigError(f"parameters.{name}: needs numbers low and high") from None
+        scale = t.get("scale", "linear")
+        if scale not in ("linear", "log"):
+            raise ConfigError(f"parameters.{name}.scale: must be linear or log, got {scale!r}")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ConfigError(f"parameters.{name}: needs finite low < high, got {lo:g}, {hi:g}")
+        if scale == "log" and lo <= 0:
+            raise ConfigError(f"parameters.{name}: a log scale needs low > 0, got {lo:g}")
+        params.append(Parameter(name, lo, hi, scale))
+    if not params:
+        raise ConfigError("space: no [parameters.*] to vary")
+    fixed = {}
+    for name, v in data.get("fixed", {}).items():
+        if name not in PARAMETERS:
+            raise ConfigError(f"fixed: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
+        fixed[name] = float(v)
+    space = Space(base, tuple(params), fixed)
+    # both corners of the box must give valid cases: bad bounds fail here, not mid-run
+    for u in (0.0, 1.0):
+        make_case(space.case_dict({p.name: float(p.from_unit(np.array(u))) for p in params}))
+    return space
