@@ -22,7 +22,6 @@ from pathlib import Path
 for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(v, "1")
 
-import numpy as np  # noqa: E402
 
 from training.design import make_design  # noqa: E402
 from training.runner import run  # noqa: E402
