@@ -189,3 +189,40 @@ def test_bundled_example_space_runs_end_to_end(tmp_path, capsys):
     order = np.argsort(arr["inputs"][:, k])
     q = arr["outputs"]["supply_flow_m3_s"][order]
     assert np.all(q > 0) and q[-1] > q[0]
+
+
+def test_sommerfeld_number_as_a_design_parameter_sets_the_load():
+    sp = json.loads(json.dumps(SPACE))
+    del sp["parameters"]["load_N"]
+    sp["parameters"]["sommerfeld_number"] = {"low": 0.1, "high": 2.0, "scale": "log"}
+    space = make_space(sp)
+    d = make_design(space, 4, "sobol", seed=0)
+    from training.runner import evaluate
+
+    for i, values in enumerate(d.samples()):
+        rec = evaluate(json.dumps(space.to_dict(), sort_keys=True), i, values)
+        assert rec["status"] == "ok"
+        # S of the solved load: equal within the Newton tolerance on the force (1e-9 relative)
+        assert rec["outputs"]["sommerfeld_number"] == pytest.approx(values["sommerfeld_number"],
+                                                                    rel=1e-7)
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_finished_samples(tmp_path):
+    space = make_space(SPACE)
+    design = make_design(space, 128, "sobol", seed=7)
+    path = design.save(tmp_path / "d.json")
+    store = Store(tmp_path / "st")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    proc = subprocess.Popen([sys.executable, "-m", "fullmodel.cli", "train", "run", str(path),
+                             "--out", str(store.path), "--workers", "2"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    deadline = time.time() + 120
+    while len(store.indices()) < 6 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert proc.poll() is None, f"the run ended before the interrupt: {proc.communicate()}"
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the whole foreground process group
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and b"interrupted" in out, (out, err)
+    kept = store.indices()
+    assert 6 <= len(kept) < 128 and all(r["status"] == "ok" for r in store.records())
+    assert run(design, store, workers=2, progress=False)["computed"] == 128 - len(kept)

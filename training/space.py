@@ -15,8 +15,9 @@ A space is read from TOML::
 
 The parameter names are a fixed physical vocabulary (``PARAMETERS``: operating point and
 geometry on the same footing), each with its unit and the case key it sets, so a space file
-cannot silently address a key that does not exist. Derived groups (the Sommerfeld number) are
-computed per sample by the runner and stored with the outputs.
+cannot silently address a key that does not exist. The Sommerfeld number is a derived group:
+as a parameter it sets the load from the other values (design in S instead of W); it is
+also computed per sample by the runner and stored with the outputs.
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ PARAMETERS = {
     "pad_arc_deg": ParameterInfo("deg", "pad arc"),
     "pivot_offset": ParameterInfo("-", "pivot offset (pivot - leading edge) / arc"),
     "n_pads": ParameterInfo("-", "number of pads", integer=True),
+    "sommerfeld_number": ParameterInfo("-", "S = mu N L D / W (R / C)^2, N in rev/s: sets the "
+                                            "load magnitude from the other parameters"),
 }
 
 
@@ -99,10 +102,19 @@ class Space:
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
     def case_dict(self, values: dict) -> dict:
-        """The base case with the fixed and the given parameter values applied."""
+        """The base case with the fixed and the given parameter values applied (a Sommerfeld
+        number last: it sets the load from the speed, viscosity and geometry so applied)."""
         d = copy.deepcopy(self.base)
-        for name, v in {**self.fixed, **values}.items():
+        merged = {**self.fixed, **values}
+        S = merged.pop("sommerfeld_number", None)
+        for name, v in merged.items():
             apply_parameter(d, name, float(v))
+        if S is not None:
+            c = make_case(d)
+            g = c.geometry
+            W = (c.viscosity * c.operating.speed_rpm / 60.0 * g.length_m * 2 * g.radius_m
+                 * (g.radius_m / g.clearance_m) ** 2 / float(S))
+            apply_parameter(d, "load_N", W)
         return d
 
 
@@ -135,6 +147,8 @@ def apply_parameter(d: dict, name: str, v: float) -> None:
         b["pad_arc_deg"] = v
     elif name == "pivot_offset":
         b["pivot_offset"] = v
+    elif name == "sommerfeld_number":
+        raise ConfigError("space: sommerfeld_number is applied by Space.case_dict (it needs the case)")
     elif name == "n_pads":
         b["n_pads"] = int(v)
         b.pop("pivot_angles_deg", None)
