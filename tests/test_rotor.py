@@ -1,0 +1,102 @@
+"""Finite-element rotor against analytic beams, the Jeffcott rotor and gyroscopic splitting."""
+
+import numpy as np
+import pytest
+
+from fullmodel.rotor import (NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance,
+                             uniform_rotor)
+from fullmodel.rotordynamics import (amplification_factor, campbell, constant_bearing,
+                                     damped_modes, major_semi_axis, undamped_frequencies,
+                                     unbalance_response)
+
+STEEL = Material(2.1e11, 0.3, 7850.0)
+L, D, N_EL = 2.0, 0.05, 20  # slender: L/D = 40
+
+
+def _eb(betaL):
+    EI = STEEL.E_Pa * np.pi * D**4 / 64
+    rhoA = STEEL.density_kg_m3 * np.pi * D**2 / 4
+    return betaL**2 * np.sqrt(EI / (rhoA * L**4))
+
+
+@pytest.mark.parametrize("shear", [False, True])
+def test_free_free_beam_matches_euler_bernoulli(shear):
+    r = uniform_rotor(L, D, N_EL, STEEL, shear=shear)
+    w = undamped_frequencies(r)
+    flexible = np.unique(np.round(w[w > 1.0], 6))  # each frequency twice (two planes)
+    exact = _eb(np.array([4.730041, 7.853205, 10.995608]))
+    rel = np.abs(flexible[:3] / exact - 1)
+    # Euler-Bernoulli elements converge to the classical value; Timoshenko ones sit below
+    # it by the shear and rotary-inertia correction, (r/L)^2-small for L/D = 40
+    assert rel.max() < (5e-3 if not shear else 1e-2), rel
+    if shear:
+        assert np.all(flexible[:3] < exact)
+
+
+def test_pinned_beam_matches_euler_bernoulli():
+    r = uniform_rotor(L, D, N_EL, STEEL, shear=False)
+    last = NODE_DOF * N_EL
+    w = undamped_frequencies(r, fixed_dofs=[0, 1, last, last + 1])
+    w = np.unique(np.round(w, 6))[:3]
+    exact = _eb(np.pi * np.arange(1, 4))
+    assert np.abs(w / exact - 1).max() < 5e-3
+
+
+def test_jeffcott_rotor_on_isotropic_springs():
+    """Light shaft, central disk: w^2 = k_eff / m with shaft 48 EI / L^3 in series with the
+    two end springs; the whirl is independent of speed without tilt."""
+    light = Material(2.1e11, 0.3, 1e-3)
+    r = Rotor([ShaftElement(0.25, 0.04, material=light, shear=False)] * 4, [Disk(2, 20.0)])
+    k = 2e6
+    ks = 48 * light.E_Pa * np.pi * 0.04**4 / 64 / 1.0**3
+    keff = 1 / (1 / ks + 1 / (2 * k))
+    bearings = [constant_bearing(0, k), constant_bearing(4, k)]
+    for omega in (0.0, 300.0):
+        m = damped_modes(r, bearings, omega, n_modes=2)
+        np.testing.assert_allclose(m.frequency_rad_s, np.sqrt(keff / 20.0), rtol=1e-3)
+
+
+def test_gyroscopic_splitting_of_a_rigid_rotor():
+    """Rigid shaft (massless, very stiff) with a central disk on two springs at +-a: the
+    conical modes solve J_t w^2 -+ J_p Omega w - 2 k a^2 = 0, forward above backward."""
+    stiff = Material(2.1e15, 0.3, 1e-3)
+    a, m, Jt, Jp, k = 0.4, 50.0, 2.0, 3.0, 1e6
+    r = Rotor([ShaftElement(a / 2, 0.1, material=stiff)] * 4, [Disk(2, m, Jp, Jt)])
+    bearings = [constant_bearing(0, k), constant_bearing(4, k)]
+    for omega in (0.0, 500.0, 2000.0):
+        modes = damped_modes(r, bearings, omega, n_modes=4)
+        kk = 2 * k * a * a
+        fwd = (Jp * omega + np.sqrt((Jp * omega) ** 2 + 4 * Jt * kk)) / (2 * Jt)
+        bwd = (-Jp * omega + np.sqrt((Jp * omega) ** 2 + 4 * Jt * kk)) / (2 * Jt)
+        w = modes.frequency_rad_s
+        bounce = np.sqrt(2 * k / m)
+        conical = w[np.abs(w - bounce) > 1e-3 * bounce]
+        if omega == 0:
+            np.testing.assert_allclose(conical, fwd, rtol=1e-3)
+        else:
+            np.testing.assert_allclose(sorted(conical), sorted([bwd, fwd]), rtol=1e-3)
+            f = modes.forward[np.abs(w - bounce) > 1e-3 * bounce]
+            assert f[np.argmax(conical)] and not f[np.argmin(conical)]
+
+
+def test_unbalance_response_peaks_at_the_critical_with_the_single_dof_amplification():
+    """Jeffcott rotor with a damped support: the response peaks at w_n and the half-power
+    amplification factor is 1 / (2 zeta) for the equivalent single-DOF system."""
+    m, k, c = 20.0, 2e6, 300.0
+    rigid = Material(2.1e16, 0.3, 1e-3)
+    r = Rotor([ShaftElement(0.25, 0.04, material=rigid)] * 4, [Disk(2, m, 0.0, 0.1)],
+              unbalances=[Unbalance(2, 1e-4)])
+    bearings = [constant_bearing(0, k, c), constant_bearing(4, k, c)]
+    wn = np.sqrt(2 * k / m)
+    zeta = 2 * c / (2 * np.sqrt(2 * k * m))
+    speeds = np.linspace(0.5 * wn, 1.5 * wn, 2001)
+    resp = unbalance_response(r, bearings, speeds)
+    amp = major_semi_axis(resp[:, NODE_DOF * 2], resp[:, NODE_DOF * 2 + 1])
+    (peak,) = amplification_factor(speeds, amp)
+    assert peak["critical_rad_s"] == pytest.approx(wn / np.sqrt(1 - 2 * zeta**2), rel=2e-3)
+    assert peak["amplification_factor"] == pytest.approx(1 / (2 * zeta), rel=2e-2)
+    # high above the critical the disk orbits about its centre of mass: |q| -> m e / m
+    far = unbalance_response(r, bearings, [50 * wn])[0]
+    assert major_semi_axis(far[8], far[9]) == pytest.approx(1e-4 / m, rel=2e-3)
+    cb = campbell(r, bearings, np.linspace(0.0, 2 * wn, 41), n_modes=2)
+    assert cb.critical_speeds()[0] == pytest.approx(wn * np.sqrt(1 - zeta**2), rel=1e-2)
