@@ -105,12 +105,16 @@ class Campbell:
     log_decrement: np.ndarray
     forward: np.ndarray
 
-    def critical_speeds(self) -> list[float]:
-        """Speeds [rad/s] where a forward mode's damped frequency crosses the 1x line."""
+    def critical_speeds(self, max_log_decrement: float = 1.26) -> list[float]:
+        """Speeds [rad/s] where a forward mode's damped frequency crosses the 1x line. Modes
+        damped beyond ``max_log_decrement`` (default 1.26, i.e. 2 pi 0.2, the damping of an
+        API 617 amplification factor of 2.5) are not critical."""
         out = []
         for m in range(self.frequency_rad_s.shape[1]):
             d = self.frequency_rad_s[:, m] - self.speeds_rad_s
             for k in np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0)):
+                if min(self.log_decrement[k, m], self.log_decrement[k + 1, m]) > max_log_decrement:
+                    continue
                 if self.forward[k, m] or self.forward[k + 1, m]:
                     t = d[k] / (d[k] - d[k + 1])
                     out.append(float(self.speeds_rad_s[k] + t * (self.speeds_rad_s[k + 1]

@@ -1,0 +1,96 @@
+"""``tpjb rotor CONFIG.toml [--campbell] [--unbalance] [--json] [--plot DIR]``: tables, JSON
+and plots of the linear rotordynamic analyses of a rotor-bearing system (``rotor_config``).
+Speeds in rpm and frequencies in cpm in the tables, SI in the JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .rotor_config import load_rotor
+from .rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
+
+RPM = 30 / math.pi
+
+
+def register(sub) -> None:
+    p = sub.add_parser("rotor", help="rotordynamics of a rotor on its bearings (Campbell, unbalance)")
+    p.add_argument("config", help="rotor system (TOML, see fullmodel/rotor_config.py)")
+    p.add_argument("--campbell", action="store_true", help="damped modes vs speed, critical speeds")
+    p.add_argument("--unbalance", action="store_true", help="unbalance response, API 617 figures")
+    p.add_argument("--modes", type=int, default=8, help="modes tracked (default 8)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
+    p.add_argument("--plot", metavar="DIR", help="write campbell.png / bode.png into DIR")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    s = load_rotor(args.config)
+    do_c = args.campbell or not args.unbalance
+    out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
+    text.append(f"rotor {s.rotor.mass_kg:.1f} kg, {s.rotor.n_nodes} nodes; bearing loads "
+                f"{', '.join(f'{w:.0f}' for w in s.reactions_N)} N")
+    if do_c:
+        cb = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes)
+        crit = cb.critical_speeds()
+        out["campbell"] = {"speeds_rad_s": cb.speeds_rad_s.tolist(),
+                           "frequency_rad_s": cb.frequency_rad_s.tolist(),
+                           "log_decrement": cb.log_decrement.tolist(),
+                           "forward": cb.forward.tolist(), "critical_speeds_rad_s": crit}
+        text.append("critical speeds (forward modes crossing 1x) [rpm]: "
+                    + (", ".join(f"{c * RPM:.0f}" for c in crit) or "none in range"))
+        k = np.argmin(cb.log_decrement, axis=1)
+        worst = cb.log_decrement[np.arange(len(k)), k]
+        text.append(f"smallest log decrement {worst.min():.3f} at {cb.speeds_rad_s[np.argmin(worst)] * RPM:.0f} rpm"
+                    + ("  UNSTABLE" if worst.min() < 0 else ""))
+    if args.unbalance:
+        resp = unbalance_response(s.rotor, s.bearings, s.speeds_rad_s)
+        out["unbalance"] = {"speeds_rad_s": s.speeds_rad_s.tolist(), "nodes": []}
+        for n in s.response_nodes:
+            a = major_semi_axis(resp[:, 4 * n], resp[:, 4 * n + 1])
+            peaks = amplification_factor(s.speeds_rad_s, a)
+            out["unbalance"]["nodes"].append({"node": n, "z_m": float(s.rotor.node_z[n]),
+                                              "major_semi_axis_m": a.tolist(), "peaks": peaks})
+            text.append(f"node {n} (z = {s.rotor.node_z[n]:.3f} m): max {a.max() * 1e6:.2f} um at "
+                        f"{s.speeds_rad_s[np.argmax(a)] * RPM:.0f} rpm; peaks "
+                        + ("; ".join(f"{p['critical_rad_s'] * RPM:.0f} rpm AF {p['amplification_factor']:.1f}"
+                                     f" SM {p['required_separation_margin_pct']:.1f} %" for p in peaks)
+                           or "none resolved"))
+    print(json.dumps(out) if args.json else "\n".join(text), flush=True)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        d = Path(args.plot)
+        d.mkdir(parents=True, exist_ok=True)
+        if do_c:
+            fig, ax = plt.subplots(figsize=(7, 5))
+            for m in range(cb.frequency_rad_s.shape[1]):
+                ok = cb.log_decrement[:, m] < 2.0
+                ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
+                        color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
+            ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
+            ax.set_xlabel("speed [rpm]")
+            ax.set_ylabel("damped frequency [cpm] (modes with log dec < 2)")
+            ax.legend()
+            ax.grid(True, alpha=0.3)
+            fig.savefig(d / "campbell.png", dpi=110)
+            print(f"wrote {d / 'campbell.png'}", file=sys.stderr)
+        if args.unbalance:
+            fig, ax = plt.subplots(figsize=(7, 5))
+            for nd in out["unbalance"]["nodes"]:
+                ax.semilogy(s.speeds_rad_s * RPM, np.array(nd["major_semi_axis_m"]) * 1e6,
+                            label=f"z = {nd['z_m']:.3f} m")
+            ax.set_xlabel("speed [rpm]")
+            ax.set_ylabel("major semi-axis [um]")
+            ax.legend()
+            ax.grid(True, alpha=0.3)
+            fig.savefig(d / "bode.png", dpi=110)
+            print(f"wrote {d / 'bode.png'}", file=sys.stderr)
+    return 0

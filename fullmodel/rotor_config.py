@@ -1,0 +1,168 @@
+"""Rotor-bearing systems from TOML: shaft stations, disks, unbalances, bearings.
+
+::
+
+    [material]                 # shaft steel (defaults: 2.1e11 Pa, 0.3, 7850 kg/m3)
+    E_Pa = 2.1e11
+    [damping]                  # Rayleigh material damping C = alpha M + beta K (default 0)
+    beta_s = 2e-5
+    [[shaft]]                  # stations from z = 0, in order
+    length_m = 0.5
+    outer_diameter_m = 0.17
+    n_elements = 5             # default 1
+    [[disk]]                   # at a station boundary (node) z_m
+    z_m = 0.049
+    mass_kg = 20.0
+    [[unbalance]]
+    z_m = 0.049
+    mass_eccentricity_kg_m = 2.6e-4
+    phase_deg = 0.0
+    [[bearing]]                # a bearing case file (its load is replaced by the static
+    z_m = 0.35                 # reaction of the rotor's weight), or constant k_N_m / c_N_s_m
+    case = "test_rig_5pad_lop.toml"
+    [analysis]
+    speeds_rpm = [1000.0, 22000.0]
+    n_speeds = 41
+    response_z_m = [0.049]     # nodes reported in the unbalance response
+
+Positions are in metres from the left end; a disk, unbalance or bearing must sit on a node
+(a station boundary or an element boundary), within 1 um.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .config import make_case
+from .errors import ConfigError, check_number
+from .rotor import Disk, Material, Rotor, ShaftElement, Unbalance
+from .rotordynamics import LinearBearing, constant_bearing, full_model_bearing, system
+
+SECTIONS = ("material", "damping", "shaft", "disk", "unbalance", "bearing", "analysis")
+
+
+@dataclass
+class RotorSystem:
+    rotor: Rotor
+    bearings: list[LinearBearing]
+    bearing_cases: list[dict | None]  # config mappings of full-model bearings
+    speeds_rad_s: np.ndarray
+    response_nodes: list[int]
+    reactions_N: np.ndarray  # static weight share carried by each bearing [N]
+
+
+def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
+    v = t.get(key, default)
+    if v is None:
+        raise ConfigError(f"{sec}.{key}: required")
+    return check_number(v, f"{sec}.{key}", lo, hi, lo_ok)
+
+
+def load_rotor(path) -> RotorSystem:
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"rotor config: file not found: {path}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"rotor config: not valid TOML ({e})") from None
+    return make_rotor(data, path.parent)
+
+
+def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
+    for sec in data:
+        if sec not in SECTIONS:
+            raise ConfigError(f"rotor config: unknown section [{sec}] (admissible: {', '.join(SECTIONS)})")
+    m = data.get("material", {})
+    mat = Material(_num(m, "E_Pa", "material", 0.0, default=2.1e11),
+                   _num(m, "poisson", "material", 0.0, 0.5, default=0.3),
+                   _num(m, "density_kg_m3", "material", 0.0, default=7850.0))
+    if not data.get("shaft"):
+        raise ConfigError("rotor config: needs at least one [[shaft]] station")
+    elements = []
+    for k, s in enumerate(data["shaft"]):
+        sec = f"shaft[{k}]"
+        L = _num(s, "length_m", sec, 0.0, 100.0)
+        do = _num(s, "outer_diameter_m", sec, 0.0, 10.0)
+        di = _num(s, "inner_diameter_m", sec, 0.0, do, lo_ok=True, default=0.0)
+        n = s.get("n_elements", 1)
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1000:
+            raise ConfigError(f"{sec}.n_elements: must be an integer in [1, 1000], got {n!r}")
+        elements += [ShaftElement(L / n, do, di, mat)] * n
+    z = np.r_[0.0, np.cumsum([e.length_m for e in elements])]
+
+    def node(t, sec):
+        zz = _num(t, "z_m", sec, -1e-9, z[-1] + 1e-9)
+        k = int(np.argmin(np.abs(z - zz)))
+        if abs(z[k] - zz) > 1e-6:
+            raise ConfigError(f"{sec}.z_m: {zz:g} m is not on a node (nearest {z[k]:g} m); "
+                              "split a shaft station there")
+        return k
+
+    disks = [Disk(node(d, f"disk[{k}]"), _num(d, "mass_kg", f"disk[{k}]", 0.0, lo_ok=True),
+                  _num(d, "polar_inertia_kg_m2", f"disk[{k}]", 0.0, lo_ok=True, default=0.0),
+                  _num(d, "transverse_inertia_kg_m2", f"disk[{k}]", 0.0, lo_ok=True, default=0.0))
+             for k, d in enumerate(data.get("disk", []))]
+    unb = [Unbalance(node(u, f"unbalance[{k}]"),
+                     _num(u, "mass_eccentricity_kg_m", f"unbalance[{k}]", 0.0, lo_ok=True),
+                     math.radians(_num(u, "phase_deg", f"unbalance[{k}]", default=0.0)))
+           for k, u in enumerate(data.get("unbalance", []))]
+    dmp = data.get("damping", {})
+    rotor = Rotor(elements, disks, unb, (_num(dmp, "alpha_1_s", "damping", 0.0, lo_ok=True, default=0.0),
+                                         _num(dmp, "beta_s", "damping", 0.0, lo_ok=True, default=0.0)))
+    if not data.get("bearing"):
+        raise ConfigError("rotor config: needs at least one [[bearing]]")
+    nodes = [node(b, f"bearing[{k}]") for k, b in enumerate(data["bearing"])]
+    reactions = static_reactions(rotor, nodes)
+    bearings, cases = [], []
+    for k, (b, n) in enumerate(zip(data["bearing"], nodes)):
+        sec = f"bearing[{k}]"
+        if "case" in b:
+            try:
+                with open(root / b["case"], "rb") as fh:
+                    bc = tomllib.load(fh)
+            except FileNotFoundError:
+                raise ConfigError(f"{sec}.case: file not found: {root / b['case']}") from None
+            bc.setdefault("operating", {})["load_N"] = [0.0, -float(reactions[k])]
+            make_case(bc)  # validate now, not inside the speed sweep
+            bearings.append(full_model_bearing(n, _case_at_speed(bc)))
+            cases.append(bc)
+        else:
+            bearings.append(constant_bearing(n, _num(b, "k_N_m", sec, 0.0),
+                                             _num(b, "c_N_s_m", sec, 0.0, lo_ok=True, default=0.0)))
+            cases.append(None)
+    a = data.get("analysis", {})
+    sp = a.get("speeds_rpm", [100.0, 10000.0])
+    if not (isinstance(sp, list) and len(sp) == 2 and 0 < sp[0] < sp[1]):
+        raise ConfigError(f"analysis.speeds_rpm: must be [min, max] with 0 < min < max, got {sp!r}")
+    ns = a.get("n_speeds", 41)
+    if isinstance(ns, bool) or not isinstance(ns, int) or not 2 <= ns <= 10000:
+        raise ConfigError(f"analysis.n_speeds: must be an integer in [2, 10000], got {ns!r}")
+    speeds = np.linspace(sp[0], sp[1], ns) * math.pi / 30
+    resp = [node({"z_m": zz}, "analysis.response_z_m") for zz in a.get("response_z_m", [])]
+    return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions)
+
+
+def _case_at_speed(bc: dict):
+    def case(omega):
+        d = copy.deepcopy(bc)
+        d["operating"]["speed_rpm"] = omega * 30 / math.pi
+        return make_case(d)
+    return case
+
+
+def static_reactions(rotor: Rotor, nodes: list[int]) -> np.ndarray:
+    """Weight [N] carried by each bearing node: the rotor's gravity load on stiff vertical
+    supports there (exact for two bearings; the shaft's own flexibility for more)."""
+    kref = 1e6 * np.abs(np.diag(rotor.K)).max()
+    stiff = [constant_bearing(n, kref) for n in nodes]
+    _, _, K = system(rotor, stiff, 0.0)
+    q = np.linalg.solve(K, rotor.gravity())
+    return np.array([kref * -q[4 * n + 1] for n in nodes])
