@@ -106,20 +106,25 @@ class Campbell:
     forward: np.ndarray
 
     def critical_speeds(self, max_log_decrement: float = 1.26) -> list[float]:
-        """Speeds [rad/s] where a forward mode's damped frequency crosses the 1x line. Modes
-        damped beyond ``max_log_decrement`` (default 1.26, i.e. 2 pi 0.2, the damping of an
-        API 617 amplification factor of 2.5) are not critical."""
+        """Speeds [rad/s] where a forward mode's damped frequency crosses the 1x line.
+
+        Modes damped beyond ``max_log_decrement`` (default 1.26 = 2 pi 0.2, the damping of an
+        API 617 amplification factor of 2.5) are not critical. Modes are not tracked by index
+        (sorting swaps them); instead the forward underdamped frequencies at each speed are
+        sorted, and a crossing is where the number of them below the speed grows.
+        """
+        s = self.speeds_rad_s
+        ok = self.forward & (self.log_decrement <= max_log_decrement) & (self.frequency_rad_s > 0)
+        F = [np.sort(self.frequency_rad_s[k][ok[k]]) for k in range(s.size)]
+        below = [int(np.sum(f < w)) for f, w in zip(F, s)]
         out = []
-        for m in range(self.frequency_rad_s.shape[1]):
-            d = self.frequency_rad_s[:, m] - self.speeds_rad_s
-            for k in np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0)):
-                if min(self.log_decrement[k, m], self.log_decrement[k + 1, m]) > max_log_decrement:
-                    continue
-                if self.forward[k, m] or self.forward[k + 1, m]:
-                    t = d[k] / (d[k] - d[k + 1])
-                    out.append(float(self.speeds_rad_s[k] + t * (self.speeds_rad_s[k + 1]
-                                                                  - self.speeds_rad_s[k])))
-        return sorted(out)
+        for k in range(s.size - 1):
+            for j in range(below[k], below[k + 1]):
+                if j < F[k].size and j < F[k + 1].size:
+                    d0, d1 = F[k][j] - s[k], F[k + 1][j] - s[k + 1]
+                    t = d0 / (d0 - d1) if d0 != d1 else 0.5
+                    out.append(float(s[k] + np.clip(t, 0, 1) * (s[k + 1] - s[k])))
+        return out
 
 
 def campbell(rotor: Rotor, bearings: list[LinearBearing], speeds, n_modes: int = 8) -> Campbell:
