@@ -7,7 +7,8 @@ global Jacobian is an arrow matrix: a dense journal block bordered by independen
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -56,6 +57,13 @@ class Bearing:
                                       mesh.n_z), cond) for p in g.pads]
         self.n_coords = N_JOURNAL + 2 * g.n_pads
         self.pad_inertia = pad_inertia if pad_inertia is not None else pad_inertia_estimate(g)
+
+    def at_speed(self, omega: float) -> "Bearing":
+        """The same bearing at another journal speed (grids shared, films re-scaled)."""
+        other = copy.copy(self)
+        other.omega = omega
+        other.films = [PadFilm(f.grid, replace(f.cond, omega_rad_s=omega)) for f in self.films]
+        return other
 
     def pad_coords(self, coords: np.ndarray, i: int) -> np.ndarray:
         return np.concatenate([coords[:N_JOURNAL], coords[N_JOURNAL + 2 * i:N_JOURNAL + 2 * i + 2]])

@@ -1,0 +1,221 @@
+"""Nonlinear rotor-bearing transients: the FE rotor carrying full-model bearings.
+
+State ``y = [q, q', P, P']``: the rotor's node coordinates and rates (``rotor.Rotor``) and,
+per bearing, its dynamic pad coordinates (tilt, and pitch with spherical pivots) and rates.
+At each right-hand side every bearing's films are solved at the journal node's position and
+velocity (x, y) with the squeeze terms, and their forces act on that node; the pads obey
+their inertia (eq 3.77). Journal tilt is not passed to the films (the linear analyses use the
+same 2 x 2 bearings). The spin speed may ramp (run-up); the unbalance force follows the
+rotation angle. Integrated by scipy's Radau with the exact Jacobian (film tangents). SI units.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import BDF, Radau
+
+from .bearing import Bearing
+from .errors import ConvergenceError
+from .geometry import N_JOURNAL
+from .rotor import NODE_DOF, Rotor
+
+
+@dataclass
+class BearingAtNode:
+    node: int
+    bearing: Bearing
+    static_coords: np.ndarray  # bearing coordinates at the static equilibrium (journal, pads)
+
+
+@dataclass
+class RotorTransient:
+    t_s: np.ndarray
+    speed_rad_s: np.ndarray
+    q: np.ndarray  # (N, n_dof) node coordinates
+    bearing_force_N: np.ndarray  # (N, n_bearings, 2)
+    status: str
+    n_rhs: int
+    n_jac: int
+    wall_s: float
+
+
+class _System:
+    def __init__(self, rotor: Rotor, bearings: list[BearingAtNode], speed: Callable[[float], float],
+                 angle: Callable[[float], float], applied: np.ndarray, unbalance_ramp_s: float):
+        self.rotor, self.bearings, self.speed, self.angle = rotor, bearings, speed, angle
+        self.ramp = unbalance_ramp_s
+        self.applied = applied
+        self.n = rotor.n_dof
+        self.Minv = np.linalg.inv(rotor.M)
+        self.pads = []  # per bearing: dynamic pad coordinate indices and their inertia
+        for b in bearings:
+            g = b.bearing.geometry
+            idx, inertia = [], []
+            for i, p in enumerate(g.pads):
+                for k, active in enumerate((p.tilting, p.tilting and g.pitching)):
+                    if active:
+                        if b.bearing.pad_inertia[k] <= 0:
+                            raise ValueError("rotor transient: pad inertia must be > 0")
+                        idx.append(N_JOURNAL + 2 * i + k)
+                        inertia.append(b.bearing.pad_inertia[k])
+            self.pads.append((np.array(idx, int), np.array(inertia)))
+        self.offsets = np.cumsum([0] + [len(ix) for ix, _ in self.pads])
+        self.n_p = int(self.offsets[-1])
+        self.size = 2 * self.n + 2 * self.n_p
+        self.warm = [None] * len(bearings)
+        self._bearing_at = {}
+        self.n_rhs = self.n_jac = 0
+
+    def _bearing(self, k, omega):
+        key = (k, round(omega, 6))
+        if key not in self._bearing_at:
+            if len(self._bearing_at) > 64:
+                self._bearing_at.clear()
+            self._bearing_at[key] = self.bearings[k].bearing.at_speed(omega)
+        return self._bearing_at[key]
+
+    def unpack(self, y):
+        n, m = self.n, self.n_p
+        return y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
+
+    def films(self, t, y):
+        q, v, P, Pv = self.unpack(y)
+        omega = self.speed(t)
+        out = []
+        for k, (b, (idx, _)) in enumerate(zip(self.bearings, self.pads)):
+            j = NODE_DOF * b.node
+            x = b.static_coords.copy()
+            x[:N_JOURNAL] = 0.0
+            x[:2] = q[j:j + 2]
+            r = np.zeros_like(x)
+            r[:2] = v[j:j + 2]
+            x[idx] = P[self.offsets[k]:self.offsets[k + 1]]
+            r[idx] = Pv[self.offsets[k]:self.offsets[k + 1]]
+            bear = self._bearing(k, omega)
+            sols = bear.solve_films(x, self.warm[k], rates=r)
+            self.warm[k] = [s.full for s in sols]
+            out.append((bear, sols))
+        return out
+
+    def force(self, t):
+        omega, phi = self.speed(t), self.angle(t)
+        f = self.applied.copy()
+        # a smooth onset keeps a sudden load from ringing the shaft's undamped high modes
+        ramp = 1.0 if self.ramp <= 0 or t >= self.ramp else 0.5 - 0.5 * np.cos(np.pi * t / self.ramp)
+        for u in self.rotor.unbalances:
+            a = ramp * u.mass_eccentricity_kg_m * omega**2
+            f[NODE_DOF * u.node] += a * np.cos(phi + u.phase_rad)
+            f[NODE_DOF * u.node + 1] += a * np.sin(phi + u.phase_rad)
+        return f
+
+    def rhs(self, t, y):
+        self.n_rhs += 1
+        q, v, P, Pv = self.unpack(y)
+        omega = self.speed(t)
+        f = self.force(t) - self.rotor.K @ q - (self.rotor.C + omega * self.rotor.G) @ v
+        pad_acc = np.zeros(self.n_p)
+        for k, ((bear, sols), b, (idx, inertia)) in enumerate(zip(self.films(t, y), self.bearings,
+                                                                   self.pads)):
+            F = bear.forces(sols)
+            j = NODE_DOF * b.node
+            f[j:j + 2] += F[:2]
+            pad_acc[self.offsets[k]:self.offsets[k + 1]] = F[idx] / inertia
+        return np.concatenate([v, self.Minv @ f, Pv, pad_acc])
+
+    def jac(self, t, y):
+        self.n_jac += 1
+        n, m = self.n, self.n_p
+        omega = self.speed(t)
+        J = np.zeros((self.size, self.size))
+        J[:n, n:2 * n] = np.eye(n)
+        J[2 * n:2 * n + m, 2 * n + m:] = np.eye(m)
+        dfq = -self.rotor.K.copy()
+        dfv = -(self.rotor.C + omega * self.rotor.G)
+        for k, ((bear, sols), b, (idx, inertia)) in enumerate(zip(self.films(t, y), self.bearings,
+                                                                   self.pads)):
+            T = bear.tangent(sols)
+            j = NODE_DOF * b.node
+            jj = slice(j, j + 2)
+            pp = slice(2 * n + self.offsets[k], 2 * n + self.offsets[k + 1])
+            pv = slice(2 * n + m + self.offsets[k], 2 * n + m + self.offsets[k + 1])
+            dfq[jj, jj] += T.F_q[:2, :2]
+            dfv[jj, jj] += T.F_v[:2, :2]
+            # journal forces vs pad coordinates go through M^-1 below; pad rows are direct
+            J[n:2 * n, pp] += self.Minv[:, jj] @ T.F_q[:2][:, idx]
+            J[n:2 * n, pv] += self.Minv[:, jj] @ T.F_v[:2][:, idx]
+            J[pv, j:j + 2] = T.F_q[idx][:, :2] / inertia[:, None]
+            J[pv, n + j:n + j + 2] = T.F_v[idx][:, :2] / inertia[:, None]
+            J[pv, pp] = T.F_q[np.ix_(idx, idx)] / inertia[:, None]
+            J[pv, pv] = T.F_v[np.ix_(idx, idx)] / inertia[:, None]
+        J[n:2 * n, :n] = self.Minv @ dfq
+        J[n:2 * n, n:2 * n] = self.Minv @ dfv
+        return J
+
+
+def static_state(rotor: Rotor, bearings: list[BearingAtNode], applied: np.ndarray) -> np.ndarray:
+    """Rotor node coordinates at rest under ``applied``: the shaft's deflection on rigid
+    supports at the bearing nodes plus the rigid-body line through the journals' static
+    positions (exact for two bearings, whose loads the statics fix)."""
+    if len(bearings) != 2:
+        raise ValueError("static_state: two bearings (statically determinate) are supported")
+    kref = 1e6 * np.abs(np.diag(rotor.K)).max()
+    K = rotor.K.copy()
+    for b in bearings:
+        j = NODE_DOF * b.node
+        K[j, j] += kref
+        K[j + 1, j + 1] += kref
+    q = np.linalg.solve(K, applied)
+    z = rotor.node_z
+    (a, pa), (b, pb) = [(bb.node, bb.static_coords[:2]) for bb in bearings]
+    slope = (pb - pa) / (z[b] - z[a])
+    q[0::NODE_DOF] += pa[0] + slope[0] * (z - z[a])
+    q[1::NODE_DOF] += pa[1] + slope[1] * (z - z[a])
+    q[3::NODE_DOF] += slope[0]  # theta_y = dx/dz
+    q[2::NODE_DOF] -= slope[1]  # theta_x = -dy/dz
+    return q
+
+
+def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
+                   speed: Callable[[float], float], angle: Callable[[float], float],
+                   gravity: bool = True, rtol: float = 1e-5, max_step: float = np.inf,
+                   unbalance_ramp_s: float = 0.0, q0: np.ndarray | None = None,
+                   progress=None) -> RotorTransient:
+    """Integrate from the static state (or ``q0``) at rest over [0, t_end] s; the unbalance
+    load is faded in over ``unbalance_ramp_s``. Radau (A-stable at every order) because
+    the shaft's high bending modes are barely damped."""
+    applied = rotor.gravity() if gravity else np.zeros(rotor.n_dof)
+    sysm = _System(rotor, bearings, speed, angle, applied, unbalance_ramp_s)
+    q = static_state(rotor, bearings, applied) if q0 is None else np.asarray(q0, float)
+    P0 = np.concatenate([b.static_coords[idx] for b, (idx, _) in zip(bearings, sysm.pads)])
+    y0 = np.concatenate([q, np.zeros(rotor.n_dof), P0, np.zeros(sysm.n_p)])
+    c = min(b.bearing.geometry.clearance_m for b in bearings)
+    atol = np.concatenate([np.full(rotor.n_dof, 1e-6 * c), np.full(rotor.n_dof, 1e-3 * c),
+                           np.full(sysm.n_p, 1e-8), np.full(sysm.n_p, 1e-5)])
+    solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
+    t0 = time.perf_counter()
+    ts, ys, status = [0.0], [y0], "ok"
+    while solver.status == "running":
+        try:
+            solver.step()
+        except (ConvergenceError, ValueError) as e:
+            status = f"film solve failed after t = {ts[-1]:.6g} s: {e}"
+            break
+        if solver.status == "failed":
+            status = f"integrator failed after t = {ts[-1]:.6g} s"
+            break
+        ts.append(solver.t)
+        ys.append(solver.y.copy())
+        if progress is not None:
+            progress(solver.t)
+    wall = time.perf_counter() - t0
+    ts, ys = np.array(ts), np.array(ys)
+    forces = np.zeros((ts.size, len(bearings), 2))
+    for k, (t, y) in enumerate(zip(ts, ys)):
+        for i, (bear, sols) in enumerate(sysm.films(t, y)):
+            forces[k, i] = bear.forces(sols)[:2]
+    return RotorTransient(ts, np.array([speed(t) for t in ts]), ys[:, :rotor.n_dof], forces,
+                          status, sysm.n_rhs, sysm.n_jac, wall)
