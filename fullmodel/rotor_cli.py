@@ -22,6 +22,9 @@ def register(sub) -> None:
     p.add_argument("config", help="rotor system (TOML, see fullmodel/rotor_config.py)")
     p.add_argument("--campbell", action="store_true", help="damped modes vs speed, critical speeds")
     p.add_argument("--unbalance", action="store_true", help="unbalance response, API 617 figures")
+    p.add_argument("--runup", action="store_true", help="nonlinear run-up transient (full-model "
+                   "bearings): orbits and FFT")
+    p.add_argument("--runup-time", type=float, metavar="S", help="override analysis.runup_time_s")
     p.add_argument("--modes", type=int, default=8, help="modes tracked (default 8)")
     p.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
     p.add_argument("--plot", metavar="DIR", help="write campbell.png / bode.png into DIR")
@@ -30,7 +33,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     s = load_rotor(args.config)
-    do_c = args.campbell or not args.unbalance
+    do_c = args.campbell or not (args.unbalance or args.runup)
     out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
     text.append(f"rotor {s.rotor.mass_kg:.1f} kg, {s.rotor.n_nodes} nodes; bearing loads "
                 f"{', '.join(f'{w:.0f}' for w in s.reactions_N)} N")
@@ -60,6 +63,19 @@ def run(args) -> int:
                         + ("; ".join(f"{p['critical_rad_s'] * RPM:.0f} rpm AF {p['amplification_factor']:.1f}"
                                      f" SM {p['required_separation_margin_pct']:.1f} %" for p in peaks)
                            or "none resolved"))
+    if args.runup:
+        tr = runup(s, args.runup_time)
+        out["runup"] = {"status": tr.status, "t_s": tr.t_s.tolist(), "speed_rad_s": tr.speed_rad_s.tolist(),
+                        "nodes": {int(n): {"x_m": tr.q[:, 4 * n].tolist(), "y_m": tr.q[:, 4 * n + 1].tolist()}
+                                  for n in s.response_nodes},
+                        "wall_s": tr.wall_s, "n_rhs": tr.n_rhs}
+        text.append(f"run-up {s.runup_rpm[0]:.0f} -> {s.runup_rpm[1]:.0f} rpm in {tr.t_s[-1]:.3g} s: "
+                    f"{tr.status}; {tr.t_s.size} steps, {tr.n_rhs} right-hand sides, {tr.wall_s:.1f} s")
+        for n in s.response_nodes:
+            r = np.hypot(tr.q[:, 4 * n] - tr.q[0, 4 * n], tr.q[:, 4 * n + 1] - tr.q[0, 4 * n + 1])
+            k = int(np.argmax(r))
+            text.append(f"  node {n}: peak dynamic displacement {r[k] * 1e6:.2f} um at "
+                        f"{tr.speed_rad_s[k] * RPM:.0f} rpm")
     print(json.dumps(out) if args.json else "\n".join(text), flush=True)
     if args.plot:
         import matplotlib
@@ -93,4 +109,62 @@ def run(args) -> int:
             ax.grid(True, alpha=0.3)
             fig.savefig(d / "bode.png", dpi=110)
             print(f"wrote {d / 'bode.png'}", file=sys.stderr)
+        if args.runup:
+            _plot_runup(tr, s, d, plt)
     return 0
+
+
+def runup(s, duration=None):
+    """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
+    import copy as _copy
+
+    from .config import make_case
+    from .errors import ConfigError
+    from .rotor_transient import BearingAtNode, simulate_rotor
+    from .static import solve_static
+
+    if any(c is None for c in s.bearing_cases):
+        raise ConfigError("--runup: every [[bearing]] needs a case (constant k, c bearings are linear)")
+    w0, w1 = (x / RPM for x in s.runup_rpm)
+    T = duration or s.runup_time_s
+    if T <= 0:
+        raise ConfigError("--runup-time: must be > 0 s")
+    acc = (w1 - w0) / T
+    bearings = []
+    for b, bc in zip(s.bearings, s.bearing_cases):
+        d = _copy.deepcopy(bc)
+        d["operating"]["speed_rpm"] = w0 * RPM
+        st = solve_static(make_case(d))
+        bearings.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy()))
+    return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
+                          angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-4,
+                          unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0))
+
+
+def _plot_runup(tr, s, d, plt):
+    n = s.response_nodes[0]
+    x = (tr.q[:, 4 * n] - tr.q[0, 4 * n]) * 1e6
+    y = (tr.q[:, 4 * n + 1] - tr.q[0, 4 * n + 1]) * 1e6
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    axes[0].plot(tr.speed_rad_s * RPM, np.hypot(x, y))
+    axes[0].set_xlabel("speed [rpm]")
+    axes[0].set_ylabel(f"|displacement| at z = {s.rotor.node_z[n]:.3f} m [um]")
+    axes[1].plot(x, y, lw=0.5)
+    axes[1].set_aspect("equal")
+    axes[1].set_xlabel("x [um]")
+    axes[1].set_ylabel("y [um]")
+    axes[1].set_title("orbit (about the static position)")
+    # FFT of the last quarter, resampled uniformly
+    t = np.linspace(tr.t_s[int(0.75 * tr.t_s.size)], tr.t_s[-1], 4096)
+    xs = np.interp(t, tr.t_s, x)
+    spec = np.abs(np.fft.rfft((xs - xs.mean()) * np.hanning(t.size))) * 2 / t.size
+    f = np.fft.rfftfreq(t.size, t[1] - t[0])
+    axes[2].semilogy(f * 60, spec + 1e-12)
+    axes[2].set_xlabel("frequency [cpm]")
+    axes[2].set_ylabel("x amplitude [um]")
+    axes[2].set_title("FFT, last quarter of the run-up")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(d / "runup.png", dpi=110)
+    print(f"wrote {d / 'runup.png'}", file=sys.stderr)

@@ -24,6 +24,8 @@
     speeds_rpm = [1000.0, 22000.0]
     n_speeds = 41
     response_z_m = [0.049]     # nodes reported in the unbalance response
+    runup_rpm = [2000.0, 9000.0]   # nonlinear run-up at constant acceleration
+    runup_time_s = 10.0
 
 Positions are in metres from the left end; a disk, unbalance or bearing must sit on a node
 (a station boundary or an element boundary), within 1 um.
@@ -55,6 +57,8 @@ class RotorSystem:
     speeds_rad_s: np.ndarray
     response_nodes: list[int]
     reactions_N: np.ndarray  # static weight share carried by each bearing [N]
+    runup_rpm: tuple[float, float] = (1000.0, 10000.0)
+    runup_time_s: float = 10.0
 
 
 def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
@@ -147,7 +151,12 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
         raise ConfigError(f"analysis.n_speeds: must be an integer in [2, 10000], got {ns!r}")
     speeds = np.linspace(sp[0], sp[1], ns) * math.pi / 30
     resp = [node({"z_m": zz}, "analysis.response_z_m") for zz in a.get("response_z_m", [])]
-    return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions)
+    ru = a.get("runup_rpm", [sp[0], sp[1]])
+    if not (isinstance(ru, list) and len(ru) == 2 and 0 < ru[0] and 0 < ru[1]):
+        raise ConfigError(f"analysis.runup_rpm: must be [start, end] > 0, got {ru!r}")
+    return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions,
+                       (float(ru[0]), float(ru[1])),
+                       _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0))
 
 
 def _case_at_speed(bc: dict):
