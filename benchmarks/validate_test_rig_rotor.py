@@ -14,7 +14,6 @@ Run: python benchmarks/validate_test_rig_rotor.py [--out docs/test_rig_rotor]
 """
 
 import argparse
-import copy
 import json
 import math
 import tomllib

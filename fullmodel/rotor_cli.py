@@ -137,7 +137,7 @@ def runup(s, duration=None):
         st = solve_static(make_case(d))
         bearings.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy()))
     return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
-                          angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-4,
+                          angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
                           unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0))
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import BDF, Radau
+from scipy.integrate import Radau
 
 from .bearing import Bearing
 from .errors import ConvergenceError
