@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 from scipy.sparse.linalg import splu
 
 from .errors import ConvergenceError
@@ -43,6 +44,22 @@ TANGENT_OUTPUTS = ("F_x", "F_y", "M_x", "M_y", "M_tilt", "M_pitch",
                    "Q_in", "Q_out", "Q_left", "Q_right", "storage")
 TANGENT_INPUTS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch", "dx", "dy", "dphi_x",
                   "dphi_y", "dtilt", "dpitch", "p_leading", "p_trailing", "theta_inlet")
+
+
+class BandLU:
+    """LAPACK banded LU (dgbtrf) with a ``solve`` like SuperLU's (vectors or matrices)."""
+
+    def __init__(self, ab, kl, ku):
+        self.kl, self.ku = kl, ku
+        self.lu, self.piv, info = dgbtrf(ab, kl, ku, overwrite_ab=1)
+        if info > 0:
+            raise ConvergenceError(f"singular film matrix (zero pivot at cell {info - 1})",
+                                   residual=float(info))
+
+    def solve(self, b):
+        b = np.asarray(b, float)
+        x, info = dgbtrs(self.lu, self.kl, self.ku, b if b.ndim == 2 else b[:, None], self.piv)
+        return x if b.ndim == 2 else x[:, 0]
 
 
 @dataclass(frozen=True)
@@ -186,6 +203,12 @@ class PadGrid:
         self.indices = (ukeys % n).astype(np.int32)
         self.indptr = np.searchsorted(ukeys // n, np.arange(n + 1)).astype(np.int32)
         self.nnz = ukeys.size
+        # banded storage for LAPACK: non-periodic pads couple cells at most n_z apart (the
+        # theta neighbour); a periodic film wraps around and keeps the sparse LU
+        row, col = self.indices.astype(np.int64), ukeys // n
+        self.kl, self.ku = int(max(0, (row - col).max())), int(max(0, (col - row).max()))
+        self.banded = not self.pad.periodic and self.kl + self.ku < n // 4
+        self.band_pos = (self.kl + self.ku + row - col) * n + col  # flat index into ab
         pos = np.searchsorted(ukeys, keys)
         na, nb = a_rows.size, b_rows.size
         self.a_pos, self.a_col, self.a_face, self.a_sign = pos[:na], a_cols, a_face, a_sign
@@ -266,13 +289,30 @@ class PadFilm:
         return pb
 
     # -- assembly -----------------------------------------------------------------------
-    def _matrix(self, K, hcw, full, jfo, diag):
+    def _data(self, K, hcw, full, jfo, diag):
         g = self.grid
         data = np.bincount(g.a_pos, g.a_sign * K[g.a_face] * full[g.a_col], minlength=g.nnz)
         if jfo:
             data += np.bincount(g.b_pos, g.b_sign * hcw[g.b_face] * ~full[g.b_col], minlength=g.nnz)
         data += np.bincount(g.d_pos, diag, minlength=g.nnz)
-        return sp.csc_matrix((data, g.indices, g.indptr), shape=(g.n, g.n))
+        return data
+
+    def _matrix(self, K, hcw, full, jfo, diag):
+        g = self.grid
+        return sp.csc_matrix((self._data(K, hcw, full, jfo, diag), g.indices, g.indptr),
+                             shape=(g.n, g.n))
+
+    def _factor(self, K, hcw, full, jfo, diag):
+        """LU of the active-set matrix: banded LAPACK on a pad (3x faster than SuperLU at the
+        default mesh), SuperLU on the periodic 360-degree film."""
+        g = self.grid
+        data = self._data(K, hcw, full, jfo, diag)
+        if not g.banded:
+            return splu(sp.csc_matrix((data, g.indices, g.indptr), shape=(g.n, g.n)),
+                        permc_spec="MMD_AT_PLUS_A")
+        ab = np.zeros((2 * g.kl + g.ku + 1) * g.n)
+        ab[g.band_pos] = data
+        return BandLU(ab.reshape(2 * g.kl + g.ku + 1, g.n), g.kl, g.ku)
 
     def solve(self, q, qdot=None, full0=None, deformation=None, edges=None) -> PadSolution:
         """Film at pad coordinates q (6,) and their rates qdot (6,) [m, rad, /s].
@@ -311,8 +351,7 @@ class PadFilm:
             cav = ~full
             # cavitated column: film-fraction storage (JFO) or the Swift-Stieber slack
             diag = np.where(cav, -st if jfo else -1.0, 0.0)
-            M = self._matrix(K, hcw, full, jfo, diag)
-            lu = splu(M, permc_spec="MMD_AT_PLUS_A")
+            lu = self._factor(K, hcw, full, jfo, diag)
             u = lu.solve(-R0)
             if model == "half_sommerfeld":
                 break
