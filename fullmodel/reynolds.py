@@ -7,7 +7,8 @@ and a stationary pad, on a structured (theta, z) grid of cell-centred finite vol
 
 ``theta_f`` is the film fraction (1 in the full film). Cavitation models, all written as the
 complementarity problem ``p >= p_cav, r >= 0, (p - p_cav) r = 0`` and solved with a
-primal-dual active-set (semismooth Newton) iteration, one sparse LU per sweep:
+primal-dual active-set (semismooth Newton) iteration, one LU per sweep (banded LAPACK;
+SuperLU for the periodic 360-degree film):
 
 * ``"jfo"`` (default) -- Jakobsson-Floberg-Olsson / Elrod-Adams: ``r = 1 - theta_f`` in the
   cavitated cells, Couette flux upwinded, so mass is conserved across rupture and reformation.
