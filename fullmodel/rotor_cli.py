@@ -122,6 +122,7 @@ def runup(s, duration=None):
     from .errors import ConfigError
     from .rotor_transient import BearingAtNode, simulate_rotor
     from .static import solve_static
+    from .supply import SumpNetwork
 
     if any(c is None for c in s.bearing_cases):
         raise ConfigError("--runup: every [[bearing]] needs a case (constant k, c bearings are linear)")
@@ -134,8 +135,11 @@ def runup(s, duration=None):
     for b, bc in zip(s.bearings, s.bearing_cases):
         d = _copy.deepcopy(bc)
         d["operating"]["speed_rpm"] = w0 * RPM
-        st = solve_static(make_case(d))
-        bearings.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy()))
+        case = make_case(d)
+        st = solve_static(case)
+        net = None if case.supply is None else SumpNetwork(st.bearing, case.supply)
+        bearings.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy(), net,
+                                      st.equilibrium.sump_state))
     return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
                           angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
                           unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0))

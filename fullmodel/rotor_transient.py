@@ -1,7 +1,8 @@
 """Nonlinear rotor-bearing transients: the FE rotor carrying full-model bearings.
 
-State ``y = [q, q', P, P']``: the rotor's node coordinates and rates (``rotor.Rotor``) and,
-per bearing, its dynamic pad coordinates (tilt, and pitch with spherical pivots) and rates.
+State ``y = [q, q', P, P', S]``: the rotor's node coordinates and rates (``rotor.Rotor``),
+per bearing its dynamic pad coordinates (tilt, and pitch with spherical pivots) and rates,
+and the sump states of the bearings fed by a supply (``supply``, eq 3.76).
 At each right-hand side every bearing's films are solved at the journal node's position and
 velocity (x, y) with the squeeze terms, and their forces act on that node; the pads obey
 their inertia (eq 3.77). Journal tilt is not passed to the films (the linear analyses use the
@@ -22,6 +23,7 @@ from .bearing import Bearing
 from .errors import ConvergenceError
 from .geometry import N_JOURNAL
 from .rotor import NODE_DOF, Rotor
+from .supply import SumpNetwork
 
 
 @dataclass
@@ -29,6 +31,8 @@ class BearingAtNode:
     node: int
     bearing: Bearing
     static_coords: np.ndarray  # bearing coordinates at the static equilibrium (journal, pads)
+    network: SumpNetwork | None = None  # its sumps, when fed by a supply
+    sump_state: np.ndarray | None = None  # at the static equilibrium
 
 
 @dataclass
@@ -65,7 +69,9 @@ class _System:
             self.pads.append((np.array(idx, int), np.array(inertia)))
         self.offsets = np.cumsum([0] + [len(ix) for ix, _ in self.pads])
         self.n_p = int(self.offsets[-1])
-        self.size = 2 * self.n + 2 * self.n_p
+        self.s_off = np.cumsum([0] + [0 if b.network is None else b.network.n for b in bearings])
+        self.n_s = int(self.s_off[-1])
+        self.size = 2 * self.n + 2 * self.n_p + self.n_s
         self.warm = [None] * len(bearings)
         self._bearing_at = {}
         self.n_rhs = self.n_jac = 0
@@ -80,10 +86,13 @@ class _System:
 
     def unpack(self, y):
         n, m = self.n, self.n_p
-        return y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:]
+        return y[:n], y[n:2 * n], y[2 * n:2 * n + m], y[2 * n + m:2 * n + 2 * m], y[2 * n + 2 * m:]
+
+    def sumps(self, y, k):
+        return self.unpack(y)[4][self.s_off[k]:self.s_off[k + 1]]
 
     def films(self, t, y):
-        q, v, P, Pv = self.unpack(y)
+        q, v, P, Pv, _ = self.unpack(y)
         omega = self.speed(t)
         out = []
         for k, (b, (idx, _)) in enumerate(zip(self.bearings, self.pads)):
@@ -96,7 +105,8 @@ class _System:
             x[idx] = P[self.offsets[k]:self.offsets[k + 1]]
             r[idx] = Pv[self.offsets[k]:self.offsets[k + 1]]
             bear = self._bearing(k, omega)
-            sols = bear.solve_films(x, self.warm[k], rates=r)
+            edges = None if b.network is None else b.network.edges(self.sumps(y, k))[0]
+            sols = bear.solve_films(x, self.warm[k], rates=r, edges=edges)
             self.warm[k] = [s.full for s in sols]
             out.append((bear, sols))
         return out
@@ -114,17 +124,22 @@ class _System:
 
     def rhs(self, t, y):
         self.n_rhs += 1
-        q, v, P, Pv = self.unpack(y)
+        q, v, P, Pv, _ = self.unpack(y)
         omega = self.speed(t)
         f = self.force(t) - self.rotor.K @ q - (self.rotor.C + omega * self.rotor.G) @ v
-        pad_acc = np.zeros(self.n_p)
+        pad_acc, ds = np.zeros(self.n_p), np.zeros(self.n_s)
         for k, ((bear, sols), b, (idx, inertia)) in enumerate(zip(self.films(t, y), self.bearings,
                                                                    self.pads)):
             F = bear.forces(sols)
             j = NODE_DOF * b.node
             f[j:j + 2] += F[:2]
             pad_acc[self.offsets[k]:self.offsets[k + 1]] = F[idx] / inertia
-        return np.concatenate([v, self.Minv @ f, Pv, pad_acc])
+            if b.network is not None:
+                net = b.network
+                ds[self.s_off[k]:self.s_off[k + 1]] = (
+                    net.flows(sols, self.sumps(y, k), net.supply.supply_pressure_Pa).net
+                    / net.supply.capacitance_m3_Pa)
+        return np.concatenate([v, self.Minv @ f, Pv, pad_acc, ds])
 
     def jac(self, t, y):
         self.n_jac += 1
@@ -132,7 +147,7 @@ class _System:
         omega = self.speed(t)
         J = np.zeros((self.size, self.size))
         J[:n, n:2 * n] = np.eye(n)
-        J[2 * n:2 * n + m, 2 * n + m:] = np.eye(m)
+        J[2 * n:2 * n + m, 2 * n + m:2 * n + 2 * m] = np.eye(m)
         dfq = -self.rotor.K.copy()
         dfv = -(self.rotor.C + omega * self.rotor.G)
         for k, ((bear, sols), b, (idx, inertia)) in enumerate(zip(self.films(t, y), self.bearings,
@@ -151,6 +166,20 @@ class _System:
             J[pv, n + j:n + j + 2] = T.F_v[idx][:, :2] / inertia[:, None]
             J[pv, pp] = T.F_q[np.ix_(idx, idx)] / inertia[:, None]
             J[pv, pv] = T.F_v[np.ix_(idx, idx)] / inertia[:, None]
+            if b.network is not None:
+                net, sk = b.network, self.sumps(y, k)
+                ss = slice(2 * n + 2 * m + self.s_off[k], 2 * n + 2 * m + self.s_off[k + 1])
+                _, D = net.edges(sk)
+                FeD = T.F_e @ D
+                d_q, d_v, d_s, _ = net.net_derivatives(T, sk, net.supply.supply_pressure_Pa)
+                cap = net.supply.capacitance_m3_Pa
+                J[n:2 * n, ss] += self.Minv[:, jj] @ FeD[:2]
+                J[pv, ss] = FeD[idx] / inertia[:, None]
+                J[ss, j:j + 2] = d_q[:, :2] / cap
+                J[ss, n + j:n + j + 2] = d_v[:, :2] / cap
+                J[ss, pp] = d_q[:, idx] / cap
+                J[ss, pv] = d_v[:, idx] / cap
+                J[ss, ss] = d_s / cap
         J[n:2 * n, :n] = self.Minv @ dfq
         J[n:2 * n, n:2 * n] = self.Minv @ dfv
         return J
@@ -191,10 +220,12 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
     sysm = _System(rotor, bearings, speed, angle, applied, unbalance_ramp_s)
     q = static_state(rotor, bearings, applied) if q0 is None else np.asarray(q0, float)
     P0 = np.concatenate([b.static_coords[idx] for b, (idx, _) in zip(bearings, sysm.pads)])
-    y0 = np.concatenate([q, np.zeros(rotor.n_dof), P0, np.zeros(sysm.n_p)])
+    S0 = np.concatenate([np.zeros(0) if b.network is None else b.sump_state for b in bearings])
+    y0 = np.concatenate([q, np.zeros(rotor.n_dof), P0, np.zeros(sysm.n_p), S0])
     c = min(b.bearing.geometry.clearance_m for b in bearings)
     atol = np.concatenate([np.full(rotor.n_dof, 1e-6 * c), np.full(rotor.n_dof, 1e-3 * c),
-                           np.full(sysm.n_p, 1e-8), np.full(sysm.n_p, 1e-5)])
+                           np.full(sysm.n_p, 1e-8), np.full(sysm.n_p, 1e-5),
+                           np.ones(sysm.n_s)])
     solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
     t0 = time.perf_counter()
     ts, ys, status = [0.0], [y0], "ok"
