@@ -25,6 +25,8 @@ def register(sub) -> None:
     p.add_argument("--runup", action="store_true", help="nonlinear run-up transient (full-model "
                    "bearings): orbits and FFT")
     p.add_argument("--runup-time", type=float, metavar="S", help="override analysis.runup_time_s")
+    p.add_argument("--static", type=float, metavar="RPM", help="static deflection on the "
+                   "full-model bearings at this speed")
     p.add_argument("--modes", type=int, default=8, help="modes tracked (default 8)")
     p.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
     p.add_argument("--plot", metavar="DIR", help="write campbell.png / bode.png into DIR")
@@ -33,10 +35,21 @@ def register(sub) -> None:
 
 def run(args) -> int:
     s = load_rotor(args.config)
-    do_c = args.campbell or not (args.unbalance or args.runup)
+    do_c = args.campbell or not (args.unbalance or args.runup or args.static)
     out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
     text.append(f"rotor {s.rotor.mass_kg:.1f} kg, {s.rotor.n_nodes} nodes; bearing loads "
                 f"{', '.join(f'{w:.0f}' for w in s.reactions_N)} N")
+    if args.static is not None:
+        q, bearings = static_deflection(s, args.static)
+        out["static"] = {"speed_rpm": args.static, "q": q.tolist(),
+                         "journal_position_m": [b.static_coords[:2].tolist() for b in bearings]}
+        text.append(f"static deflection at {args.static:.0f} rpm (shaft weight on the bearings):")
+        for b in bearings:
+            x, y = b.static_coords[:2]
+            text.append(f"  bearing at z = {s.rotor.node_z[b.node]:.3f} m: journal x, y = "
+                        f"{x * 1e6:.2f}, {y * 1e6:.2f} um")
+        k = int(np.argmin(q[1::4]))
+        text.append(f"  largest sag {-q[4 * k + 1] * 1e6:.2f} um at z = {s.rotor.node_z[k]:.3f} m")
     if do_c:
         cb = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes)
         crit = cb.critical_speeds()
@@ -114,32 +127,48 @@ def run(args) -> int:
     return 0
 
 
-def runup(s, duration=None):
-    """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
+def _bearings_at(s, rpm):
     import copy as _copy
 
     from .config import make_case
     from .errors import ConfigError
-    from .rotor_transient import BearingAtNode, simulate_rotor
+    from .rotor_transient import BearingAtNode
     from .static import solve_static
     from .supply import SumpNetwork
 
     if any(c is None for c in s.bearing_cases):
-        raise ConfigError("--runup: every [[bearing]] needs a case (constant k, c bearings are linear)")
+        raise ConfigError("every [[bearing]] needs a case (constant k, c bearings are linear)")
+    out = []
+    for b, bc in zip(s.bearings, s.bearing_cases):
+        d = _copy.deepcopy(bc)
+        d["operating"]["speed_rpm"] = rpm
+        case = make_case(d)
+        st = solve_static(case)
+        net = None if case.supply is None else SumpNetwork(st.bearing, case.supply)
+        out.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy(), net,
+                                 st.equilibrium.sump_state))
+    return out
+
+
+def static_deflection(s, rpm):
+    """Node coordinates at rest on the full-model bearings at ``rpm``, and the bearings."""
+    from .rotor_transient import static_state
+
+    bearings = _bearings_at(s, rpm)
+    return static_state(s.rotor, bearings, s.rotor.gravity()), bearings
+
+
+def runup(s, duration=None):
+    """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
+    from .errors import ConfigError
+    from .rotor_transient import simulate_rotor
+
     w0, w1 = (x / RPM for x in s.runup_rpm)
     T = duration or s.runup_time_s
     if T <= 0:
         raise ConfigError("--runup-time: must be > 0 s")
     acc = (w1 - w0) / T
-    bearings = []
-    for b, bc in zip(s.bearings, s.bearing_cases):
-        d = _copy.deepcopy(bc)
-        d["operating"]["speed_rpm"] = w0 * RPM
-        case = make_case(d)
-        st = solve_static(case)
-        net = None if case.supply is None else SumpNetwork(st.bearing, case.supply)
-        bearings.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy(), net,
-                                      st.equilibrium.sump_state))
+    bearings = _bearings_at(s, w0 * RPM)
     return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
                           angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
                           unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0))

@@ -100,3 +100,22 @@ def test_unbalance_response_peaks_at_the_critical_with_the_single_dof_amplificat
     assert major_semi_axis(far[8], far[9]) == pytest.approx(1e-4 / m, rel=2e-3)
     cb = campbell(r, bearings, np.linspace(0.0, 2 * wn, 41), n_modes=2)
     assert cb.critical_speeds()[0] == pytest.approx(wn * np.sqrt(1 - zeta**2), rel=1e-2)
+
+
+def test_static_sag_on_two_supports_matches_the_beam_formula():
+    """Journals held at their bearing's static position (here 0): midspan sag of a
+    uniformly loaded simply supported beam, 5 w L^4 / (384 E I), plus the journal line."""
+    from types import SimpleNamespace
+
+    from fullmodel.rotor_transient import static_state
+
+    r = uniform_rotor(L, D, N_EL, STEEL, shear=False)
+    bearings = [SimpleNamespace(node=0, static_coords=np.zeros(6)),
+                SimpleNamespace(node=N_EL, static_coords=np.array([0.0, -1e-5, 0, 0, 0, 0]))]
+    q = static_state(r, bearings, r.gravity())
+    w = STEEL.density_kg_m3 * np.pi * D**2 / 4 * 9.81
+    EI = STEEL.E_Pa * np.pi * D**4 / 64
+    mid = N_EL // 2
+    sag = -(q[NODE_DOF * mid + 1] - (-0.5e-5))
+    assert sag == pytest.approx(5 * w * L**4 / (384 * EI), rel=1e-3)
+    assert q[NODE_DOF * N_EL + 1] == pytest.approx(-1e-5, abs=1e-12)
