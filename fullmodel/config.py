@@ -7,13 +7,12 @@ Every check names the offending field and its admissible range in a one-line
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError, check_number
+from .errors import ConfigError, check_number, read_toml
 from .geometry import BearingGeometry, build_geometry
 from .lubricant import Lubricant, make_lubricant
 from .reynolds import CAVITATION_MODELS
@@ -104,13 +103,7 @@ class Case:
 
 def load_case(path: str | Path) -> Case:
     """Parse and validate a TOML case file."""
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"config: file not found: {path}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"config: not valid TOML ({e})") from None
+    data = read_toml(path, "config")
     return make_case(data)
 
 

@@ -240,13 +240,21 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
     scale = np.array([c if k < 2 else c / bearing.geometry.length_m for k in model.dyn])
     atol = np.concatenate([1e-6 * scale, 1e-6 * scale * bearing.omega, np.ones(model.n_s)])
     t0 = time.perf_counter()
-    status = "ok"
     solver = BDF(model.rhs, 0.0, y0, t_end, jac=model.jac, rtol=rtol, atol=atol, max_step=max_step)
-    ts, ys = [0.0], [y0]
+    ts, ys, status = step_through(solver, progress)
+    wall = time.perf_counter() - t0
+    return _series(model, ts, ys, status, wall)
+
+
+def step_through(solver, progress=None):
+    """Run a scipy ODE solver object to its end, keeping every step. A film failure or a
+    step-size collapse ends the run early: the steps so far are returned with a status
+    saying why (nothing integrated is lost)."""
+    ts, ys, status = [solver.t], [solver.y.copy()], "ok"
     while solver.status == "running":
         try:
             solver.step()
-        except (ConvergenceError, ValueError) as e:  # the series so far are kept
+        except (ConvergenceError, ValueError) as e:
             status = f"film solve failed after t = {ts[-1]:.6g} s: {e}"
             break
         if solver.status == "failed":
@@ -256,9 +264,7 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
         ys.append(solver.y.copy())
         if progress is not None:
             progress(solver.t)
-    ts, ys = np.array(ts), np.array(ys)
-    wall = time.perf_counter() - t0
-    return _series(model, ts, ys, status, wall)
+    return np.array(ts), np.array(ys), status
 
 
 def _series(model, ts, ys, status, wall) -> Transient:

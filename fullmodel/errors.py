@@ -25,3 +25,16 @@ def check_number(value, field: str, lo: float = -math.inf, hi: float = math.inf,
         rng = f"{'>=' if lo_ok else '>'} {lo:g}" + (f" and < {hi:g}" if hi < math.inf else "")
         raise ConfigError(f"{field}: must be {rng}, got {v!r}")
     return v
+
+
+def read_toml(path, what: str) -> dict:
+    """Parse a TOML file; a missing file or bad syntax is a one-line ``ConfigError``."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{what}: file not found: {path}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{what}: not valid TOML ({e})") from None

@@ -35,14 +35,13 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .config import make_case
-from .errors import ConfigError, check_number
+from .errors import ConfigError, check_number, read_toml
 from .rotor import Disk, Material, Rotor, ShaftElement, Unbalance
 from .rotordynamics import LinearBearing, constant_bearing, full_model_bearing, system
 
@@ -70,13 +69,7 @@ def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
 
 def load_rotor(path) -> RotorSystem:
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"rotor config: file not found: {path}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"rotor config: not valid TOML ({e})") from None
+    data = read_toml(path, "rotor config")
     return make_rotor(data, path.parent)
 
 
@@ -129,11 +122,7 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
     for k, (b, n) in enumerate(zip(data["bearing"], nodes)):
         sec = f"bearing[{k}]"
         if "case" in b:
-            try:
-                with open(root / b["case"], "rb") as fh:
-                    bc = tomllib.load(fh)
-            except FileNotFoundError:
-                raise ConfigError(f"{sec}.case: file not found: {root / b['case']}") from None
+            bc = read_toml(root / b["case"], f"{sec}.case")
             bc.setdefault("operating", {})["load_N"] = [0.0, -float(reactions[k])]
             make_case(bc)  # validate now, not inside the speed sweep
             bearings.append(full_model_bearing(n, _case_at_speed(bc)))

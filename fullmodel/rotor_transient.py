@@ -20,7 +20,7 @@ import numpy as np
 from scipy.integrate import Radau
 
 from .bearing import Bearing
-from .errors import ConvergenceError
+from .dynamics import step_through
 from .geometry import N_JOURNAL
 from .rotor import NODE_DOF, Rotor
 from .supply import SumpNetwork
@@ -228,22 +228,8 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
                            np.ones(sysm.n_s)])
     solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
     t0 = time.perf_counter()
-    ts, ys, status = [0.0], [y0], "ok"
-    while solver.status == "running":
-        try:
-            solver.step()
-        except (ConvergenceError, ValueError) as e:
-            status = f"film solve failed after t = {ts[-1]:.6g} s: {e}"
-            break
-        if solver.status == "failed":
-            status = f"integrator failed after t = {ts[-1]:.6g} s"
-            break
-        ts.append(solver.t)
-        ys.append(solver.y.copy())
-        if progress is not None:
-            progress(solver.t)
+    ts, ys, status = step_through(solver, progress)
     wall = time.perf_counter() - t0
-    ts, ys = np.array(ts), np.array(ys)
     forces = np.zeros((ts.size, len(bearings), 2))
     for k, (t, y) in enumerate(zip(ts, ys)):
         for i, (bear, sols) in enumerate(sysm.films(t, y)):

@@ -26,14 +26,13 @@ import copy
 import hashlib
 import json
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from fullmodel.config import make_case
-from fullmodel.errors import ConfigError
+from fullmodel.errors import ConfigError, read_toml
 
 
 @dataclass(frozen=True)
@@ -158,13 +157,7 @@ def apply_parameter(d: dict, name: str, v: float) -> None:
 
 def load_space(path) -> Space:
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"space: file not found: {path}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"space: not valid TOML ({e})") from None
+    data = read_toml(path, "space")
     return make_space(data, path.parent)
 
 
@@ -174,12 +167,7 @@ def make_space(data: dict, root: Path = Path(".")) -> Space:
             raise ConfigError(f"space: unknown section [{key}] (admissible: base, parameters, fixed)")
     base = dict(data.get("base", {}))
     if "case" in base:
-        case_path = root / base.pop("case")
-        try:
-            with open(case_path, "rb") as fh:
-                base = {**tomllib.load(fh), **base}
-        except FileNotFoundError:
-            raise ConfigError(f"base.case: file not found: {case_path}") from None
+        base = {**read_toml(root / base.pop("case"), "base.case"), **base}
     if not base:
         raise ConfigError("space: missing [base] (a case file or inline case tables)")
     params = []
