@@ -93,21 +93,27 @@ def _digests(store):
             for p in store.samples_dir.glob("[0-9]*.npz")}
 
 
-@pytest.mark.parametrize("victim", ["worker", "coordinator"])
-def test_resume_after_a_kill_recomputes_nothing_finished_and_loses_nothing(tmp_path, victim):
-    psutil = pytest.importorskip("psutil")
-    space = make_space(SPACE)
-    design = make_design(space, 128, "sobol", seed=2)
+def _run_in_background(tmp_path, seed):
+    """`tpjb train run` of 128 samples on 2 workers in its own session, returned once six
+    records exist (so that it can be killed or interrupted mid-run)."""
+    design = make_design(make_space(SPACE), 128, "sobol", seed=seed)
     path = design.save(tmp_path / "d.json")
     store = Store(tmp_path / "st")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     proc = subprocess.Popen([sys.executable, "-m", "fullmodel.cli", "train", "run", str(path),
                              "--out", str(store.path), "--workers", "2"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.time() + 120
     while len(store.indices()) < 6 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
-    assert proc.poll() is None, f"the run ended before it could be killed: {proc.communicate()}"
+    assert proc.poll() is None, f"the run ended too early: {proc.communicate()}"
+    return design, store, proc
+
+
+@pytest.mark.parametrize("victim", ["worker", "coordinator"])
+def test_resume_after_a_kill_recomputes_nothing_finished_and_loses_nothing(tmp_path, victim):
+    psutil = pytest.importorskip("psutil")
+    design, store, proc = _run_in_background(tmp_path, seed=2)
     parent = psutil.Process(proc.pid)
     if victim == "worker":
         workers = [c for c in parent.children(recursive=True) if "spawn" in " ".join(c.cmdline())]
@@ -208,18 +214,7 @@ def test_sommerfeld_number_as_a_design_parameter_sets_the_load():
 
 
 def test_ctrl_c_stops_cleanly_and_keeps_finished_samples(tmp_path):
-    space = make_space(SPACE)
-    design = make_design(space, 128, "sobol", seed=7)
-    path = design.save(tmp_path / "d.json")
-    store = Store(tmp_path / "st")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    proc = subprocess.Popen([sys.executable, "-m", "fullmodel.cli", "train", "run", str(path),
-                             "--out", str(store.path), "--workers", "2"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
-    deadline = time.time() + 120
-    while len(store.indices()) < 6 and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    assert proc.poll() is None, f"the run ended before the interrupt: {proc.communicate()}"
+    design, store, proc = _run_in_background(tmp_path, seed=7)
     os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the whole foreground process group
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and b"interrupted" in out, (out, err)
