@@ -119,3 +119,30 @@ def test_static_sag_on_two_supports_matches_the_beam_formula():
     sag = -(q[NODE_DOF * mid + 1] - (-0.5e-5))
     assert sag == pytest.approx(5 * w * L**4 / (384 * EI), rel=1e-3)
     assert q[NODE_DOF * N_EL + 1] == pytest.approx(-1e-5, abs=1e-12)
+
+
+def test_rotor_cli_json_and_bad_input(tmp_path, capsys):
+    import json
+
+    from fullmodel.cli import main
+
+    cfg = tmp_path / "r.toml"
+    text = "\n".join([
+        "[[shaft]]", "length_m = 1.0", "outer_diameter_m = 0.05", "n_elements = 10",
+        "[[disk]]", "z_m = 0.5", "mass_kg = 20.0", "transverse_inertia_kg_m2 = 0.05",
+        "[[unbalance]]", "z_m = 0.5", "mass_eccentricity_kg_m = 1e-4",
+        "[[bearing]]", "z_m = 0.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[[bearing]]", "z_m = 1.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[analysis]", "speeds_rpm = [500.0, 20000.0]", "n_speeds = 80", "response_z_m = [0.5]"])
+    cfg.write_text(text)
+    assert main(["rotor", str(cfg), "--campbell", "--unbalance", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    crit = out["campbell"]["critical_speeds_rad_s"]
+    peaks = out["unbalance"]["nodes"][0]["peaks"]
+    assert out["bearing_loads_N"] == pytest.approx([out["rotor_mass_kg"] * 9.81 / 2] * 2, rel=1e-6)
+    # the first critical of the Campbell diagram is the first unbalance peak (to the grid step)
+    assert crit and peaks and abs(crit[0] - peaks[0]["critical_rad_s"]) < 2 * 20000 * np.pi / 30 / 80
+    cfg.write_text(text.replace("z_m = 0.5\nmass_kg", "z_m = 0.55\nmass_kg"))
+    assert main(["rotor", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "disk[0].z_m" in err and "not on a node" in err and len(err.splitlines()) == 1
