@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fullmodel.rotor_cli import plot_campbell
 from fullmodel.rotor_config import make_rotor
 from fullmodel.rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
 
@@ -90,20 +91,8 @@ def main():
                          "amplification_factors": [round(p["amplification_factor"], 2) for p in peaks]})
             if geo == "A" and name == "W1":
                 cb = campbell(s.rotor, s.bearings, speeds[::5], n_modes=8)
-                fc, axc = plt.subplots(figsize=(7, 5))
-                for m in range(cb.frequency_rad_s.shape[1]):
-                    ok = cb.log_decrement[:, m] < 2.0
-                    axc.plot((cb.speeds_rad_s * 30 / math.pi)[ok],
-                             (cb.frequency_rad_s[:, m] * 30 / math.pi)[ok], ".",
-                             color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
-                axc.plot([1000, 22000], [1000, 22000], "k--", lw=1, label="1x")
-                axc.set_xlabel("speed [rpm]")
-                axc.set_ylabel("damped natural frequency [cpm] (log dec < 2)")
-                axc.set_title("Campbell, geometry A, W1 (blue forward, orange backward)")
-                axc.grid(True, alpha=0.3)
-                axc.legend()
-                fc.tight_layout()
-                fc.savefig(out / "campbell_A_W1.png", dpi=110)
+                plot_campbell(cb, out / "campbell_A_W1.png",
+                              "Campbell, geometry A, W1 (blue forward, orange backward)")
     fig.tight_layout()
     fig.savefig(out / "bode.png", dpi=110)
     print("Test rig critical speeds [rpm]: model (unbalance-response peaks) vs printed Table 6.4")

@@ -307,12 +307,10 @@ class PadFilm:
         """LU of the active-set matrix: banded LAPACK on a pad (3x faster than SuperLU at the
         default mesh), SuperLU on the periodic 360-degree film."""
         g = self.grid
-        data = self._data(K, hcw, full, jfo, diag)
         if not g.banded:
-            return splu(sp.csc_matrix((data, g.indices, g.indptr), shape=(g.n, g.n)),
-                        permc_spec="MMD_AT_PLUS_A")
+            return splu(self._matrix(K, hcw, full, jfo, diag), permc_spec="MMD_AT_PLUS_A")
         ab = np.zeros((2 * g.kl + g.ku + 1) * g.n)
-        ab[g.band_pos] = data
+        ab[g.band_pos] = self._data(K, hcw, full, jfo, diag)
         return BandLU(ab.reshape(2 * g.kl + g.ku + 1, g.n), g.kl, g.ku)
 
     def solve(self, q, qdot=None, full0=None, deformation=None, edges=None) -> PadSolution:

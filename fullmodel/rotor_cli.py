@@ -99,32 +99,44 @@ def run(args) -> int:
         d = Path(args.plot)
         d.mkdir(parents=True, exist_ok=True)
         if do_c:
-            fig, ax = plt.subplots(figsize=(7, 5))
-            for m in range(cb.frequency_rad_s.shape[1]):
-                ok = cb.log_decrement[:, m] < 2.0
-                ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
-                        color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
-            ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
-            ax.set_xlabel("speed [rpm]")
-            ax.set_ylabel("damped frequency [cpm] (modes with log dec < 2)")
-            ax.legend()
-            ax.grid(True, alpha=0.3)
-            fig.savefig(d / "campbell.png", dpi=110)
-            print(f"wrote {d / 'campbell.png'}", file=sys.stderr)
+            plot_campbell(cb, d / "campbell.png")
         if args.unbalance:
             fig, ax = plt.subplots(figsize=(7, 5))
             for nd in out["unbalance"]["nodes"]:
                 ax.semilogy(s.speeds_rad_s * RPM, np.array(nd["major_semi_axis_m"]) * 1e6,
                             label=f"z = {nd['z_m']:.3f} m")
-            ax.set_xlabel("speed [rpm]")
-            ax.set_ylabel("major semi-axis [um]")
-            ax.legend()
-            ax.grid(True, alpha=0.3)
-            fig.savefig(d / "bode.png", dpi=110)
-            print(f"wrote {d / 'bode.png'}", file=sys.stderr)
+            _save(fig, ax, d / "bode.png", "speed [rpm]", "major semi-axis [um]")
         if args.runup:
             _plot_runup(tr, s, d, plt)
     return 0
+
+
+def _save(fig, ax, path, xlabel, ylabel, title=""):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}", file=sys.stderr)
+
+
+def plot_campbell(cb, path, title="blue forward, orange backward"):
+    """Damped frequencies vs speed of the modes with log dec < 2, and the 1x line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for m in range(cb.frequency_rad_s.shape[1]):
+        ok = cb.log_decrement[:, m] < 2.0
+        ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
+                color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
+    ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
+    _save(fig, ax, path, "speed [rpm]", "damped frequency [cpm] (log dec < 2)", title)
+    plt.close(fig)
 
 
 def _bearings_at(s, rpm):

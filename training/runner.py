@@ -115,9 +115,7 @@ class Progress:
 
 def pending(design: Design, store: Store, retry_failed: bool = False) -> list[int]:
     """Samples still to run: those without a record (and the failed ones on request)."""
-    done = {}
-    for i in store.indices():
-        done[i] = store.read(i)["status"]
+    done = {i: h["status"] for i, h in store.headers().items()}
     return [i for i in range(len(design))
             if i not in done or (retry_failed and done[i] != "ok")]
 

@@ -74,19 +74,23 @@ class Store:
             raise ConfigError(f"store: {self.path} is not a dataset store (no design.json)")
         return load_design(meta)
 
-    def indices(self) -> list[int]:
-        """Samples with a readable record."""
+    def headers(self) -> dict[int, dict]:
+        """Index -> record header (inputs, outputs, status, timing, provenance) of every
+        readable record, without loading the fields; a truncated file is left out."""
         if not self.samples_dir.exists():
-            return []
-        out = []
+            return {}
+        out = {}
         for p in sorted(self.samples_dir.glob("[0-9]*.npz")):
             try:
                 with np.load(p) as z:
-                    z.files  # noqa: B018  (a truncated zip fails here)
-                out.append(int(p.stem))
-            except (OSError, ValueError, zipfile.BadZipFile):
+                    out[int(p.stem)] = json.loads(str(z["meta"]))
+            except (OSError, ValueError, KeyError, zipfile.BadZipFile):
                 continue
         return out
+
+    def indices(self) -> list[int]:
+        """Samples with a readable record."""
+        return list(self.headers())
 
     def read(self, index: int) -> dict:
         with np.load(self.samples_dir / f"{index:06d}.npz") as z:
@@ -105,7 +109,7 @@ class Store:
         """Counts (``ok``, ``failed``, ``pending``, ``total``), timings and failures."""
         total = len(self.design())
         ok, failed, times, failures = 0, 0, [], []
-        for rec in self.records():
+        for rec in self.headers().values():
             times.append(rec["wall_s"])
             if rec["status"] == "ok":
                 ok += 1
