@@ -14,6 +14,7 @@ import numpy as np
 
 from .geometry import N_JOURNAL, BearingGeometry
 from .reynolds import FilmConditions, PadFilm, PadGrid, PadSolution
+from .turbulence import TurbulenceModel
 
 STEEL_DENSITY = 7850.0  # kg/m3, pad material for the default pad inertia
 
@@ -48,10 +49,12 @@ class Bearing:
     def __init__(self, geometry: BearingGeometry, viscosity: float, omega: float, *,
                  mesh: MeshSettings = MeshSettings(), sump_pressure: float = 0.0,
                  cavitation: str = "jfo", cavitation_pressure: float = 0.0,
-                 pad_inertia: tuple[float, float] | None = None):
+                 pad_inertia: tuple[float, float] | None = None, density: float = 870.0,
+                 turbulence: TurbulenceModel = TurbulenceModel()):
         self.geometry, self.viscosity, self.omega = geometry, viscosity, omega
         cond = FilmConditions(viscosity, omega, sump_pressure, sump_pressure, 0.0,
-                              cavitation_pressure, cavitation)
+                              cavitation_pressure, cavitation, density,
+                              turbulence.for_bearing(geometry.radius_m, geometry.clearance_m))
         g = geometry
         self.films = [PadFilm(PadGrid(p, g.radius_m, g.length_m, g.clearance_m, mesh.n_theta,
                                       mesh.n_z), cond) for p in g.pads]
@@ -62,14 +65,28 @@ class Bearing:
         """The same bearing at another journal speed (grids shared, films re-scaled)."""
         other = copy.copy(self)
         other.omega = omega
-        other.films = [PadFilm(f.grid, replace(f.cond, omega_rad_s=omega)) for f in self.films]
+        other.films = [PadFilm(f.grid, replace(f.cond, omega_rad_s=omega), viscosity=f.viscosity,
+                               deformation=f.deformation) for f in self.films]
+        return other
+
+    def with_fields(self, viscosity=None, deformation=None) -> "Bearing":
+        """The same bearing with per-pad cell viscosity fields [Pa s] and film-thickness
+        deformations (cells, faces, vertices) [m] of a thermal or thermo-elastic solve
+        (None: uniform viscosity, rigid); grids shared."""
+        other = copy.copy(self)
+        n = len(self.films)
+        viscosity = viscosity or [None] * n
+        deformation = deformation or [None] * n
+        other.films = [PadFilm(f.grid, f.cond, viscosity=v, deformation=d)
+                       for f, v, d in zip(self.films, viscosity, deformation)]
         return other
 
     def pad_coords(self, coords: np.ndarray, i: int) -> np.ndarray:
         return np.concatenate([coords[:N_JOURNAL], coords[N_JOURNAL + 2 * i:N_JOURNAL + 2 * i + 2]])
 
     def min_film(self, coords: np.ndarray) -> float:
-        return min(f.grid.min_film(self.pad_coords(coords, i)) for i, f in enumerate(self.films))
+        return min(f.grid.min_film(self.pad_coords(coords, i), f.deformation)
+                   for i, f in enumerate(self.films))
 
     def solve_films(self, coords, warm=None, rates=None, edges=None) -> list[PadSolution]:
         """Films at ``coords`` (and coordinate ``rates``, default at rest) with per-pad edge

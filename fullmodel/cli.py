@@ -1,6 +1,6 @@
 """Command line of the full model.
 
-    tpjb solve CONFIG.toml [--json] [--plot DIR]
+    tpjb solve CONFIG.toml [--json] [--plot DIR] [--morton AMPLITUDE_M]
     tpjb transient CONFIG.toml [--t-end S] [--csv FILE] [--json] [--plot DIR]
     tpjb validate flow-rates [--data FILE] [--json] [--plot DIR] [--calibrate P --rows R,..]
     tpjb train design|extend|run|status ...   (see training.cli)
@@ -50,6 +50,27 @@ def format_table(r) -> str:
                   for j, (p, th, qo, ql) in enumerate(zip(
                       r.sump_pressure_Pa, r.sump_oil_fraction, r.sump_orifice_flow_m3_s,
                       r.sump_leakage_flow_m3_s))]
+    if r.outer_iterations is not None:
+        lines.append(f"  physics {r.physics}: {r.outer_iterations} outer iterations")
+        if r.max_pad_temperature_C is not None:
+            at = r.max_pad_temperature_at
+            hb = r.heat_balance_W
+            lines += [
+                f"  supply temperature      {r.supply_temperature_C:.2f} C",
+                f"  max pad temperature     {r.max_pad_temperature_C:.2f} C (pad {at['pad']}, "
+                f"theta {at['theta_deg']:.1f} deg, z {at['z_m'] * 1e3:.1f} mm)",
+                f"  max film temperature    {r.max_film_temperature_C:.2f} C",
+                f"  journal temperature     {r.journal_temperature_C:.2f} C",
+                f"  heat balance            dissipation {hb['dissipation']:.1f} W = oil "
+                f"{hb['convected_by_oil']:.1f} + pads {hb['into_pads']:.1f} + journal "
+                f"{hb['into_journal']:.1f} W",
+                "  pad  inlet[C]  outlet[C]",
+            ]
+            lines += [f"  {i + 1:3d}  {a:8.2f}  {b:9.2f}"
+                      for i, (a, b) in enumerate(zip(r.inlet_temperature_C, r.outlet_temperature_C))]
+        lines += [f"  effective clearance     {r.effective_clearance_m * 1e6:.3f} um (pads "
+                  f"{r.effective_pad_clearance_m * 1e6:.3f} um, preload {r.effective_preload:.4f})",
+                  f"  journal thermal growth  {r.journal_growth_m * 1e6:.3f} um"]
     lines.append("  pad  pivot[deg]  tilt[mrad]  h_min[um]  p_max[MPa]  Q_in[l/min]  Q_side[l/min]")
     for i, p in enumerate(r.pads):
         lines.append(f"  {i + 1:3d}  {p.pivot_deg:10.2f}  {p.tilt_rad * 1e3:10.4f}  "
@@ -75,8 +96,42 @@ def _emit(text: str) -> None:
 def _solve(args) -> int:
     from .static import solve_static
 
-    result = solve_static(load_case(args.config))
-    _emit(result.to_json() if args.json else format_table(result))
+    case = load_case(args.config)
+
+    def progress(it, dT, dm):
+        if sys.stderr.isatty():
+            print(f"\r  outer iteration {it}: change {dT:.3g} K, {dm * 1e6:.3g} um   ", end="",
+                  file=sys.stderr, flush=True)
+
+    if args.morton is not None and not args.morton > 0:
+        raise ConfigError(f"--morton: the orbit amplitude must be > 0 m, got {args.morton:g}")
+    if args.morton is not None and case.physics.physics == "isothermal":
+        raise ConfigError("--morton: needs model.physics = 'thd' or 'tehd'")
+    result = solve_static(case, progress)
+    if sys.stderr.isatty() and result.outer_iterations is not None:
+        print(file=sys.stderr)
+    morton = None
+    if args.morton is not None:
+        from .journal import morton_effect
+
+        morton = morton_effect(case, result, (args.morton, args.morton))
+    if args.json:
+        import json
+
+        d = result.to_dict()
+        if morton is not None:
+            d["morton"] = morton.to_dict() | {"orbit_amplitude_m": args.morton}
+        _emit(json.dumps(d, indent=2))
+    else:
+        text = format_table(result)
+        if morton is not None:
+            m = morton
+            text += (f"\n  Morton effect, circular synchronous orbit of {args.morton * 1e6:.2f} um:"
+                     f"\n    journal hot spot dT      {m.hot_spot_dT_K:.4f} K, "
+                     f"{m.hot_spot_angle_deg:.1f} deg from the high spot (+ with rotation)"
+                     f"\n    thermal bow moment       {m.bow_moment_Nm:.3f} N m "
+                     f"(curvature {m.bow_curvature_1_m:.3e} 1/m)")
+        _emit(text)
     if args.plot:
         from .plots import plot_fields
 
@@ -153,6 +208,9 @@ def main(argv=None) -> int:
     ps.add_argument("config", help="case file (TOML)")
     ps.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     ps.add_argument("--plot", metavar="DIR", help="write field plots (PNG) into DIR")
+    ps.add_argument("--morton", type=float, metavar="AMPLITUDE_M",
+                    help="journal hot spot and thermal bow on a synchronous circular orbit of "
+                         "this amplitude [m] (model.physics thd or tehd)")
     ps.set_defaults(run=_solve)
     pt = sub.add_parser("transient", help="time integration of journal, pads and sumps")
     pt.add_argument("config", help="case file (TOML) with [transient] (and [rotor_fraction])")

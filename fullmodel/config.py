@@ -18,6 +18,10 @@ from .lubricant import Lubricant, make_lubricant
 from .reynolds import CAVITATION_MODELS
 from .dynamics import RotorFraction
 from .supply import Supply
+from .pad_fem import PadMaterial
+from .pivot import make_pivot
+from .tehd import PHYSICS, Physics, ThermalSettings
+from .turbulence import TurbulenceModel, make_turbulence
 
 KINDS = ("tilting_pad", "fixed_pad", "plain")
 SECTIONS = {
@@ -25,7 +29,14 @@ SECTIONS = {
                 "pad_clearance_m", "pad_arc_deg", "pivot_offset", "load_on", "pivot_angles_deg",
                 "pad_thickness_m", "pivot", "pad_inertia_kg_m2", "groove_angle_deg", "feed"),
     "lubricant": None,  # checked by lubricant.make_lubricant
-    "operating": ("speed_rpm", "load_N", "moment_Nm", "temperature_C", "sump_pressure_Pa"),
+    "operating": ("speed_rpm", "load_N", "moment_Nm", "temperature_C", "supply_temperature_C",
+                  "sump_pressure_Pa"),
+    "model": ("physics",),
+    "turbulence": None,  # checked by turbulence.make_turbulence
+    "pivot": None,       # checked by pivot.make_pivot
+    "thermal": ("reference_temperature_C", "journal_temperature_C", "journal_expansion_1_K",
+                "housing_expansion_1_K", "pad_E_Pa", "pad_poisson", "pad_expansion_1_K",
+                "pad_conductivity_W_mK", "back_h_W_m2K", "relaxation", "tol_K", "max_iter"),
     "supply": ("supply_pressure_Pa", "orifice_diameter_m", "orifices_per_sump", "orifice_Cd",
                "leakage_area_m2", "leakage_Cd", "sump_volume_m3", "bulk_modulus_Pa",
                "density_kg_m3", "smoothing_Pa"),
@@ -95,10 +106,18 @@ class Case:
     supply: Supply | None = None
     rotor: RotorFraction | None = None
     transient: TransientSettings | None = None
+    physics: Physics = Physics()
+    turbulence: TurbulenceModel = TurbulenceModel()
 
     @property
     def viscosity(self) -> float:
-        return float(self.lubricant.viscosity(self.operating.temperature_C))
+        """Viscosity of the isothermal film, or of the supply oil in a thermal model [Pa s]."""
+        return float(self.lubricant.viscosity(self.film_reference_C))
+
+    @property
+    def film_reference_C(self) -> float:
+        return (self.operating.temperature_C if self.physics.physics == "isothermal"
+                else self.physics.supply_temperature_C)
 
 
 def load_case(path: str | Path) -> Case:
@@ -179,6 +198,7 @@ def make_case(data: dict) -> Case:
         raise ConfigError(f"solver.cavitation_pressure_Pa: must be <= operating.sump_pressure_Pa "
                           f"= {operating.sump_pressure_Pa:g}, got {solver.cavitation_pressure_Pa:g}")
     lubricant.viscosity(operating.temperature_C)  # range check of the film temperature
+    physics = _physics(data, op, lubricant, geometry)
     supply = None
     if "supply" in data:
         if "sump_pressure_Pa" in op:
@@ -196,7 +216,60 @@ def make_case(data: dict) -> Case:
             _num(r, "transverse_inertia_kg_m2", "rotor_fraction", 0.0, 1e7, lo_ok=True, default=0.0))
     if "transient" in data:
         transient = _transient(data["transient"], geometry, supply)
-    return Case(geometry, lubricant, operating, solver, inertia, supply, rotor, transient)
+    turbulence = make_turbulence(data.get("turbulence", {}))
+    return Case(geometry, lubricant, operating, solver, inertia, supply, rotor, transient,
+                physics, turbulence)
+
+
+def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeometry) -> Physics:
+    """``[model] physics``, ``operating.supply_temperature_C``, ``[thermal]`` and ``[pivot]``."""
+    kind = _choice(data.get("model", {}), "physics", "model", PHYSICS, "isothermal")
+    if kind == "isothermal":
+        for sec in ("thermal",):
+            if sec in data:
+                raise ConfigError(f"{sec}: only with model.physics = 'thd' or 'tehd'")
+        if "supply_temperature_C" in op:
+            raise ConfigError("operating.supply_temperature_C: only with model.physics = 'thd' or "
+                              "'tehd' (an isothermal film is at operating.temperature_C)")
+        Ts = 40.0
+    else:
+        if "temperature_C" in op:
+            raise ConfigError(f"operating.temperature_C: the isothermal film temperature; with "
+                              f"model.physics = {kind!r} give operating.supply_temperature_C")
+        if "supply_temperature_C" not in op:
+            raise ConfigError("operating.supply_temperature_C: required with model.physics = "
+                              f"{kind!r} (in [-50, 300] C)")
+        Ts = _num(op, "supply_temperature_C", "operating", -50.0, 300.0)
+        lubricant.viscosity(Ts)
+    t, s = data.get("thermal", {}), "thermal"
+    d, m = ThermalSettings(), PadMaterial()
+    journal = t.get("journal_temperature_C", "adiabatic")
+    if journal != "adiabatic":
+        journal = check_number(journal, "thermal.journal_temperature_C", -50.0, 300.0)
+    thermal = ThermalSettings(
+        reference_temperature_C=_num(t, "reference_temperature_C", s, -100.0, 300.0,
+                                     default=d.reference_temperature_C),
+        journal_temperature_C=None if journal == "adiabatic" else journal,
+        journal_expansion_1_K=_num(t, "journal_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
+                                   default=d.journal_expansion_1_K),
+        housing_expansion_1_K=_num(t, "housing_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
+                                   default=d.housing_expansion_1_K),
+        pad=PadMaterial(
+            youngs_modulus_Pa=_num(t, "pad_E_Pa", s, 1e6, 1e13, default=m.youngs_modulus_Pa),
+            poisson=_num(t, "pad_poisson", s, 0.0, 0.5, lo_ok=True, default=m.poisson),
+            expansion_1_K=_num(t, "pad_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
+                               default=m.expansion_1_K),
+            conductivity_W_mK=_num(t, "pad_conductivity_W_mK", s, 0.0, 1e4,
+                                   default=m.conductivity_W_mK),
+            back_h_W_m2K=_num(t, "back_h_W_m2K", s, 0.0, 1e6, lo_ok=True, default=m.back_h_W_m2K)),
+        relaxation=_num(t, "relaxation", s, 0.0, 1.0, default=d.relaxation),
+        tol_K=_num(t, "tol_K", s, 0.0, 10.0, default=d.tol_K),
+        max_iter=_int(t, "max_iter", s, 1, 10000, d.max_iter))
+    pivot = make_pivot(data.get("pivot", {}))
+    if pivot.kind != "rigid" and geometry.kind != "tilting_pad":
+        raise ConfigError(f"pivot.kind: a flexible pivot needs bearing.kind = 'tilting_pad', "
+                          f"got {geometry.kind!r}")
+    return Physics(kind, Ts, thermal, pivot)
 
 
 def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> TransientSettings:

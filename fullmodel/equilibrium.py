@@ -167,24 +167,32 @@ class _System:
 def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray, free: np.ndarray,
                       *, network: SumpNetwork | None = None, p_supply: float = 0.0,
                       tol: float = 1e-9, max_iter: int = 60, continuation: bool = True,
-                      force_scale: float | None = None) -> Equilibrium:
+                      force_scale: float | None = None,
+                      start: Equilibrium | None = None) -> Equilibrium:
     """Find the free coordinates (and sump pressures, with ``network`` fed at gauge supply
     pressure ``p_supply`` [Pa]) where film forces balance ``applied`` (n_coords,) [N, N m].
 
-    ``coords0`` holds the fixed coordinates and the first guess of the free ones.
+    ``coords0`` holds the fixed coordinates and the first guess of the free ones; ``start``,
+    a neighbouring equilibrium (an outer thermal iteration's last) to warm-start from: its
+    coordinates, cavitation sets and sump states.
     Raises ``EquilibriumError`` with the last scaled residual when Newton fails.
     """
     t0 = time.perf_counter()
     system = _System(bearing, applied, free, network, p_supply, force_scale)
     p0 = None if network is None else network.initial_pressures(p_supply)
+    warm0 = None
+    if start is not None:
+        coords0, warm0 = start.coords, [f.full for f in start.films]
+        p0 = p0 if start.sump_state is None else start.sump_state
 
     def attempt(target, x0, q0, warm):
         system.applied = target
         return _newton(system, x0, q0, tol, max_iter, warm)
 
-    coords0 = initial_tilts(bearing, coords0)
+    if start is None:
+        coords0 = initial_tilts(bearing, coords0)
     try:
-        coords, p, sols, it, res = attempt(applied, coords0, p0, None)
+        coords, p, sols, it, res = attempt(applied, coords0, p0, warm0)
     except ConvergenceError as first:
         if not continuation:
             raise EquilibriumError(str(first), first.residual) from None

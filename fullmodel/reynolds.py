@@ -38,6 +38,7 @@ from scipy.sparse.linalg import splu
 
 from .errors import ConvergenceError
 from .geometry import Pad, film_profile, film_sensitivities
+from .turbulence import TurbulenceModel, reynolds_number
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
 CYCLE_TOL = 1e-4
@@ -74,6 +75,8 @@ class FilmConditions:
     p_side_Pa: float = 0.0
     p_cavitation_Pa: float = 0.0
     cavitation: str = "jfo"
+    density_kg_m3: float = 870.0  # only for the film Reynolds number (turbulence)
+    turbulence: TurbulenceModel = TurbulenceModel()
 
 
 class PadGrid:
@@ -217,18 +220,18 @@ class PadGrid:
         self.d_pos = pos[na + nb:]
 
     def film(self, q: np.ndarray, deformation=None):
-        """Film thickness at cells, faces and vertices for pad coordinates q (6,) [m]."""
+        """Film thickness at cells, faces and vertices for pad coordinates q (6,) [m], plus
+        a deformation (dh at cells, faces, vertices) when given."""
         hc = self.h0_c + self.g_c @ q
         hf = self.h0_f + self.g_f @ q
         hv = self.h0_v + self.g_v @ q
         if deformation is not None:
-            hc = hc + deformation(self.theta_c, self.z_c)
-            hf = hf + deformation(self.f_theta, self.f_z)
-            hv = hv + deformation(self.v_theta, self.v_z)
+            hc, hf, hv = hc + deformation[0], hf + deformation[1], hv + deformation[2]
         return hc, hf, hv
 
-    def min_film(self, q: np.ndarray) -> float:
-        return float(np.min(self.h0_v + self.g_v @ q))
+    def min_film(self, q: np.ndarray, deformation=None) -> float:
+        hv = self.h0_v + self.g_v @ q
+        return float(np.min(hv if deformation is None else hv + deformation[2]))
 
 
 @dataclass
@@ -250,6 +253,9 @@ class PadSolution:
     max_pressure_Pa: float
     active_sweeps: int
     full: np.ndarray = field(repr=False)
+    face_flow_m3_s: np.ndarray = field(repr=False, default=None)  # per grid face, a -> b
+    dissipation_W: np.ndarray = field(repr=False, default=None)  # viscous heat per cell
+    shear_factor: np.ndarray | float = 1.0  # turbulent Couette factor C_f per cell (1: laminar)
     _lin: tuple = field(repr=False, default=())
 
     @property
@@ -262,10 +268,17 @@ class PadSolution:
 class PadFilm:
     """Solve and linearise the Reynolds equation of one pad for given coordinates."""
 
-    def __init__(self, grid: PadGrid, cond: FilmConditions, max_sweeps: int = 60):
+    def __init__(self, grid: PadGrid, cond: FilmConditions, max_sweeps: int = 60,
+                 viscosity: np.ndarray | None = None, deformation: tuple | None = None):
+        """``viscosity``: cell viscosity field [Pa s] (n,) of a thermal solve, default uniform
+        ``cond.viscosity_Pa_s``; ``deformation``: film-thickness change [m] at the grid's
+        (cells, faces, vertices), positive where the film opens."""
         if cond.cavitation not in CAVITATION_MODELS:
             raise ValueError(f"cavitation must be one of {CAVITATION_MODELS}")
         self.grid, self.cond, self.max_sweeps = grid, cond, max_sweeps
+        self.viscosity, self.deformation = viscosity, deformation
+        self._face_viscosity = None if viscosity is None else self._on_faces(np.asarray(viscosity, float))
+        self._theta_face = np.arange(grid.fa.size) < grid.n_theta_faces
         g = grid
         self.U = cond.omega_rad_s * g.radius
         self.P0 = 6 * cond.viscosity_Pa_s * self.U * g.radius / g.clearance**2
@@ -280,6 +293,36 @@ class PadFilm:
             f = np.flatnonzero(g.kind == kind)
             self._walls_of[kind] = (f, np.where(g.fa[f] >= 0, g.fa[f], g.fb[f]),
                                     np.where(g.fb[f] < 0, 1.0, -1.0))
+
+    def _on_faces(self, mu_c):
+        """Face viscosity: the harmonic mean of the two cells (fluidity, which the Poiseuille
+        conductance is linear in, averaged), the cell's own on a boundary face."""
+        g = self.grid
+        a = np.where(g.fa >= 0, g.fa, g.fb)
+        b = np.where(g.fb >= 0, g.fb, g.fa)
+        return 2.0 / (1.0 / mu_c[a] + 1.0 / mu_c[b])
+
+    def _transport(self, hf, hc):
+        """Scaled Poiseuille conductance per face, its derivative in the face film thickness
+        [1/m], cell viscosity [Pa s] and Couette shear factor: laminar ``h^3/(12 mu)`` scaled by
+        the reference viscosity, times the turbulence coefficients at the local Reynolds number."""
+        g, c = self.grid, self.cond
+        Cb = g.clearance
+        mu_f = c.viscosity_Pa_s if self._face_viscosity is None else self._face_viscosity
+        mu_c = c.viscosity_Pa_s if self.viscosity is None else np.asarray(self.viscosity, float)
+        ratio = c.viscosity_Pa_s / mu_f
+        K = (hf / Cb)**3 * g.geo * ratio
+        dK = 3 * (hf / Cb)**2 * g.geo * ratio / Cb
+        shear = 1.0
+        if c.turbulence.model != "laminar":
+            re_f = reynolds_number(c.density_kg_m3, self.U, hf, mu_f)
+            tf = c.turbulence.coefficients(re_f)
+            G = np.where(self._theta_face, tf.G_x, tf.G_z)
+            dG = np.where(self._theta_face, tf.dG_x, tf.dG_z) * re_f / hf
+            dK = dK * G + K * dG
+            K = K * G
+            shear = c.turbulence.coefficients(reynolds_number(c.density_kg_m3, self.U, hc, mu_c)).C_f
+        return K, dK, mu_c, shear
 
     def _walls(self, edges):
         """Scaled wall pressure on every face (0 on inner faces) for (p_leading, p_trailing)."""
@@ -313,7 +356,7 @@ class PadFilm:
         ab[g.band_pos] = self._data(K, hcw, full, jfo, diag)
         return BandLU(ab.reshape(2 * g.kl + g.ku + 1, g.n), g.kl, g.ku)
 
-    def solve(self, q, qdot=None, full0=None, deformation=None, edges=None) -> PadSolution:
+    def solve(self, q, qdot=None, full0=None, edges=None) -> PadSolution:
         """Film at pad coordinates q (6,) and their rates qdot (6,) [m, rad, /s].
 
         ``edges = (p_leading, p_trailing, theta_inlet)``: gauge edge pressures [Pa] and the
@@ -329,14 +372,12 @@ class PadFilm:
             raise ValueError(f"inlet oil fraction must be in [0, 1], got {edges[2]:g}")
         pb = self._walls(edges)
         ab = pb * (g.alpha - g.beta)  # wall values as they enter the face pressure difference
-        hc, hf, hv = g.film(np.asarray(q, float), deformation)
+        hc, hf, hv = g.film(np.asarray(q, float), self.deformation)
         if hv.min() <= 0:
             raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
                                    residual=float(hv.min()))
-        Cb = g.clearance
-        hfb = hf / Cb
-        K = hfb**3 * g.geo
-        hcw = hfb * g.couette_width
+        K, dK, mu_c, shear = self._transport(hf, hc)
+        hcw = hf / g.clearance * g.couette_width
         th_wall = np.where(self._lead, edges[2], 1.0)  # Couette inflow carries the inlet oil
         hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
         st = self.storage_coef * hdot
@@ -387,7 +428,8 @@ class PadFilm:
             full = u > 0
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
-        return self._post(hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot, pb, th_wall)
+        return self._post(hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
+                          th_wall)
 
     # -- post-processing ----------------------------------------------------------------
     def _face_flux(self, K, hcw, pbar, frac, pw, th_wall):
@@ -401,7 +443,8 @@ class PadFilm:
         th_up = np.where(g.fa >= 0, frac[g.fa], th_wall)
         return K * dp + hcw * th_up, dp, th_up
 
-    def _post(self, hc, hf, hv, K, hcw, pbar, frac, full, sweep, lu, hdot, pb, th_wall):
+    def _post(self, hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
+              th_wall):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
@@ -419,8 +462,17 @@ class PadFilm:
         dth = g.pad.arc_rad / g.n_theta
         dpdx = (pface[g.east_face] - pface[g.west_face]) / (g.radius * dth)
         dpdx = np.where(full, dpdx, 0.0)
-        tau = c.viscosity_Pa_s * self.U * frac / hc + 0.5 * hc * dpdx
+        couette = mu_c * self.U * shear * frac / hc
+        tau = couette + 0.5 * hc * dpdx
         torque = g.radius * np.sum(tau * g.area)
+        # viscous dissipation per cell [W]: Couette shear power plus the Poiseuille part
+        # (face flow x pressure drop = S P0 K dp^2, shared by the two cells of a face)
+        wp = self.S * self.P0 * K * dp**2
+        inner = (g.fa >= 0) & (g.fb >= 0)
+        share = np.where(inner, 0.5, 1.0) * wp
+        diss = (couette * self.U * g.area
+                + np.bincount(g.fa[g.fa >= 0], share[g.fa >= 0], minlength=g.n)
+                + np.bincount(g.fb[g.fb >= 0], share[g.fb >= 0], minlength=g.n))
         shape = (g.n_theta, g.n_z)
         return PadSolution(
             pressure_Pa=p.reshape(shape), film_fraction=frac.reshape(shape),
@@ -429,7 +481,8 @@ class PadFilm:
             flow_right_m3_s=q_right, storage_m3_s=storage, friction_torque_Nm=torque,
             power_loss_W=torque * c.omega_rad_s, min_film_m=float(hv.min()),
             max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
-            _lin=(lu, hf, K, hcw, dp, th_up, frac, hc, hdot))
+            face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear,
+            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot))
 
     # -- linearisation ------------------------------------------------------------------
     def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
@@ -443,9 +496,9 @@ class PadFilm:
         6 x 6 force-coordinate block (what a static solve without sumps needs).
         """
         g, c = self.grid, self.cond
-        lu, hf, K, hcw, dp, th_up, frac, _, hdot = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, _, hdot = sol._lin
         n, full = g.n, sol.full
-        dflux_dh = (3 * (hf / g.clearance)**2 * g.geo * dp + g.couette_width * th_up) / g.clearance
+        dflux_dh = dK * dp + g.couette_width * th_up / g.clearance
         dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
         if forces_only:
             return dQ_du @ -lu.solve(np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f)))
@@ -484,10 +537,9 @@ class PadFilm:
         direct[10, 6:12] = (g.area * frac) @ g.g_c
         return direct + dY_du @ du
 
-    def _dR_dq(self, hf, dp, th_up):
+    def _dR_dq(self, dK, dp, th_up):
         g = self.grid
-        hfb = hf / g.clearance
-        dflux_dh = (3 * hfb**2 * g.geo * dp + g.couette_width * th_up) / g.clearance
+        dflux_dh = dK * dp + g.couette_width * th_up / g.clearance
         return np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
 
     def impedance(self, sol: PadSolution, whirl_rad_s: float) -> np.ndarray:
@@ -497,8 +549,8 @@ class PadFilm:
         JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
         """
         g, c = self.grid, self.cond
-        lu, hf, K, hcw, dp, th_up, frac, hc, _ = sol._lin
-        dRdq = self._dR_dq(hf, dp, th_up)
+        lu, dK, K, hcw, dp, th_up, frac, hc, _ = sol._lin
+        dRdq = self._dR_dq(dK, dp, th_up)
         dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
         full = sol.full
         if c.cavitation == "jfo" and not full.all():

@@ -23,6 +23,8 @@ from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initi
                           solve_equilibrium)
 from .geometry import N_JOURNAL
 from .supply import SumpNetwork
+from .tehd import (CoupledState, effective_clearance, max_pad_temperature, pad_model,
+                   radial_pad_loads, solve_coupled)
 
 
 @dataclass
@@ -80,12 +82,30 @@ class StaticResult:
     sump_leakage_flow_m3_s: list[float] | None = None
     supply_flow_m3_s: float | None = None
     leakage_flow_m3_s: float | None = None
+    # coupled physics (see tehd); None for an isothermal film on rigid solids
+    physics: str = "isothermal"
+    supply_temperature_C: float | None = None
+    max_pad_temperature_C: float | None = None
+    max_pad_temperature_at: dict | None = None  # pad (1-based), theta_deg, z_m
+    max_film_temperature_C: float | None = None
+    outlet_temperature_C: list[float] | None = None  # per pad, flow-weighted at the trailing edge
+    inlet_temperature_C: list[float] | None = None   # per pad: its feeding sump (eq 5.7)
+    journal_temperature_C: float | None = None
+    effective_clearance_m: float | None = None       # bearing clearance of the deformed pads
+    effective_pad_clearance_m: float | None = None
+    effective_preload: float | None = None
+    pad_effective_clearance_m: list[float] | None = None
+    journal_growth_m: float | None = None
+    pivot_deflection_m: list[float] | None = None
+    heat_balance_W: dict | None = None  # dissipation, convected by the oil, into pads, journal
+    outer_iterations: int | None = None
     equilibrium: Equilibrium | None = field(default=None, repr=False, compare=False)
     bearing: Bearing | None = field(default=None, repr=False, compare=False)
+    coupled: CoupledState | None = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in fields(self)
-             if f.name not in ("equilibrium", "bearing", "pads")}
+             if f.name not in ("equilibrium", "bearing", "pads", "coupled")}
         d["pads"] = [asdict(p) for p in self.pads]
         return d
 
@@ -98,11 +118,27 @@ def build_bearing(case: Case) -> Bearing:
     return Bearing(case.geometry, case.viscosity, case.operating.omega,
                    mesh=MeshSettings(s.n_theta, s.n_z), sump_pressure=case.operating.sump_pressure_Pa,
                    cavitation=s.cavitation, cavitation_pressure=s.cavitation_pressure_Pa,
-                   pad_inertia=case.pad_inertia_kg_m2)
+                   pad_inertia=case.pad_inertia_kg_m2,
+                   density=float(case.lubricant.density(case.film_reference_C)),
+                   turbulence=case.turbulence)
 
 
-def solve_static(case: Case) -> StaticResult:
-    """Journal position (and misalignment when moments are given) and pad angles under load."""
+def _equilibrium(case: Case, bearing: Bearing, applied, coords0, free, progress=None):
+    """The static equilibrium at the case's physics: (bearing with its fields, equilibrium,
+    coupled state or None)."""
+    kw = dict(**_supply_args(case, bearing), tol=case.solver.tol, max_iter=case.solver.max_iter)
+    if not case.physics.coupled:
+        return bearing, solve_equilibrium(bearing, applied, coords0, free, **kw), None
+    st = solve_coupled(bearing, applied, coords0, free, case.physics, case.lubricant,
+                       case.operating.temperature_C, progress=progress, **kw)
+    return st.bearing, st.equilibrium, st
+
+
+def solve_static(case: Case, progress=None) -> StaticResult:
+    """Journal position (and misalignment when moments are given) and pad angles under load.
+
+    ``progress(iteration, dT_K, dm_m)``: called after each outer iteration of a coupled
+    (thermal, elastic or flexible-pivot) solve."""
     t0 = time.perf_counter()
     op = case.operating
     bearing = build_bearing(case)
@@ -112,10 +148,8 @@ def solve_static(case: Case) -> StaticResult:
     if misaligned:
         applied[2:4] = op.moment_Nm
     free = free_coordinates(bearing, True, misaligned)
-    eq = solve_equilibrium(bearing, applied, np.zeros(bearing.n_coords), free,
-                           **_supply_args(case, bearing), tol=case.solver.tol,
-                           max_iter=case.solver.max_iter)
-    return _result(case, bearing, eq, misaligned, t0)
+    bearing, eq, st = _equilibrium(case, bearing, applied, np.zeros(bearing.n_coords), free, progress)
+    return _result(case, bearing, eq, misaligned, t0, st)
 
 
 def _supply_args(case: Case, bearing: Bearing) -> dict:
@@ -137,13 +171,11 @@ def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> St
     if bearing.min_film(coords) <= 0:
         raise EquilibriumError(f"journal position {list(position_m)} m lies outside the film", 0.0)
     free = free_coordinates(bearing, False, False)
-    eq = solve_equilibrium(bearing, np.zeros(bearing.n_coords), coords, free,
-                           **_supply_args(case, bearing), tol=case.solver.tol,
-                           max_iter=case.solver.max_iter)
-    return _result(case, bearing, eq, any(misalignment_rad), t0)
+    bearing, eq, st = _equilibrium(case, bearing, np.zeros(bearing.n_coords), coords, free)
+    return _result(case, bearing, eq, any(misalignment_rad), t0, st)
 
 
-def _result(case, bearing, eq, misaligned, t0) -> StaticResult:
+def _result(case, bearing, eq, misaligned, t0, st=None) -> StaticResult:
     g, op = case.geometry, case.operating
     hmin = min(s.min_film_m for s in eq.films)
     if hmin < case.solver.min_film_m:
@@ -152,7 +184,10 @@ def _result(case, bearing, eq, misaligned, t0) -> StaticResult:
             f"no equilibrium with a film above solver.min_film_m = {case.solver.min_film_m:g} m: "
             f"the journal touches pad {worst + 1} (h_min = {hmin:.3g} m)", hmin)
     whirl = case.solver.whirl_ratio * op.omega
-    K, C = dynamic_coefficients(bearing, eq, whirl, 4 if misaligned else 2)
+    pivot = case.physics.pivot
+    kp = None if pivot.kind == "rigid" else \
+        np.asarray(pivot.stiffness(np.maximum(radial_pad_loads(bearing, eq.films), 0.0))) * np.ones(len(eq.films))
+    K, C = dynamic_coefficients(bearing, eq, whirl, 4 if misaligned else 2, kp)
     x = eq.coords
     load = -eq.film_force[:2]
     e = math.hypot(x[0], x[1])
@@ -181,7 +216,34 @@ def _result(case, bearing, eq, misaligned, t0) -> StaticResult:
         stiffness_N_m=K.tolist(), damping_N_s_m=C.tolist(), whirl_rad_s=whirl,
         viscosity_Pa_s=case.viscosity, speed_rpm=op.speed_rpm, cavitation=case.solver.cavitation,
         iterations=eq.iterations, residual=eq.residual, solve_time_s=time.perf_counter() - t0,
-        pads=pads, equilibrium=eq, bearing=bearing, **_sump_fields(case, eq))
+        pads=pads, equilibrium=eq, bearing=bearing, coupled=st, **_sump_fields(case, eq),
+        **_coupled_fields(case, bearing, st))
+
+
+def _coupled_fields(case: Case, bearing: Bearing, st: CoupledState | None) -> dict:
+    if st is None:
+        return {}
+    grids = [f.grid for f in bearing.films]
+    cb, cp = effective_clearance(grids, st.deformation_m)
+    out = dict(physics=case.physics.physics, outer_iterations=st.iterations,
+               effective_clearance_m=float(cb.mean()), effective_pad_clearance_m=float(cp.mean()),
+               effective_preload=float(1 - cb.mean() / cp.mean()),
+               pad_effective_clearance_m=cb.tolist(), journal_growth_m=st.journal_growth_m,
+               pivot_deflection_m=st.pivot_deflection_m.tolist())
+    h = st.heat
+    if h is None:
+        return out
+    Ts = case.physics.supply_temperature_C
+    T, k, th, z = max_pad_temperature(pad_model(bearing, case.physics.thermal.pad), grids, h, Ts)
+    out.update(
+        supply_temperature_C=Ts, max_pad_temperature_C=T,
+        max_pad_temperature_at={"pad": k + 1, "theta_deg": th, "z_m": z},
+        max_film_temperature_C=max(float(p.film_C.max()) for p in h.pads),
+        outlet_temperature_C=[p.outlet_C for p in h.pads],
+        inlet_temperature_C=[p.inlet_C for p in h.pads], journal_temperature_C=h.journal_C,
+        heat_balance_W={"dissipation": h.dissipation_W, "convected_by_oil": h.convected_W,
+                        "into_pads": h.pad_heat_W, "into_journal": h.journal_heat_W})
+    return out
 
 
 def _sump_fields(case: Case, eq: Equilibrium) -> dict:

@@ -117,6 +117,15 @@ class SumpFlows:
     net: np.ndarray
 
 
+def upstream_pads(geometry) -> np.ndarray:
+    """Sump i sits at the leading edge of pad i; entry i is the pad whose trailing edge
+    drains into it (the previous pad in the direction of rotation)."""
+    order = np.argsort([p.leading_rad % (2 * math.pi) for p in geometry.pads])
+    up = np.empty(geometry.n_pads, int)
+    up[order] = np.roll(order, 1)
+    return up
+
+
 class SumpNetwork:
     """The sumps of one bearing and how they connect to its pad edges."""
 
@@ -126,9 +135,7 @@ class SumpNetwork:
             raise ValueError("a periodic (groove-less) film has no edges to feed from sumps")
         self.bearing, self.supply = bearing, supply
         self.n = g.n_pads
-        order = np.argsort([p.leading_rad % (2 * math.pi) for p in g.pads])
-        self.upstream = np.empty(self.n, int)  # pad whose trailing edge feeds sump i
-        self.upstream[order] = np.roll(order, 1)
+        self.upstream = upstream_pads(g)  # pad whose trailing edge feeds sump i
         self.p_cav = bearing.films[0].cond.p_cavitation_Pa
 
     def pressure(self, s: np.ndarray):

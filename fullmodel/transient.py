@@ -32,17 +32,22 @@ def simulate_case(case: Case, t_end: float | None = None, progress=None) -> Tran
         raise ConfigError("config: a free journal (transient.journal = 'free') needs "
                           "[rotor_fraction] mass_kg")
     rotor = case.rotor or RotorFraction(1.0)
+    if case.physics.coupled and tr.start != "static":
+        raise ConfigError(f"transient.start: must be 'static' with model.physics = "
+                          f"{case.physics.physics!r} or a flexible pivot (the films keep the "
+                          f"static temperature and deformation fields)")
     bearing = build_bearing(case)
-    network = None if case.supply is None else SumpNetwork(bearing, case.supply)
     applied = np.zeros(bearing.n_coords)
     applied[:2] = case.operating.load_N
     coords0 = sump0 = None
     if tr.start == "static":
         st = solve_static(case)
+        bearing = st.bearing  # with the static solve's frozen thermal / elastic fields
         coords0 = st.equilibrium.coords.copy()
         sump0 = st.equilibrium.sump_state
         if motion is not None:
             coords0[:4] = motion(0.0)[0]
+    network = None if case.supply is None else SumpNetwork(bearing, case.supply)
     p_supply = None if tr.supply_pressure_schedule is None else schedule(tr.supply_pressure_schedule)
     try:
         return simulate(bearing, rotor, applied, t_end or tr.t_end_s, network=network,

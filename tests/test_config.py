@@ -130,3 +130,76 @@ def test_bad_supply_and_transient_input_names_the_field(upd, field):
         make_case(_apply(d, upd))
     msg = str(err.value)
     assert field in msg and "\n" not in msg
+
+
+def _thermal_case(**sections):
+    d = case_dict(model={"physics": "tehd"}, **sections)
+    d["operating"].pop("temperature_C")
+    d["operating"]["supply_temperature_C"] = 40.0
+    return d
+
+
+BAD_THERMAL = [
+    ({"model": {"physics": "thermal"}}, "model.physics"),
+    ({"operating": {"supply_temperature_C": None}}, "operating.supply_temperature_C"),
+    ({"operating": {"temperature_C": 50.0}}, "operating.temperature_C"),
+    ({"operating": {"supply_temperature_C": 400.0}}, "operating.supply_temperature_C"),
+    ({"thermal": {"back_h_W_m2K": -5.0}}, "thermal.back_h_W_m2K"),
+    ({"thermal": {"pad_poisson": 0.6}}, "thermal.pad_poisson"),
+    ({"thermal": {"journal_temperature_C": "hot"}}, "thermal.journal_temperature_C"),
+    ({"thermal": {"relaxation": 0.0}}, "thermal.relaxation"),
+    ({"thermal": {"emissivity": 0.9}}, "emissivity"),
+    ({"pivot": {"kind": "hertz"}}, "pivot.pad_radius_m"),
+    ({"pivot": {"kind": "linear", "stiffness_N_m": -1.0}}, "pivot.stiffness_N_m"),
+    ({"turbulence": {"model": "k-epsilon"}}, "turbulence.model"),
+    ({"turbulence": {"model": "ng_pan", "re_lo": 2000.0, "re_hi": 1000.0}}, "turbulence.re_hi"),
+]
+
+
+@pytest.mark.parametrize("upd, field", BAD_THERMAL)
+def test_bad_thermal_input_names_the_field(upd, field):
+    d = _thermal_case(thermal={}, pivot={}, turbulence={})
+    for sec, kv in upd.items():
+        d.setdefault(sec, {})
+    with pytest.raises(ConfigError) as err:
+        make_case(_apply(d, upd))
+    msg = str(err.value)
+    assert field in msg and "\n" not in msg
+
+
+def test_thermal_sections_need_a_thermal_model():
+    d = case_dict(thermal={"back_h_W_m2K": 50.0})
+    with pytest.raises(ConfigError, match="thermal"):
+        make_case(d)
+    d = case_dict(operating={"supply_temperature_C": 40.0})
+    with pytest.raises(ConfigError, match="operating.supply_temperature_C"):
+        make_case(d)
+
+
+def test_cli_json_has_the_thermal_keys(tmp_path, capsys):
+    import json
+
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(_thermal_case(bearing={"bearing_clearance_m": 1.24e-4,
+                                                "preload": 0.36})))
+    assert main(["solve", str(cfg), "--json", "--plot", str(tmp_path / "fig")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["physics"] == "tehd"
+    assert len(data["outlet_temperature_C"]) == 5
+    # hot oil leaves every pad; the hottest point of the pads is above every outlet mean
+    assert min(data["outlet_temperature_C"]) > 40.0
+    assert data["max_pad_temperature_C"] >= max(data["outlet_temperature_C"])
+    assert 0 < data["effective_clearance_m"] < 1.24e-4  # the hot journal grew into it
+    assert {"film_temperature.png", "pad_temperature.png", "deformation.png",
+            "midlines.png"} <= {p.name for p in (tmp_path / "fig").iterdir()}
+
+
+def test_cli_reports_thermal_runaway_with_exit_3(tmp_path):
+    """With Cb = 0.070 mm the adiabatic journal's growth (~45 um) closes the clearance
+    faster than the film can cool: no steady TEHD state, reported as such."""
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(_thermal_case()))
+    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg)],
+                       capture_output=True, text=True)
+    assert p.returncode == 3 and "Traceback" not in p.stderr
+    assert "no steady tehd state" in p.stderr and "runaway" in p.stderr

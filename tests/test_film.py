@@ -7,6 +7,7 @@ from conftest import case_dict
 from fullmodel import make_case, solve_at_position, solve_static
 from fullmodel.geometry import build_geometry
 from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from fullmodel.turbulence import TurbulenceModel
 
 
 def test_jfo_conserves_mass_per_pad_and_swift_stieber_does_not():
@@ -91,6 +92,48 @@ def test_film_tangent_matches_finite_differences(cavitation):
         fd[:, k] = (_outputs(plus) - _outputs(minus)) / (2 * steps[k])
     for row in range(11):
         np.testing.assert_allclose(T[row], fd[row], rtol=1e-5, atol=1e-6 * np.abs(fd[row]).max())
+
+
+def test_film_tangent_exact_with_a_viscosity_field_and_turbulence():
+    """The Newton tangent stays exact when the viscosity varies cell by cell (a thermal
+    solve) and the Poiseuille factors depend on the local Reynolds number (in the blend)."""
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    grid = PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12)
+    turb = TurbulenceModel("ng_pan", re_lo=200.0, re_hi=2000.0)
+    mu = 0.004 * np.exp(-0.5 * (grid.theta_c - grid.theta_c.min()) / geo.pads[0].arc_rad
+                        + 20 * grid.z_c**2)
+    film = PadFilm(grid, FilmConditions(0.004, 2000.0, density_kg_m3=860.0, turbulence=turb),
+                   viscosity=mu)
+    x = np.r_[1e-5, -3e-5, 0, 0, 1e-4, 0]
+    s = film.solve(x)
+    re = 860.0 * 2000.0 * 0.07 * s.film_thickness_m.ravel() / mu
+    assert re.min() > 200 and re.max() < 2000  # inside the transition band
+    T = film.tangent(s)[:, :6]
+    fd = np.zeros_like(T)
+    for k, h in enumerate(np.array([7e-5, 7e-5, 2e-3, 2e-3, 7e-4, 2e-3]) * 1e-6):
+        d = np.zeros(6)
+        d[k] = h
+        fd[:, k] = (_outputs(film.solve(x + d, full0=s.full))
+                    - _outputs(film.solve(x - d, full0=s.full))) / (2 * h)
+    for row in range(10):
+        np.testing.assert_allclose(T[row], fd[row], rtol=1e-5, atol=1e-6 * np.abs(fd[row]).max())
+
+
+def test_turbulent_film_carries_more_load_and_laminar_below_transition_is_unchanged():
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    grid = PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12)
+    x = np.r_[0.0, -3e-5, 0, 0, 1e-4, 0]
+    lam = PadFilm(grid, FilmConditions(0.004, 2000.0)).solve(x)
+    below = PadFilm(grid, FilmConditions(0.004, 2000.0, turbulence=TurbulenceModel(
+        "ng_pan", re_lo=5e3, re_hi=1e4))).solve(x)
+    turb = PadFilm(grid, FilmConditions(0.004, 2000.0, turbulence=TurbulenceModel(
+        "ng_pan", re_lo=100.0, re_hi=200.0))).solve(x)
+    assert np.array_equal(below.pressure_Pa, lam.pressure_Pa)
+    # turbulence stiffens the Poiseuille flow (G < 1): higher pressure, more friction
+    assert turb.generalized_force[1] > 1.05 * lam.generalized_force[1] > 0
+    assert turb.power_loss_W > 1.5 * lam.power_loss_W
 
 
 def test_load_proportional_to_viscosity_times_speed():

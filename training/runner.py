@@ -55,6 +55,16 @@ def evaluate(space_json: str, index: int, values: dict) -> dict:
             "pressure_Pa": np.stack([s.pressure_Pa for s in sols]).astype(np.float32),
             "film_thickness_m": np.stack([s.film_thickness_m for s in sols]).astype(np.float32),
             "film_fraction": np.stack([s.film_fraction for s in sols]).astype(np.float32)}
+        st = r.coupled
+        if st is not None and st.heat is not None:
+            rec["fields"]["film_temperature_C"] = np.stack(
+                [p.film_C for p in st.heat.pads]).astype(np.float32)
+            rec["fields"]["pad_temperature_C"] = np.stack(
+                [p.pad_face_C for p in st.heat.pads]).astype(np.float32)
+        if st is not None and st.deformation_m is not None:
+            rec["fields"]["deformation_m"] = np.stack(
+                [d.reshape(s.pressure_Pa.shape) for d, s in zip(st.deformation_m, sols)]
+            ).astype(np.float32)
     except Exception as e:  # a failed sample is data too: recorded with its error
         rec.update(status="failed", error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc())
     rec["wall_s"] = time.perf_counter() - t0
@@ -78,6 +88,14 @@ def scalar_outputs(case, r) -> dict:
         for j, b in enumerate("xy"):
             out[f"K{a}{b}_N_m"] = K[i, j]
             out[f"C{a}{b}_N_s_m"] = C[i, j]
+    if r.max_pad_temperature_C is not None:
+        out.update(max_pad_temperature_C=r.max_pad_temperature_C,
+                   max_film_temperature_C=r.max_film_temperature_C,
+                   outlet_temperature_C=r.outlet_temperature_C,
+                   journal_temperature_C=r.journal_temperature_C)
+    if r.effective_clearance_m is not None:
+        out.update(effective_clearance_m=r.effective_clearance_m,
+                   effective_preload=r.effective_preload)
     if r.supply_flow_m3_s is not None:
         out.update(supply_flow_m3_s=r.supply_flow_m3_s, leakage_flow_m3_s=r.leakage_flow_m3_s,
                    sump_pressure_Pa=r.sump_pressure_Pa)

@@ -46,8 +46,8 @@ PARAMETERS = {
     "speed_rpm": ParameterInfo("rpm", "journal speed"),
     "load_N": ParameterInfo("N", "static load magnitude, along the base case's load direction"),
     "supply_pressure_Pa": ParameterInfo("Pa", "gauge supply pressure (needs [supply])"),
-    "supply_temperature_C": ParameterInfo("C", "supply temperature (isothermal film: the film "
-                                               "temperature)"),
+    "supply_temperature_C": ParameterInfo("C", "supply temperature (an isothermal film: the "
+                                               "film temperature)"),
     "clearance_m": ParameterInfo("m", "bearing radial clearance Cb"),
     "preload": ParameterInfo("-", "preload m = 1 - Cb / Cp"),
     "L_over_D": ParameterInfo("-", "length over diameter"),
@@ -132,7 +132,8 @@ def apply_parameter(d: dict, name: str, v: float) -> None:
             raise ConfigError("space: supply_pressure_Pa needs a [supply] section in the base case")
         d["supply"]["supply_pressure_Pa"] = v
     elif name == "supply_temperature_C":
-        op["temperature_C"] = v
+        thermal = d.get("model", {}).get("physics", "isothermal") != "isothermal"
+        op["supply_temperature_C" if thermal else "temperature_C"] = v
     elif name == "clearance_m":
         if "pad_clearance_m" in b:  # keep the preload, not the pad clearance
             b["preload"] = 1.0 - b["bearing_clearance_m"] / b.pop("pad_clearance_m")

@@ -1,0 +1,209 @@
+"""Film energy equation on one pad (film-averaged, 2D) and the sump mixing balance (eq 5.7).
+
+The seed solves the 3D energy equation (eqs 5.3-5.6) on the film surface. Integrated across
+the film it becomes, for the flow-weighted (mixed-mean) film temperature ``T(theta, z)`` [C]::
+
+    rho cp div(q T) - div(k h theta_f grad T) + w_pad + w_journal = phi
+
+* ``q`` [m2/s]: the film flow per unit width of the Reynolds solution, whose Couette part
+  carries the film fraction. Finite volumes on the Reynolds grid with upwinded face
+  temperatures: the JFO face flows balance in every cell, so the scheme conserves energy
+  exactly, cavitated cells included.
+* ``phi`` [W/m2]: viscous dissipation, Couette ``mu U^2 C_f theta_f / h`` plus Poiseuille
+  ``q_p . grad p`` (``reynolds.PadSolution.dissipation_W`` per cell). The cross term
+  integrates to zero across the film.
+* Wall heat fluxes: a parabolic temperature profile across the film through the journal
+  surface ``T_j``, the pad face ``T_p`` and the film mean ``T`` gives::
+
+      w_pad = (k / h) (6 T - 2 T_j - 4 T_p),   w_journal = (k / h) (6 T - 4 T_j - 2 T_p)
+
+  (film convection coefficients of order 6 k / h). In cavitated cells only the oil
+  streamers, a fraction ``theta_f`` of the width, conduct. In a turbulent film the wall
+  conductance is scaled by the Couette shear factor ``C_f`` (Reynolds analogy).
+* Boundaries (eq 5.6): oil entering through the leading edge has the upstream sump's
+  temperature, reverse flow through the trailing edge the downstream sump's, and inflow
+  through a side the supply temperature. Outflows and conduction leave with zero gradient.
+
+The oil's density, heat capacity and conductivity are taken at the supply temperature, the
+same constant density as the incompressible Reynolds flow. Temperature enters the film
+through the cell viscosity ``mu(T)`` (``reynolds.PadFilm(viscosity=...)``).
+
+Sump mixing (eq 5.7): each sump is perfectly mixed. Its inflows are fresh supply oil, the
+trailing-edge outflow of the pad before it and any reverse flow from the pad after it. With a
+supply network the fresh oil is the orifice flow. With a fixed sump pressure it is whatever
+the films draw beyond the hot oil they receive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from .reynolds import PadGrid, PadSolution
+
+# columns of the affine responses: constant (dissipation), upstream sump, downstream sump,
+# journal, supply temperature
+N_PARAMS = 5
+
+
+@dataclass(frozen=True)
+class OilHeat:
+    """Thermal properties of the oil [kg/m3, J/(kg K), W/(m K)], taken at the supply
+    temperature."""
+
+    density_kg_m3: float
+    specific_heat_J_kgK: float
+    conductivity_W_mK: float
+
+    @property
+    def rho_cp(self) -> float:
+        return self.density_kg_m3 * self.specific_heat_J_kgK
+
+
+@dataclass
+class PadEnergySystem:
+    """The pad's linear energy equations at frozen flow: ``A T = D + B theta + (walls)``,
+    ``theta = [1, T_up, T_down, T_journal, T_supply]``; ``G`` the wall conductance [W/K]
+    per cell (``w = G (6 T - ...)``)."""
+
+    A: sp.csr_matrix
+    B: np.ndarray  # (n, N_PARAMS); column 0 is the dissipation [W]
+    G: np.ndarray
+    outflow: dict  # kind -> (cells, flows m3/s) of the faces leaving through that edge
+    inflow: dict   # kind -> (cells, flows m3/s) of the faces entering through that edge
+
+
+class PadEnergy:
+    """Assembly of one pad's film energy equation on its Reynolds grid (built once)."""
+
+    def __init__(self, grid: PadGrid):
+        self.grid = grid
+        g = grid
+        self.inner = (g.fa >= 0) & (g.fb >= 0)
+        self.cell = np.where(g.fa >= 0, g.fa, g.fb)  # the interior cell of a boundary face
+        # conduction conductance per unit k h: width / distance (grid.geo carries a factor R)
+        self.cond_geo = np.where(self.inner, g.geo / g.radius, 0.0)
+
+    def assemble(self, sol: PadSolution, oil: OilHeat) -> PadEnergySystem:
+        g, n = self.grid, self.grid.n
+        Q = sol.face_flow_m3_s
+        F = oil.rho_cp * Q  # heat capacity flow [W/K], a -> b
+        fa, fb = g.fa, g.fb
+        Fp, Fm = np.maximum(F, 0.0), np.maximum(-F, 0.0)
+        inn = self.inner
+        a, b = fa[inn], fb[inn]
+        # inner faces: cell a loses Fp T_a and gains Fm T_b; cell b the reverse
+        rows = [a, a, b, b]
+        cols = [a, b, b, a]
+        vals = [Fp[inn], -Fm[inn], Fm[inn], -Fp[inn]]
+        # conduction between cells, through the oil of both (film fractions averaged)
+        h = sol.film_thickness_m.ravel()
+        frac = sol.film_fraction.ravel()
+        kc = oil.conductivity_W_mK * self.cond_geo[inn] * 0.5 * (h[a] * frac[a] + h[b] * frac[b])
+        rows += [a, a, b, b]
+        cols += [a, b, b, a]
+        vals += [kc, -kc, kc, -kc]
+        # boundary faces: outflow leaves at the cell temperature, inflow brings the edge's
+        B = np.zeros((n, N_PARAMS))
+        B[:, 0] = sol.dissipation_W
+        outflow, inflow = {}, {}
+        bd = ~inn
+        for kind, col in ((1, 1), (2, 2), (3, 4), (4, 4)):
+            f = np.flatnonzero(bd & (g.kind == kind))
+            c = self.cell[f]
+            leaving = np.where(fb[f] < 0, Q[f], -Q[f])  # positive out of the film
+            out, inn_f = leaving > 0, leaving < 0
+            rows.append(c[out])
+            cols.append(c[out])
+            vals.append(oil.rho_cp * leaving[out])
+            np.add.at(B[:, col], c[inn_f], -oil.rho_cp * leaving[inn_f])
+            outflow[kind] = (c[out], leaving[out])
+            inflow[kind] = (c[inn_f], -leaving[inn_f])
+        A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(n, n))
+        G = oil.conductivity_W_mK * g.area * frac / h * sol.shear_factor
+        return PadEnergySystem(A, B, G, outflow, inflow)
+
+
+@dataclass
+class PadTemperatures:
+    """Affine responses of one pad's temperatures to ``theta`` (see ``PadEnergySystem``):
+    film mean (n, N_PARAMS) and pad face (n, N_PARAMS) [C per unit parameter]."""
+
+    film: np.ndarray
+    pad: np.ndarray
+    system: PadEnergySystem
+
+    def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray]:
+        return self.film @ theta, self.pad @ theta
+
+
+def thermal_factors(influence: np.ndarray, rtol: float = 1e-12):
+    """Low-rank symmetric factors (U, s) of a pad's thermal influence matrix, Z = U diag(s) U^T.
+
+    Z (``pad_fem``) maps the heat entering each film cell to the cell-averaged face
+    temperature rise. Its rank is the number of FE face nodes, usually below the number of
+    film cells, so the coupled solve works in that smaller space."""
+    w, V = np.linalg.eigh(0.5 * (influence + influence.T))
+    keep = w > rtol * w.max()
+    return V[:, keep], w[keep]
+
+
+def pad_responses(system: PadEnergySystem, pad_factors=None) -> PadTemperatures:
+    """Solve one pad's energy equation for each parameter column.
+
+    ``pad_factors`` (U, s): the pad's thermal influence ``Z = U diag(s) U^T`` [K/W]
+    (``thermal_factors``), the face temperature rise above supply per W into the pad through
+    each cell; None for an adiabatic pad face.
+
+    With the pad, ``T_p = T_supply + U y`` and ``y = diag(s) U^T w_pad``. The film equations
+    are sparse in T, so y (one entry per FE face mode) is eliminated by a Schur complement:
+    a sparse LU of the film operator and one small dense solve.
+    """
+    A, B, G = system.A, system.B, system.G
+    if pad_factors is None:
+        # w_pad = 0 fixes T_p = (6 T - 2 T_j) / 4, and then w_journal = 3 G (T - T_j)
+        rhs = B.copy()
+        rhs[:, 3] += 3 * G
+        film = splu((A + sp.diags(3 * G)).tocsc()).solve(rhs)
+        pad = 1.5 * film
+        pad[:, 3] -= 0.5
+        return PadTemperatures(film, pad, system)
+    U, s = pad_factors
+    # film: (A + 12 G) T - 6 G U y = B theta + 6 G (T_j + T_s)
+    # pad:  (1/s + 4 U^T G U) y - 6 U^T G T = -U^T G 1 (2 T_j + 4 T_s)
+    GU = G[:, None] * U
+    lu = splu((A + sp.diags(12 * G)).tocsc())
+    rhs = B.copy()
+    rhs[:, 3] += 6 * G
+    rhs[:, 4] += 6 * G
+    T0 = lu.solve(rhs)
+    X = lu.solve(6 * GU)
+    r2 = np.zeros((s.size, N_PARAMS))
+    g1 = GU.sum(axis=0)
+    r2[:, 3] = -2 * g1
+    r2[:, 4] = -4 * g1
+    S = np.diag(1 / s) + 4 * U.T @ GU - 6 * GU.T @ X
+    y = np.linalg.solve(S, r2 + 6 * GU.T @ T0)
+    film = T0 + X @ y
+    pad = U @ y
+    pad[:, 4] += 1.0
+    return PadTemperatures(film, pad, system)
+
+
+def wall_heat(G, film, pad, journal) -> tuple[np.ndarray, np.ndarray]:
+    """Heat per cell [W] into the pad and into the journal (parabolic profile)."""
+    return G * (6 * film - 2 * journal - 4 * pad), G * (6 * film - 4 * journal - 2 * pad)
+
+
+def mixed_outlet(responses: PadTemperatures, kind: int) -> tuple[float, np.ndarray]:
+    """Total flow [m3/s] leaving through edge ``kind`` and its flow-weighted temperature as an
+    affine row over theta (C; zeros when nothing leaves)."""
+    cells, flows = responses.system.outflow[kind]
+    Q = float(flows.sum())
+    if Q <= 0:
+        return 0.0, np.zeros(N_PARAMS)
+    return Q, flows @ responses.film[cells] / Q

@@ -1,0 +1,365 @@
+"""Coupled static thermo-elasto-hydrodynamic solve: films, heat, pads, journal, pivots.
+
+Physics levels (``[model] physics``):
+
+* ``isothermal``: the film at ``operating.temperature_C``, rigid solids.
+* ``thd``: film energy (``energy``), sump mixing and heat conduction into the pads
+  (``pad_fem``, thermal part) and the journal (``thermal``); the viscosity follows the
+  film temperature cell by cell. Solids stay rigid.
+* ``tehd``: THD plus the thermo-elastic deformation of each pad under film pressure and
+  temperature (``pad_fem``), the journal's radial thermal growth and the housing's growth
+  at the supply temperature (``journal``). All of them change the film thickness.
+
+Pivot flexibility (``[pivot]``) works at every level: the pad moves out along its pivot line
+by the pivot deflection under its radial film load.
+
+The coupling is a relaxed fixed point around the Newton equilibrium. Each outer iteration
+freezes the viscosity and deformation fields and solves the equilibrium, warm-started from
+the last one (journal, pads, sumps, cavitation sets), then solves the heat balance once
+(linear at frozen flow). The pad operators are condensed in advance, so nothing 3D is
+assembled inside the loop. It stops when the film temperatures change by less than ``tol_K``
+and the deformations by less than ``tol_m``. Otherwise it raises ``ConvergenceError`` with
+the last change.
+
+Temperatures in C, lengths in m; the clearances of the geometry hold at the reference
+(assembly) temperature ``reference_temperature_C``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bearing import Bearing
+from .energy import OilHeat, PadEnergy, thermal_factors
+from .equilibrium import Equilibrium, solve_equilibrium
+from .errors import ConvergenceError
+from .pad_fem import PadFEM, PadMaterial
+from .pivot import Pivot
+from .supply import SumpNetwork
+from .thermal import BearingHeat, solve_heat
+
+PHYSICS = ("isothermal", "thd", "tehd")
+
+
+@dataclass(frozen=True)
+class ThermalSettings:
+    """``[thermal]``: solid properties and the outer iteration. Steel by default."""
+
+    reference_temperature_C: float = 20.0
+    journal_temperature_C: float | None = None   # None: adiabatic journal
+    journal_expansion_1_K: float = 1.2e-5
+    housing_expansion_1_K: float = 1.2e-5
+    pad: PadMaterial = PadMaterial()
+    relaxation: float = 0.6
+    tol_K: float = 1e-3
+    tol_m: float = 1e-10
+    max_iter: int = 80
+
+
+@dataclass(frozen=True)
+class Physics:
+    """What the static solve couples (see module docstring)."""
+
+    physics: str = "isothermal"
+    supply_temperature_C: float = 40.0
+    thermal: ThermalSettings = ThermalSettings()
+    pivot: Pivot = Pivot()
+
+    @property
+    def coupled(self) -> bool:
+        return self.physics != "isothermal" or self.pivot.kind != "rigid"
+
+
+@dataclass
+class CoupledState:
+    """Converged fields of the coupled solve (per pad, arrays over the film cells)."""
+
+    equilibrium: Equilibrium
+    bearing: Bearing
+    heat: BearingHeat | None
+    deformation_m: list[np.ndarray] | None      # film-thickness change at the cells
+    pad_deflection_m: list[np.ndarray] | None   # pad face displacement (elastic + thermal)
+    journal_growth_m: float
+    housing_growth_m: float
+    pivot_deflection_m: np.ndarray
+    iterations: int
+    change_K: float
+    change_m: float
+    history: list[tuple[float, float]] = field(default_factory=list)
+
+
+_PAD_MODELS: dict = {}
+
+
+def pad_model(bearing: Bearing, material: PadMaterial) -> PadFEM | None:
+    """The condensed FE model shared by all pads (identical in their own frame), cached per
+    geometry, film mesh and material; None for pads without thickness."""
+    g = bearing.geometry
+    if g.pad_thickness_m <= 0 or g.kind == "plain":
+        return None
+    grid = bearing.films[0].grid
+    p = grid.pad
+    key = (p.arc_rad, p.pivot_rad - p.leading_rad, p.pad_clearance_m, grid.radius, grid.length,
+           grid.n_theta, grid.n_z, tuple(grid.z_faces), g.pad_thickness_m, material)
+    if key not in _PAD_MODELS:
+        if len(_PAD_MODELS) >= 8:
+            _PAD_MODELS.pop(next(iter(_PAD_MODELS)))
+        _PAD_MODELS[key] = PadFEM(grid, g.pad_thickness_m, material)
+    return _PAD_MODELS[key]
+
+
+@functools.lru_cache(maxsize=8)
+def pad_factors(fem: PadFEM):
+    """Low-rank factors of the pad's thermal influence (``energy.thermal_factors``), cached
+    with the pad model."""
+    return thermal_factors(fem.thermal_influence)
+
+
+def radial_pad_loads(bearing: Bearing, films) -> np.ndarray:
+    """Film load of each pad along its pivot line [N] (positive pressing it onto the pivot)."""
+    out = []
+    for pad, s in zip(bearing.geometry.pads, films):
+        fx, fy = -s.generalized_force[0], -s.generalized_force[1]  # force on the pad
+        out.append(fx * math.cos(pad.pivot_rad) + fy * math.sin(pad.pivot_rad))
+    return np.array(out)
+
+
+def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lubricant,
+                  isothermal_C: float, *, network: SumpNetwork | None = None, p_supply: float = 0.0,
+                  tol: float = 1e-9, max_iter: int = 60, progress=None) -> CoupledState:
+    """Equilibrium with the temperature, deformation and pivot fields of ``physics``.
+
+    A TEHD solve first converges the THD fields (to ``THD_FIRST_K``) with rigid solids, because
+    the deformation from the cold-start temperatures would close the clearance. A step
+    whose equilibrium fails (the journal would touch a pad) is halved, up to
+    ``MAX_HALVINGS`` times. ``progress(iteration, dT_K, dm_m)`` after each outer iteration.
+    """
+    th = physics.thermal
+    c = _Coupling(bearing, physics, lubricant, isothermal_C)
+    solve = lambda b, start: solve_equilibrium(  # noqa: E731
+        b, applied, coords0, free, network=network, p_supply=p_supply, tol=tol,
+        max_iter=max_iter, start=start)
+    x = c.initial()
+    stages = [c.kind == "T", None] if c.elastic else [None]
+    history, halvings, it = [], 0, 0
+    eq = good = None
+    for stage in stages:
+        mixer = _Anderson(th.relaxation)
+        while True:
+            it += 1
+            if it > th.max_iter:
+                dT, dm = history[-1] if history else (np.inf, np.inf)
+                raise ConvergenceError(
+                    f"coupled {physics.physics} solve not converged in {th.max_iter} outer "
+                    f"iterations (last change {dT:.3g} K, {dm:.3g} m)", residual=dT)
+            try:
+                b, eq, heat, gx = c.map(x, lambda b_: solve(b_, eq))
+            except ConvergenceError as e:  # EquilibriumError included: the step went too far
+                if good is None:
+                    raise
+                if halvings >= MAX_HALVINGS:
+                    dT, dm = history[-1]
+                    raise ConvergenceError(
+                        f"no steady {physics.physics} state: the films fail at the fields of outer "
+                        f"iteration {it} (the last map still changed the film temperatures by "
+                        f"{dT:.3g} K and the solids by {dm * 1e6:.3g} um; growing changes mean "
+                        f"thermal runaway, the heated journal and pads closing the clearance): "
+                        f"{e}", residual=dT) from None
+                halvings += 1
+                x = good + 0.5 * (x - good)
+                mixer = _Anderson(th.relaxation)
+                continue
+            good = x
+            if stage is not None:
+                gx = np.where(stage, gx, x)
+            dT, dm = c.changes(x, gx)
+            history.append((dT, dm))
+            if progress is not None:
+                progress(it, dT, dm)
+            if stage is not None and dT < THD_FIRST_K:
+                break
+            if stage is None and dT < th.tol_K and dm < th.tol_m:
+                return c.state(x, b, eq, heat, it, history)
+            # the cold-start map overshoots by ~100 K (dissipation at the supply viscosity):
+            # temperature steps are capped so that each equilibrium starts near the last
+            x = mixer.step(x, gx, dT < ANDERSON_FROM_K,
+                           min(1.0, MAX_STEP_K / max(th.relaxation * dT, 1e-300)))
+
+
+THD_FIRST_K = 0.5
+MAX_HALVINGS = 8
+MAX_STEP_K = 25.0
+
+
+class _Coupling:
+    """The fixed-point map of the coupled solve over one state vector: film temperatures
+    [C] per pad, pivot deflections, journal growth and pad face displacements (lengths in
+    micrometres, so that all entries are O(1) to O(100))."""
+
+    def __init__(self, bearing, physics, lubricant, isothermal_C):
+        th = physics.thermal
+        self.bearing, self.physics, self.lubricant = bearing, physics, lubricant
+        self.n = n = len(bearing.films)
+        self.Ts = physics.supply_temperature_C if physics.physics != "isothermal" else isothermal_C
+        self.thermal = physics.physics in ("thd", "tehd")
+        self.elastic = physics.physics == "tehd"
+        self.flexible = physics.pivot.kind != "rigid"
+        self.fem = pad_model(bearing, th.pad) if self.thermal else None
+        self.Z = [None if self.fem is None else pad_factors(self.fem)] * n
+        self.energies = [PadEnergy(f.grid) for f in bearing.films] if self.thermal else None
+        Ts = self.Ts
+        self.oil = OilHeat(float(lubricant.density(Ts)), float(lubricant.specific_heat(Ts)),
+                           float(lubricant.conductivity(Ts))) if self.thermal else None
+        self.grids = [f.grid for f in bearing.films]
+        self.rise_s = Ts - th.reference_temperature_C
+        # the housing at supply temperature carries the pivots outward
+        self.housing = (th.housing_expansion_1_K * bearing.geometry.pads[0].pivot_radius_m
+                        * self.rise_s) if self.elastic else 0.0
+        sizes = [("T", g.n) for g in self.grids] if self.thermal else []
+        sizes += [("piv", n), ("growth", 1)]
+        self.with_pads = self.elastic and self.fem is not None
+        if self.with_pads:
+            sizes += [("pad", k) for g in self.grids for k in (g.n, g.fa.size, g.v_theta.size)]
+        self.kind = np.concatenate([np.full(k, name) for name, k in sizes])
+        self.bounds = np.cumsum([0] + [k for _, k in sizes])
+
+    def initial(self) -> np.ndarray:
+        return np.where(self.kind == "T", self.Ts, 0.0)
+
+    def _split(self, x):
+        parts = [x[a:b] for a, b in zip(self.bounds[:-1], self.bounds[1:])]
+        k = self.n if self.thermal else 0
+        T = parts[:k] if self.thermal else None
+        piv, growth = parts[k] / _UM, float(parts[k + 1][0]) / _UM
+        rest = parts[k + 2:]
+        pad = [tuple(p / _UM for p in rest[3 * i:3 * i + 3]) for i in range(self.n)] \
+            if self.with_pads else None
+        return T, piv, growth, pad
+
+    def map(self, x, equilibrium):
+        """Films at the fields of ``x`` (``equilibrium(bearing)`` solves them), then the heat
+        and the deformations they give: (bearing, equilibrium, heat, G(x))."""
+        th, lub = self.physics.thermal, self.lubricant
+        T, piv, growth, pad = self._split(x)
+        mu = [np.asarray(lub.viscosity(np.clip(t, -50.0, 300.0)), float) for t in T] \
+            if self.thermal else None
+        defo = _film_deformation(self.grids, pad, piv + self.housing, growth) \
+            if (self.elastic or self.flexible) else None
+        b = self.bearing.with_fields(mu, defo)
+        eq = equilibrium(b)
+        heat = None
+        out = []
+        if self.thermal:
+            heat = solve_heat(self.energies, eq.films, self.oil, b.geometry, self.Ts, self.Z,
+                              th.journal_temperature_C, eq.sump_flows)
+            out += [p.film_C.ravel() for p in heat.pads]
+        loads = np.maximum(radial_pad_loads(b, eq.films), 0.0)
+        out.append(np.asarray(self.physics.pivot.deflection(loads)) * np.ones(self.n) * _UM)
+        g = 0.0
+        if self.elastic:
+            g = th.journal_expansion_1_K * b.geometry.radius_m * (heat.journal_C
+                                                                 - th.reference_temperature_C)
+        out.append(np.array([g * _UM]))
+        if self.with_pads:
+            for s, p in zip(eq.films, heat.pads):
+                out += [d * _UM for d in self.fem.deflection(s.pressure_Pa.ravel(),
+                                                             p.pad_heat_W.ravel(), self.rise_s)]
+        return b, eq, heat, np.concatenate(out)
+
+    def changes(self, x, gx) -> tuple[float, float]:
+        """Largest change of a temperature [K] and of a length [m] in one map."""
+        d = np.abs(gx - x)
+        T = self.kind == "T"
+        dT = float(d[T].max()) if T.any() else 0.0
+        dm = float(d[~T].max()) / _UM if (~T).any() else 0.0
+        return dT, dm
+
+    def state(self, x, b, eq, heat, it, history) -> CoupledState:
+        _, piv, growth, pad = self._split(x)
+        defo = None if b.films[0].deformation is None else [f.deformation[0] for f in b.films]
+        return CoupledState(eq, b, heat, defo, None if pad is None else [p[0] for p in pad],
+                            growth, self.housing, piv, it, history[-1][0], history[-1][1],
+                            history)
+
+
+ANDERSON_FROM_K = 10.0  # plain relaxation until the temperatures change by less than this
+_UM = 1e6  # lengths enter the state vector in micrometres, next to temperatures in kelvin
+
+
+class _Anderson:
+    """Anderson mixing (depth ``depth``) of a fixed-point iteration x <- G(x), damped by
+    ``beta``: the THD map contracts slowly (viscosity falls as temperature rises, so plain
+    substitution overshoots), and mixing the last few residuals removes that slow mode."""
+
+    def __init__(self, beta: float, depth: int = 5):
+        self.beta, self.depth = beta, depth
+        self.X, self.F = [], []
+
+    def step(self, x, gx, accelerate=True, limit=1.0):
+        """Next iterate; ``limit`` scales down a plain (not accelerated) step."""
+        f = gx - x
+        if not accelerate:  # far from the solution the map is too nonlinear to extrapolate
+            self.X, self.F = [], []
+            return x + self.beta * limit * f
+        self.X.append(x)
+        self.F.append(f)
+        self.X, self.F = self.X[-(self.depth + 1):], self.F[-(self.depth + 1):]
+        if len(self.F) == 1:
+            return x + self.beta * f
+        dF = np.array([b - a for a, b in zip(self.F[:-1], self.F[1:])]).T
+        dX = np.array([b - a for a, b in zip(self.X[:-1], self.X[1:])]).T
+        gamma = np.linalg.lstsq(dF, f, rcond=1e-10)[0]
+        return x - dX @ gamma + self.beta * (f - dF @ gamma)
+
+
+def _film_deformation(grids, pad_def, radial_shift, journal_growth):
+    """Film-thickness change (cells, faces, vertices) per pad: pad face displacement, the pad
+    moved out along its pivot line by ``radial_shift`` (pivot + housing) and the journal
+    grown by ``journal_growth``."""
+    out = []
+    for i, g in enumerate(grids):
+        pv = g.pad.pivot_rad
+        parts = []
+        for k, th in enumerate((g.theta_c, g.f_theta, g.v_theta)):
+            d = np.asarray(radial_shift)[i] * np.cos(th - pv) - journal_growth
+            if pad_def is not None:
+                d = d + pad_def[i][k]
+            parts.append(d)
+        out.append(tuple(parts))
+    return out
+
+
+def effective_clearance(grids, deformation) -> tuple[np.ndarray, np.ndarray]:
+    """Per pad, the bearing and pad clearance [m] of the deformed profile: a least-squares
+    fit ``h = Cp - (Cp - Cb) cos(theta - theta_p) + c sin(theta - theta_p)`` of the film of
+    the centred journal and untilted pad, over all cells."""
+    cb, cp = [], []
+    for i, g in enumerate(grids):
+        rel = g.theta_c - g.pad.pivot_rad
+        h = g.h0_c + (0.0 if deformation is None else deformation[i])
+        A = np.c_[np.ones_like(rel), np.cos(rel), np.sin(rel)]
+        a, b, _ = np.linalg.lstsq(A, h, rcond=None)[0]
+        cp.append(a)
+        cb.append(a + b)
+    return np.array(cb), np.array(cp)
+
+
+def max_pad_temperature(fem: PadFEM | None, grids, heat: BearingHeat, supply_C: float):
+    """Hottest point of the pads [C] and where: (T, pad index, theta [deg], z [m])."""
+    best = (-math.inf, 0, 0.0, 0.0)
+    for i, (g, p) in enumerate(zip(grids, heat.pads)):
+        face = p.pad_face_C.ravel()
+        k = int(np.argmax(face))
+        if face[k] > best[0]:
+            best = (float(face[k]), i, math.degrees(g.theta_c[k]), float(g.z_c[k]))
+        if fem is not None:
+            T3 = fem.temperature_field(p.pad_heat_W.ravel(), supply_C)
+            if T3.max() > best[0] + 1e-9:
+                r, phi, z = fem.node_coordinates(int(np.argmax(T3)))
+                best = (float(T3.max()), i, math.degrees(phi + g.pad.pivot_rad), float(z))
+    return best
+
