@@ -153,13 +153,18 @@ class _System:
         return x, pc + sigma * np.where(sigma >= 0, self.p_scale, self.s_neg)
 
     def loaded(self, sols, p):
-        """A tilting pad whose film carries no pressure above its edges is the spurious
-        neutral state of a fully diverging wedge."""
+        """A tilting pad whose film carries no pressure above the ramp between its edge
+        pressures (and above cavitation) is the spurious neutral state of a fully diverging
+        wedge: a converging wedge always adds a hydrodynamic bump on top of that ramp."""
         E = self.edges(p)
         for i, (sol, film, t) in enumerate(zip(sols, self.bearing.films, self.tilting)):
-            edge = max(film.edges) if E is None else E[i].max()
-            floor = max(film.cond.p_cavitation_Pa, edge) + 1e-9 * film.P0
-            if t and sol.max_pressure_Pa <= floor:
+            if not t:
+                continue
+            lead, trail = film.edges[:2] if E is None else E[i, :2]
+            g = film.grid
+            s = ((g.theta_c1 - g.pad.leading_rad) / g.pad.arc_rad)[:, None]
+            ramp = np.maximum(lead + (trail - lead) * s, film.cond.p_cavitation_Pa)
+            if np.max(sol.pressure_Pa - ramp) <= 1e-9 * film.P0:
                 return False
         return True
 

@@ -140,9 +140,16 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
     """
     th = physics.thermal
     c = _Coupling(bearing, physics, lubricant, isothermal_C)
-    solve = lambda b, start: solve_equilibrium(  # noqa: E731
-        b, applied, coords0, free, network=network, p_supply=p_supply, tol=tol,
-        max_iter=max_iter, start=start)
+    def solve(b, start):
+        kw = dict(network=network, p_supply=p_supply, tol=tol, max_iter=max_iter)
+        try:
+            return solve_equilibrium(b, applied, coords0, free, start=start, **kw)
+        except ConvergenceError:
+            if start is None:
+                raise
+            # a warm start from across a switch of the sumps' regime can stall Newton
+            return solve_equilibrium(b, applied, coords0, free, **kw)
+
     x = c.initial()
     stages = [c.kind == "T", None] if c.elastic else [None]
     history, halvings, it = [], 0, 0
@@ -220,7 +227,7 @@ class _Coupling:
         self.housing = (th.housing_expansion_1_K * bearing.geometry.pads[0].pivot_radius_m
                         * self.rise_s) if self.elastic else 0.0
         sizes = [("T", g.n) for g in self.grids] if self.thermal else []
-        sizes += [("piv", n), ("growth", 1)]
+        sizes += [("piv", n), ("growth", 1), ("housing", 1)]
         self.with_pads = self.elastic and self.fem is not None
         if self.with_pads:
             sizes += [("pad", k) for g in self.grids for k in (g.n, g.fa.size, g.v_theta.size)]
@@ -235,20 +242,23 @@ class _Coupling:
         k = self.n if self.thermal else 0
         T = parts[:k] if self.thermal else None
         piv, growth = parts[k] / _UM, float(parts[k + 1][0]) / _UM
-        rest = parts[k + 2:]
+        housing = float(parts[k + 2][0]) / _UM
+        rest = parts[k + 3:]
         pad = [tuple(p / _UM for p in rest[3 * i:3 * i + 3]) for i in range(self.n)] \
             if self.with_pads else None
-        return T, piv, growth, pad
+        return T, piv, growth, housing, pad
 
     def map(self, x, equilibrium):
         """Films at the fields of ``x`` (``equilibrium(bearing)`` solves them), then the heat
-        and the deformations they give: (bearing, equilibrium, heat, G(x))."""
+        and the deformations they give: (bearing, equilibrium, heat, G(x)). The housing
+        growth is a state entry too (its map is constant), so that it enters gradually."""
         th, lub = self.physics.thermal, self.lubricant
-        T, piv, growth, pad = self._split(x)
+        T, piv, growth, housing, pad = self._split(x)
         mu = [np.asarray(lub.viscosity(np.clip(t, -50.0, 300.0)), float) for t in T] \
             if self.thermal else None
-        defo = _film_deformation(self.grids, pad, piv + self.housing, growth) \
-            if (self.elastic or self.flexible) else None
+        defo = None
+        if self.flexible or self.elastic:
+            defo = _film_deformation(self.grids, pad, piv + housing, growth)
         b = self.bearing.with_fields(mu, defo)
         eq = equilibrium(b)
         heat = None
@@ -263,7 +273,7 @@ class _Coupling:
         if self.elastic:
             g = th.journal_expansion_1_K * b.geometry.radius_m * (heat.journal_C
                                                                  - th.reference_temperature_C)
-        out.append(np.array([g * _UM]))
+        out.append(np.array([g * _UM, self.housing * _UM]))
         if self.with_pads:
             for s, p in zip(eq.films, heat.pads):
                 out += [d * _UM for d in self.fem.deflection(s.pressure_Pa.ravel(),
@@ -279,10 +289,10 @@ class _Coupling:
         return dT, dm
 
     def state(self, x, b, eq, heat, it, history) -> CoupledState:
-        _, piv, growth, pad = self._split(x)
+        _, piv, growth, housing, pad = self._split(x)
         defo = None if b.films[0].deformation is None else [f.deformation[0] for f in b.films]
         return CoupledState(eq, b, heat, defo, None if pad is None else [p[0] for p in pad],
-                            growth, self.housing, piv, it, history[-1][0], history[-1][1],
+                            growth, housing, piv, it, history[-1][0], history[-1][1],
                             history)
 
 

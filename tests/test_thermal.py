@@ -152,3 +152,27 @@ def test_turbulent_films_switch_on_above_the_taylor_number_at_the_rig_top_speed(
     hb = turb.heat_balance_W
     assert abs(hb["convected_by_oil"] + hb["into_pads"] + hb["into_journal"]
                - turb.power_loss_W) < 0.01 * turb.power_loss_W
+
+
+def test_tehd_with_supply_sumps_mixes_orifice_oil_and_balances_mass_and_energy():
+    """A sump-fed TEHD case (the sump pressures are unknowns too): every sump balances its
+    flows, its temperature is the mix of orifice oil and the upstream pad's hot outflow
+    (eq 5.7), and the friction power leaves with the oil, pads and journal."""
+    supply = {"supply_pressure_Pa": 0.8e5, "orifice_diameter_m": 0.0045, "leakage_area_m2": 2e-4,
+              "leakage_Cd": 0.0178, "sump_volume_m3": 5e-5}
+    d = thd_dict("tehd", supply=supply, bearing={"bearing_clearance_m": 1.24e-4, "preload": 0.36},
+                 operating={"supply_temperature_C": 60.0})
+    r = solve_static(make_case(d))
+    flows = r.equilibrium.sump_flows
+    assert np.abs(flows.net).max() < 1e-9 * flows.orifice.sum()
+    from fullmodel.supply import upstream_pads
+
+    h, films = r.coupled.heat, r.equilibrium.films
+    for s, j in enumerate(upstream_pads(r.bearing.geometry)):
+        hot = films[j].flow_out_m3_s
+        mix = (flows.orifice[s] * 60.0 + hot * h.pads[j].outlet_C) / (flows.orifice[s] + hot)
+        assert abs(h.sump_C[s] - mix) < 0.05
+    hb = r.heat_balance_W
+    assert abs(hb["convected_by_oil"] + hb["into_pads"] + hb["into_journal"]
+               - r.power_loss_W) < 0.01 * r.power_loss_W
+    assert r.effective_clearance_m < 1.24e-4 and r.max_pad_temperature_C > 60.0
