@@ -153,18 +153,21 @@ class _System:
         return x, pc + sigma * np.where(sigma >= 0, self.p_scale, self.s_neg)
 
     def loaded(self, sols, p):
-        """A tilting pad whose film carries no pressure above the ramp between its edge
-        pressures (and above cavitation) is the spurious neutral state of a fully diverging
-        wedge: a converging wedge always adds a hydrodynamic bump on top of that ramp."""
-        E = self.edges(p)
-        for i, (sol, film, t) in enumerate(zip(sols, self.bearing.films, self.tilting)):
+        """False for the spurious neutral state of a tilting pad: a diverging wedge whose
+        film has cavitated away from its edges (no pressure above cavitation in any cell not
+        next to the leading or trailing edge), which has no moment whatever its tilt.
+
+        A converging wedge, or a film that keeps pressure inside the pad, is a real state,
+        even with the pressure below the edge values: with unequal sump pressures at its
+        edges a diverging pad can balance their moment."""
+        for sol, film, t in zip(sols, self.bearing.films, self.tilting):
             if not t:
                 continue
-            lead, trail = film.edges[:2] if E is None else E[i, :2]
-            g = film.grid
-            s = ((g.theta_c1 - g.pad.leading_rad) / g.pad.arc_rad)[:, None]
-            ramp = np.maximum(lead + (trail - lead) * s, film.cond.p_cavitation_Pa)
-            if np.max(sol.pressure_Pa - ramp) <= 1e-9 * film.P0:
+            h = sol.film_thickness_m
+            if h[0].mean() > h[-1].mean():
+                continue
+            inner = sol.pressure_Pa[1:-1]
+            if np.max(inner) <= film.cond.p_cavitation_Pa + 1e-9 * film.P0:
                 return False
         return True
 
@@ -173,13 +176,15 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
                       *, network: SumpNetwork | None = None, p_supply: float = 0.0,
                       tol: float = 1e-9, max_iter: int = 60, continuation: bool = True,
                       force_scale: float | None = None,
-                      start: Equilibrium | None = None) -> Equilibrium:
+                      start: Equilibrium | None = None,
+                      stall_tol: float = STALL_TOL) -> Equilibrium:
     """Find the free coordinates (and sump pressures, with ``network`` fed at gauge supply
     pressure ``p_supply`` [Pa]) where film forces balance ``applied`` (n_coords,) [N, N m].
 
     ``coords0`` holds the fixed coordinates and the first guess of the free ones; ``start``,
     a neighbouring equilibrium (an outer thermal iteration's last) to warm-start from: its
-    coordinates, cavitation sets and sump states.
+    coordinates, cavitation sets and sump states. ``stall_tol``: the scaled residual accepted
+    when the cavitation sets' non-smoothness stalls Newton (see ``STALL_TOL``).
     Raises ``EquilibriumError`` with the last scaled residual when Newton fails.
     """
     t0 = time.perf_counter()
@@ -192,7 +197,7 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
 
     def attempt(target, x0, q0, warm):
         system.applied = target
-        return _newton(system, x0, q0, tol, max_iter, warm)
+        return _newton(system, x0, q0, tol, max_iter, warm, stall_tol)
 
     if start is None:
         coords0 = initial_tilts(bearing, coords0)
@@ -222,7 +227,7 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
                        time.perf_counter() - t0, p, flows)
 
 
-def _newton(system, coords, p, tol, max_iter, warm):
+def _newton(system, coords, p, tol, max_iter, warm, stall_tol=STALL_TOL):
     x = coords.astype(float).copy()
     sols, r = system.evaluate(x, p, warm)
     norm = np.linalg.norm(r, np.inf)
@@ -237,7 +242,7 @@ def _newton(system, coords, p, tol, max_iter, warm):
             if accepted is not None:
                 break
         else:
-            if norm < STALL_TOL:  # converged to the non-smoothness of the cavitation set
+            if norm < stall_tol:  # converged to the non-smoothness of the cavitation set
                 return x, p, sols, it, norm
             raise ConvergenceError(
                 f"no descent step at iteration {it} (scaled residual {norm:.3e})", norm)

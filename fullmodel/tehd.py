@@ -142,11 +142,15 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
     c = _Coupling(bearing, physics, lubricant, isothermal_C)
     def solve(b, start):
         kw = dict(network=network, p_supply=p_supply, tol=tol, max_iter=max_iter)
+        if start is None:
+            return solve_equilibrium(b, applied, coords0, free, **kw)
+        # After the first outer iteration the fields move a little per step: a warm Newton
+        # without load continuation either converges fast or the outer step is halved,
+        # which is far cheaper than continuation at every outer iteration.
+        kw.update(continuation=False, stall_tol=OUTER_STALL_TOL)
         try:
             return solve_equilibrium(b, applied, coords0, free, start=start, **kw)
         except ConvergenceError:
-            if start is None:
-                raise
             # a warm start from across a switch of the sumps' regime can stall Newton
             return solve_equilibrium(b, applied, coords0, free, **kw)
 
@@ -199,6 +203,10 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
 
 THD_FIRST_K = 0.5
 MAX_HALVINGS = 8
+# Inside the outer iteration an equilibrium stalled by the cavitation sets' non-smoothness (a
+# starved sump switching cells at the inlet) is accepted at a scaled residual of 1e-3; the
+# returned result states its residual.
+OUTER_STALL_TOL = 1e-3
 MAX_STEP_K = 25.0
 
 
