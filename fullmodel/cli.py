@@ -5,6 +5,7 @@
     tpjb validate flow-rates [--data FILE] [--json] [--plot DIR] [--calibrate P --rows R,..]
     tpjb train design|extend|run|status ...   (see training.cli)
     tpjb rotor CONFIG.toml [--campbell] [--unbalance] [--json] [--plot DIR]
+    tpjb rom fit|report|predict ...   (see rom.cli)
 
 Exit codes: 0 success, 2 bad input (one line naming the field), 3 numerical failure (no
 equilibrium or no convergence, with the last residual).
@@ -231,10 +232,13 @@ def main(argv=None) -> int:
     pv.set_defaults(run=_validate)
     from training.cli import register  # the training commands live with the training package
 
+    from rom.cli import register as register_rom
+
     from .rotor_cli import register as register_rotor
 
     register(sub)
     register_rotor(sub)
+    register_rom(sub)
     args = parser.parse_args(argv)
     if getattr(args, "t_end", None) is not None and args.t_end <= 0:
         print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)

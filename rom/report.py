@@ -1,0 +1,173 @@
+"""Held-out validation of a reduced bearing model against full-model runs it was not fitted on.
+
+For every scalar output the error of each held-out sample is measured in the way that
+matters for that output:
+
+* relative error ``|pred - true| / |true|`` for outputs that keep one sign (flows, power,
+  eccentricity, direct stiffness and damping, ...);
+* for temperatures, both the relative error (of the value in C) and the absolute error in K;
+* cross-coupled stiffness and damping (``Kxy``, ``Kyx``, ``Cxy``, ``Cyx``) cross zero, so
+  their error is taken relative to the sample's largest direct coefficient (Kxx or Kyy, Cxx
+  or Cyy);
+* outputs that cross zero otherwise (attitude, tilts) are relative to the output's
+  spread over the test set.
+
+Printed per output: median, 95th percentile and maximum over the held-out samples; the
+issue's targets are checked where they apply. Fields: the relative L2 error of the POD
+reconstruction (projection) and of the full prediction, per field.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .reduced import ReducedBearing
+
+TEMPERATURES = ("max_pad_temperature_C", "max_film_temperature_C", "journal_temperature_C",
+                "outlet_temperature_C")
+CROSS = {"Kxy_N_m": ("Kxx_N_m", "Kyy_N_m"), "Kyx_N_m": ("Kxx_N_m", "Kyy_N_m"),
+         "Cxy_N_s_m": ("Cxx_N_s_m", "Cyy_N_s_m"), "Cyx_N_s_m": ("Cxx_N_s_m", "Cyy_N_s_m")}
+SIGNED = ("attitude_angle_deg", "pad_tilt_rad")
+# targets of issue 6 at the 95th percentile: (output, kind, bound)
+TARGETS = [("supply_flow_m3_s", "rel", 0.01), ("eccentricity_ratio", "rel", 0.01),
+           ("power_loss_W", "rel", 0.01), ("max_pad_temperature_C", "rel_or_abs_K", (0.01, 0.5))]
+TARGETS += [(f"{m}{a}{b}_{u}", "rel", 0.03) for m, u in (("K", "N_m"), ("C", "N_s_m"))
+            for a in "xy" for b in "xy"]
+
+
+def errors(name: str, pred: np.ndarray, true: np.ndarray, outputs_true: dict) -> dict:
+    """Per-sample error arrays of one output (see the module docstring)."""
+    p = pred.reshape(len(pred), -1)
+    t = true.reshape(len(true), -1)
+    if name in CROSS:
+        a, b = CROSS[name]
+        ref = np.maximum(np.abs(outputs_true[a]), np.abs(outputs_true[b])).reshape(len(t), 1)
+        return {"rel": (np.abs(p - t) / ref).max(axis=1)}
+    if name in SIGNED:
+        spread = np.ptp(t, axis=0, keepdims=True)
+        return {"rel": (np.abs(p - t) / np.where(spread > 0, spread, 1.0)).max(axis=1)}
+    out = {"rel": (np.abs(p - t) / np.maximum(np.abs(t), 1e-300)).max(axis=1)}
+    if name in TEMPERATURES:
+        out["abs_K"] = np.abs(p - t).max(axis=1)
+    return out
+
+
+def summary(e: np.ndarray) -> dict:
+    return {"median": float(np.median(e)), "p95": float(np.percentile(e, 95)), "max": float(e.max())}
+
+
+def held_out(model: ReducedBearing, arrays: dict) -> dict:
+    """Errors of ``model`` on a test store's arrays (``Store.to_arrays()``)."""
+    X = arrays["inputs"]
+    names = list(arrays["names"])
+    if names != model.names_:
+        raise ValueError(f"rom report: the test store varies {names}, the model {model.names_}")
+    pred = model.predict(X, fields=bool(model.pods_))
+    truth = {k: np.asarray(v, float) for k, v in arrays["outputs"].items()}
+    rows = {}
+    for k, v in pred.outputs.items():
+        if k not in truth:
+            continue
+        e = errors(k, v, truth[k], truth)
+        rows[k] = {kind: summary(a) for kind, a in e.items()}
+    checks = []
+    for name, kind, bound in TARGETS:
+        if name not in rows:
+            continue
+        r = rows[name]
+        if kind == "rel":
+            ok = r["rel"]["p95"] <= bound
+            checks.append({"output": name, "target": f"p95 rel <= {bound:g}",
+                           "p95": r["rel"]["p95"], "met": bool(ok)})
+        else:
+            rel, absk = bound
+            ok = r["rel"]["p95"] <= rel or r["abs_K"]["p95"] <= absk
+            checks.append({"output": name, "target": f"p95 rel <= {rel:g} or abs <= {absk:g} K",
+                           "p95": r["rel"]["p95"], "p95_abs_K": r["abs_K"]["p95"], "met": bool(ok)})
+    fields = {}
+    for k, F in pred.fields.items():
+        if k not in arrays["fields"]:
+            continue
+        T = np.asarray(arrays["fields"][k], float).reshape(len(X), -1)
+        P = F.reshape(len(X), -1)
+        pod = model.pods_[k]
+        denom = np.maximum(np.linalg.norm(T, axis=1), 1e-300)
+        proj = pod.inverse_transform(pod.transform(T))
+        fields[k] = {"n_modes": int(pod.n_modes_),
+                     "projection": summary(np.linalg.norm(proj - T, axis=1) / denom),
+                     "prediction": summary(np.linalg.norm(P - T, axis=1) / denom)}
+    return {"n_test": int(len(X)), "n_train": model.provenance_["n_samples"],
+            "method": model.method, "outputs": rows, "targets": checks, "fields": fields,
+            "out_of_domain": int(pred.out_of_domain.sum()), "_pred": pred, "_truth": truth}
+
+
+def format_report(rep: dict) -> str:
+    lines = [f"held-out validation: {rep['n_test']} test samples, model fitted on "
+             f"{rep['n_train']} ({rep['method']}); {rep['out_of_domain']} test points outside "
+             "the training box",
+             f"  {'output':28s} {'error':8s} {'median':>10s} {'p95':>10s} {'max':>10s}"]
+    for k, r in rep["outputs"].items():
+        for kind, s in r.items():
+            fmt = (lambda v: f"{v:10.3g}") if kind == "abs_K" else (lambda v: f"{100 * v:9.3f}%")
+            lines.append(f"  {k:28s} {kind:8s} {fmt(s['median'])} {fmt(s['p95'])} {fmt(s['max'])}")
+    if rep["targets"]:
+        lines.append("  targets (issue 6, 95th percentile):")
+        for c in rep["targets"]:
+            extra = f", {c['p95_abs_K']:.3f} K" if "p95_abs_K" in c else ""
+            lines.append(f"    {'MET ' if c['met'] else 'MISS'} {c['output']:24s} {c['target']:32s} "
+                         f"p95 {100 * c['p95']:.3f} %{extra}")
+    if rep["fields"]:
+        lines.append("  fields (relative L2 per sample: POD projection / full prediction, p95):")
+        for k, f in rep["fields"].items():
+            lines.append(f"    {k:22s} {f['n_modes']:3d} modes  {100 * f['projection']['p95']:.3f} % / "
+                         f"{100 * f['prediction']['p95']:.3f} %")
+    return "\n".join(lines)
+
+
+def plot_report(rep: dict, arrays: dict, out_dir) -> list:
+    """predicted_vs_true.png and error_vs_parameters.png (the targets' outputs)."""
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    pred, truth = rep["_pred"].outputs, rep["_truth"]
+    keys = [c["output"] for c in rep["targets"]]
+    n = len(keys)
+    cols = 4
+    rows_ = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows_, cols, figsize=(3.2 * cols, 3.0 * rows_), constrained_layout=True)
+    for ax, k in zip(np.ravel(axes), keys):
+        t, p = truth[k].ravel(), pred[k].ravel()
+        ax.plot(t, p, ".", ms=3)
+        lo, hi = min(t.min(), p.min()), max(t.max(), p.max())
+        ax.plot([lo, hi], [lo, hi], "k-", lw=0.6)
+        ax.set_title(k, fontsize=8)
+        ax.set_xlabel("full model", fontsize=8)
+        ax.set_ylabel("reduced", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in np.ravel(axes)[n:]:
+        ax.axis("off")
+    p1 = out / "predicted_vs_true.png"
+    fig.savefig(p1, dpi=110)
+    plt.close(fig)
+    names = list(arrays["names"])
+    X = arrays["inputs"]
+    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.2), constrained_layout=True)
+    for j, (ax, nm) in enumerate(zip(np.atleast_1d(axes), names)):
+        for k in ("eccentricity_ratio", "supply_flow_m3_s", "power_loss_W", "max_pad_temperature_C",
+                  "Kyy_N_m", "Cyy_N_s_m"):
+            if k in pred and k in truth:
+                e = errors(k, pred[k], truth[k], truth)["rel"]
+                ax.semilogy(X[:, j], np.maximum(e, 1e-8), ".", ms=3, label=k)
+        ax.set_xlabel(nm)
+        ax.set_ylabel("relative error")
+    np.atleast_1d(axes)[0].legend(fontsize=6)
+    p2 = out / "error_vs_parameters.png"
+    fig.savefig(p2, dpi=110)
+    plt.close(fig)
+    return [p1, p2]

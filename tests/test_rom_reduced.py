@@ -1,0 +1,111 @@
+"""The reduced bearing: fitted on full-model runs, checked against full-model runs."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+from conftest import TEST_RIG, case_dict
+
+from fullmodel.cli import main
+from fullmodel.errors import ConfigError
+from rom.reduced import ReducedBearing, load
+from rom.report import held_out
+from training.design import make_design
+from training.runner import run
+from training.space import make_space
+from training.store import Store
+
+SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
+         "parameters": {"speed_rpm": {"low": 6000.0, "high": 16000.0, "scale": "log"},
+                        "load_N": {"low": 1000.0, "high": 4000.0}}}
+
+
+@pytest.fixture(scope="module")
+def stores(tmp_path_factory):
+    """40 Sobol training runs and 12 LHS test runs of the isothermal rig bearing."""
+    root = tmp_path_factory.mktemp("rom")
+    space = make_space(SPACE)
+    out = []
+    for name, n, method, seed in (("train", 40, "sobol", 0), ("test", 12, "lhs", 3)):
+        st = Store(root / name)
+        run(make_design(space, n, method, seed=seed), st, workers=1, progress=False)
+        out.append(st)
+    return out
+
+
+@pytest.fixture(scope="module")
+def gp(stores):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # sklearn's length-scale bound warnings
+        return ReducedBearing("gp").fit(stores[0])
+
+
+def test_interpolating_model_reproduces_its_training_runs(stores):
+    m = ReducedBearing("rbf").fit(stores[0])
+    arr = stores[0].to_arrays()
+    pred = m.predict(arr["inputs"], fields=True)
+    for k in ("eccentricity_ratio", "power_loss_W", "Kyy_N_m", "attitude_angle_deg"):
+        np.testing.assert_allclose(pred.outputs[k], arr["outputs"][k], rtol=1e-7, atol=1e-9)
+    # fields: the reconstruction is the POD projection of the training snapshot
+    F = arr["fields"]["pressure_Pa"].reshape(len(arr["inputs"]), -1)
+    pod = m.pods_["pressure_Pa"]
+    proj = pod.inverse_transform(pod.transform(F))
+    P = pred.fields["pressure_Pa"].reshape(len(F), -1)
+    assert np.abs(P - proj).max() < 1e-6 * np.abs(F).max()
+
+
+def test_held_out_runs_are_predicted_within_a_fraction_of_a_percent(gp, stores):
+    rep = held_out(gp, stores[1].to_arrays())
+    assert rep["outputs"]["eccentricity_ratio"]["rel"]["p95"] < 2e-3
+    assert rep["outputs"]["power_loss_W"]["rel"]["p95"] < 2e-3
+    assert rep["outputs"]["Kyy_N_m"]["rel"]["p95"] < 5e-3
+    assert rep["fields"]["pressure_Pa"]["prediction"]["p95"] < 2e-2
+
+
+def test_gp_error_indicator_grows_away_from_the_data_and_out_of_domain_is_flagged(gp):
+    inside = gp.predict({"speed_rpm": [9000.0], "load_N": [2500.0]})
+    with pytest.warns(UserWarning, match="outside the training box"):
+        outside = gp.predict({"speed_rpm": [30000.0], "load_N": [2500.0]})
+    assert not inside.out_of_domain[0] and outside.out_of_domain[0]
+    rel = lambda p: p.std["eccentricity_ratio"][0] / p.outputs["eccentricity_ratio"][0]  # noqa: E731
+    assert rel(outside) > 10 * rel(inside)
+
+
+def test_save_load_round_trip_gives_identical_predictions(gp, tmp_path):
+    X = np.array([[7000.0, 1500.0], [15000.0, 3900.0]])
+    a = gp.predict(X, fields=True)
+    b = load(gp.save(tmp_path / "m.pkl")).predict(X, fields=True)
+    for k in a.outputs:
+        assert np.array_equal(a.outputs[k], b.outputs[k])
+    for k in a.fields:
+        assert np.array_equal(a.fields[k], b.fields[k])
+
+
+def test_bad_input_is_refused_with_the_field_named(gp, tmp_path):
+    with pytest.raises(ConfigError, match="load_N"):
+        gp.predict({"speed_rpm": [9000.0]})
+    with pytest.raises(ConfigError, match="2 columns"):
+        gp.predict(np.ones((3, 3)))
+    with pytest.raises(ConfigError, match="rom.method"):
+        ReducedBearing("kriging")
+    bad = tmp_path / "x.pkl"
+    bad.write_bytes(b"not a model")
+    with pytest.raises(ConfigError, match="not a tpjb reduced model"):
+        load(bad)
+
+
+def test_cli_fit_report_predict(stores, tmp_path, capsys):
+    model = tmp_path / "m.pkl"
+    assert main(["rom", "fit", str(stores[0].path), "--out", str(model), "--method", "rbf"]) == 0
+    assert main(["rom", "report", str(model), "--test", str(stores[1].path), "--json",
+                 "--plot", str(tmp_path / "fig")]) == 0
+    out = capsys.readouterr().out
+    rep = json.loads(out[out.index("{"):])
+    assert rep["n_test"] == 12 and rep["outputs"]["eccentricity_ratio"]["rel"]["max"] < 0.05
+    assert {p.name for p in (tmp_path / "fig").iterdir()} == {"predicted_vs_true.png",
+                                                              "error_vs_parameters.png"}
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "load_N=2500",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["out_of_domain"] is False
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=fast", "load_N=2500"]) == 2
