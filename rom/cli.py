@@ -1,6 +1,6 @@
 """``tpjb rom``: fit reduced bearing models on a training store and validate them.
 
-    tpjb rom fit STORE --out MODEL.pkl [--method gp|rbf|mlp] [--energy E] [--no-fields]
+    tpjb rom fit STORE --out MODEL.pkl [--method rbf|gp|mlp] [--energy E] [--no-fields]
     tpjb rom report MODEL.pkl --test STORE2 [--json] [--plot DIR]
     tpjb rom predict MODEL.pkl --at name=value [name=value ...] [--json]
 
@@ -19,7 +19,9 @@ def register(sub) -> None:
     f = rs.add_parser("fit", help="fit a reduced model on a training store")
     f.add_argument("store")
     f.add_argument("--out", required=True, help="model file to write (one pickle)")
-    f.add_argument("--method", default="gp", choices=["gp", "rbf", "mlp"])
+    f.add_argument("--method", default="rbf", choices=["gp", "rbf", "mlp"],
+                   help="rbf (default: fast, interpolating), gp (most accurate, with an error "
+                        "indicator, slower), mlp (torch)")
     f.add_argument("--energy", type=float, default=0.99999, help="POD energy kept per field")
     f.add_argument("--no-fields", action="store_true", help="scalar outputs only")
     f.set_defaults(run=_fit)

@@ -20,9 +20,10 @@ Transforms, chosen where the physics makes the target smoother:
   the fit controls.
 * **Everything else** (attitude, cross-coupled K and C, tilts) is fitted as it is.
 
-``predict`` is vectorised over points. It returns every output in its own units, an error
-indicator (the Gaussian process's predictive standard deviation, in the output's units; NaN
-for methods without one) and an ``out_of_domain`` flag for points outside the training box.
+``predict`` is vectorised over points. It returns every output in its own units, error
+indicators (the Gaussian process's predictive standard deviation in the output's units, NaN
+for the other methods; for every method the distance to the nearest training point in the
+unit box of the inputs) and an ``out_of_domain`` flag for points outside the training box.
 Such points are still evaluated, but flagged and warned about, never silently extrapolated.
 ``save`` and ``load`` use one pickle file with the store's provenance and the fit settings.
 """
@@ -36,6 +37,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from scipy.spatial import cKDTree
 
 from fullmodel.config import make_case
 from fullmodel.errors import ConfigError
@@ -64,13 +67,14 @@ class Prediction:
     outputs: dict
     std: dict
     out_of_domain: np.ndarray
+    distance: np.ndarray  # to the nearest training point, in the unit box of the inputs
     fields: dict = field(default_factory=dict)
 
 
 class ReducedBearing:
     """Regressions and POD bases fitted on a training store (see module docstring)."""
 
-    def __init__(self, method: str = "gp", energy: float = 0.99999, fields: bool = True,
+    def __init__(self, method: str = "rbf", energy: float = 0.99999, fields: bool = True,
                  outputs=None, method_options: dict | None = None):
         if method not in METHODS:
             raise ConfigError(f"rom.method: must be one of {', '.join(METHODS)}, got {method!r}")
@@ -96,6 +100,8 @@ class ReducedBearing:
         self.high_ = np.array([p.high for p in self.space_.parameters])
         X = arr["inputs"]
         Z = self._features(X)
+        self.z_low_, self.z_high_ = Z.min(axis=0), Z.max(axis=0)
+        self._tree = cKDTree(self._unit(Z))
         self._orifice_setup()
         keys = [k for k in arr["outputs"] if k not in SKIP_OUTPUTS
                 and (self.outputs is None or k in self.outputs)]
@@ -132,6 +138,10 @@ class ReducedBearing:
                             "method_options": self.method_options}
         self.fit_time_s_ = time.perf_counter() - t0
         return self
+
+    def _unit(self, Z):
+        span = np.where(self.z_high_ > self.z_low_, self.z_high_ - self.z_low_, 1.0)
+        return (Z - self.z_low_) / span
 
     def _features(self, X):
         X = np.atleast_2d(np.asarray(X, float))
@@ -235,7 +245,7 @@ class ReducedBearing:
                 s = S.reshape(len(X), -1)[:, sl]
                 up = self._inverse(k, T[:, sl] + s, X)
                 err[k] = np.abs(up - v).reshape(out[k].shape)
-        pred = Prediction(out, err, ood)
+        pred = Prediction(out, err, ood, self._tree.query(self._unit(Z))[0])
         if fields:
             pred.fields = self.fields(X, _checked=True)
         return pred

@@ -93,7 +93,9 @@ def held_out(model: ReducedBearing, arrays: dict) -> dict:
         pod = model.pods_[k]
         denom = np.maximum(np.linalg.norm(T, axis=1), 1e-300)
         proj = pod.inverse_transform(pod.transform(T))
+        sv = pod.singular_values_
         fields[k] = {"n_modes": int(pod.n_modes_),
+                     "singular_value_decay": (sv[:10] / sv[0]).tolist() if sv.size else [],
                      "projection": summary(np.linalg.norm(proj - T, axis=1) / denom),
                      "prediction": summary(np.linalg.norm(P - T, axis=1) / denom)}
     return {"n_test": int(len(X)), "n_train": model.provenance_["n_samples"],
@@ -119,8 +121,9 @@ def format_report(rep: dict) -> str:
     if rep["fields"]:
         lines.append("  fields (relative L2 per sample: POD projection / full prediction, p95):")
         for k, f in rep["fields"].items():
+            decay = " ".join(f"{v:.1e}" for v in f["singular_value_decay"][:8])
             lines.append(f"    {k:22s} {f['n_modes']:3d} modes  {100 * f['projection']['p95']:.3f} % / "
-                         f"{100 * f['prediction']['p95']:.3f} %")
+                         f"{100 * f['prediction']['p95']:.3f} %   s_k/s_1: {decay}")
     return "\n".join(lines)
 
 

@@ -109,3 +109,12 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
                  "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["out_of_domain"] is False
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=fast", "load_N=2500"]) == 2
+
+
+def test_distance_indicator_is_zero_on_the_data_and_grows_away(stores, gp):
+    arr = stores[0].to_arrays()
+    assert np.allclose(gp.predict(arr["inputs"][:3]).distance, 0.0)
+    far = gp.predict({"speed_rpm": [16000.0], "load_N": [1000.0]}).distance[0]
+    near = gp.predict({"speed_rpm": [arr["inputs"][0, 0] * 1.001],
+                       "load_N": [arr["inputs"][0, 1]]}).distance[0]
+    assert 0 < near < far
