@@ -261,6 +261,47 @@ class ReducedBearing:
             out[k] = pod.inverse_transform(A).reshape((len(X),) + self.field_shapes_[k])
         return out
 
+    # -- CasADi ---------------------------------------------------------------------------
+    def to_casadi(self, outputs=None, name: str = "bearing"):
+        """A ``casadi.Function`` with one named scalar input per parameter (in its unit) and one
+        named output per scalar output (vectors as columns), the same map as ``predict``: the
+        regression's SX expression wrapped in the same input and output transforms. Smooth
+        wherever the parameters are positive. Save it with ``Function.save`` and read it back
+        with ``casadi.Function.load``."""
+        import casadi as ca
+
+        self._check()
+        names = list(self.columns_) if outputs is None else list(outputs)
+        bad = [k for k in names if k not in self.columns_]
+        if bad:
+            raise ConfigError(f"rom.to_casadi: unknown output(s) {bad} (available: "
+                              f"{', '.join(self.columns_)})")
+        xs = [ca.SX.sym(k) for k in self.names_]
+        z = ca.vertcat(*[ca.log(x) if self.scales_[k] == "log" else x
+                         for k, x in zip(self.names_, xs)])
+        t = self.scalar_model_.to_casadi("inner")(z)
+        outs = []
+        for k in names:
+            sl = self.columns_[k]
+            outs.append(self._inverse_sx(k, t[sl.start:sl.stop], xs))
+        return ca.Function(name, xs, outs, self.names_, names)
+
+    def _inverse_sx(self, name, t, xs):
+        import casadi as ca
+
+        if name == "supply_flow_m3_s" and self.orifice_CdA_:
+            val = dict(zip(self.names_, xs))
+            p = val.get("supply_pressure_Pa", self.fixed_supply_Pa_)
+            T = val.get("supply_temperature_C", self.fixed_supply_C_)
+            lub = self.lubricant_
+            rho = lub.density15_kg_m3 * (1.0 - lub.expansion_1_K * (T - 15.0))
+            return t * self.orifice_CdA_ * ca.sqrt(2 * p / rho)
+        if name in LOG_OUTPUTS:
+            return ca.exp(t)
+        if name in KELVIN_OUTPUTS:
+            return ca.exp(t) - 273.15
+        return t
+
     # -- persistence ---------------------------------------------------------------------
     def save(self, path) -> Path:
         """One pickle file: the fitted model, the store's provenance and the fit settings."""

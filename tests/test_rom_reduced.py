@@ -118,3 +118,38 @@ def test_distance_indicator_is_zero_on_the_data_and_grows_away(stores, gp):
     near = gp.predict({"speed_rpm": [arr["inputs"][0, 0] * 1.001],
                        "load_N": [arr["inputs"][0, 1]]}).distance[0]
     assert 0 < near < far
+
+
+@pytest.mark.parametrize("method", ["rbf", "mlp"])
+def test_casadi_export_matches_predict_and_its_jacobian(stores, gp, method, tmp_path):
+    """Named inputs and outputs, the same numbers as predict (1e-10), a Jacobian that matches
+    central differences, and CasADi's own serialisation round trip."""
+    import casadi as ca
+
+    m = gp if method == "gp" else ReducedBearing(method, fields=False,
+                                                 method_options={"epochs": 300} if method == "mlp"
+                                                 else None).fit(stores[0])
+    f = m.to_casadi(["eccentricity_ratio", "Kyy_N_m", "attitude_angle_deg", "pad_tilt_rad"])
+    assert f.name_in() == ["speed_rpm", "load_N"]
+    X = np.array([[7100.0, 1300.0], [12345.0, 3500.0]])
+    pred = m.predict(X, std=False).outputs
+    for x, i in zip(X, range(len(X))):
+        out = f(speed_rpm=x[0], load_N=x[1])
+        for k in ("eccentricity_ratio", "Kyy_N_m", "attitude_angle_deg"):
+            assert float(out[k]) == pytest.approx(float(pred[k][i]), rel=1e-10, abs=1e-12)
+        np.testing.assert_allclose(np.ravel(out["pad_tilt_rad"]), pred["pad_tilt_rad"][i],
+                                   rtol=1e-10, atol=1e-14)
+    # Jacobian of the eccentricity by the load against central differences
+    w, n = ca.SX.sym("w"), ca.SX.sym("n")
+    e = f(speed_rpm=n, load_N=w)["eccentricity_ratio"]
+    J = ca.Function("J", [n, w], [ca.jacobian(e, w)])
+    x0 = (9000.0, 2500.0)
+    h = 1e-3 * x0[1]
+    g = ca.Function("g", [n, w], [e])
+    fd = (float(g(x0[0], x0[1] + h)) - float(g(x0[0], x0[1] - h))) / (2 * h)
+    assert float(J(*x0)) == pytest.approx(fd, rel=1e-5)
+    path = str(tmp_path / "f.casadi")
+    f.save(path)
+    f2 = ca.Function.load(path)
+    assert float(f2(speed_rpm=x0[0], load_N=x0[1])["Kyy_N_m"]) == float(
+        f(speed_rpm=x0[0], load_N=x0[1])["Kyy_N_m"])
