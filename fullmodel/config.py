@@ -225,9 +225,8 @@ def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeomet
     """``[model] physics``, ``operating.supply_temperature_C``, ``[thermal]`` and ``[pivot]``."""
     kind = _choice(data.get("model", {}), "physics", "model", PHYSICS, "isothermal")
     if kind == "isothermal":
-        for sec in ("thermal",):
-            if sec in data:
-                raise ConfigError(f"{sec}: only with model.physics = 'thd' or 'tehd'")
+        if "thermal" in data:
+            raise ConfigError("thermal: only with model.physics = 'thd' or 'tehd'")
         if "supply_temperature_C" in op:
             raise ConfigError("operating.supply_temperature_C: only with model.physics = 'thd' or "
                               "'tehd' (an isothermal film is at operating.temperature_C)")

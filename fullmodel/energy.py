@@ -197,13 +197,3 @@ def pad_responses(system: PadEnergySystem, pad_factors=None) -> PadTemperatures:
 def wall_heat(G, film, pad, journal) -> tuple[np.ndarray, np.ndarray]:
     """Heat per cell [W] into the pad and into the journal (parabolic profile)."""
     return G * (6 * film - 2 * journal - 4 * pad), G * (6 * film - 4 * journal - 2 * pad)
-
-
-def mixed_outlet(responses: PadTemperatures, kind: int) -> tuple[float, np.ndarray]:
-    """Total flow [m3/s] leaving through edge ``kind`` and its flow-weighted temperature as an
-    affine row over theta (C; zeros when nothing leaves)."""
-    cells, flows = responses.system.outflow[kind]
-    Q = float(flows.sum())
-    if Q <= 0:
-        return 0.0, np.zeros(N_PARAMS)
-    return Q, flows @ responses.film[cells] / Q

@@ -34,12 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .energy import OilHeat, PadEnergy
 from .errors import ConfigError
 from .geometry import N_JOURNAL
 from .supply import SumpNetwork
-from .tehd import pad_factors, pad_model
-from .thermal import solve_heat
+from .tehd import heat_model
 
 
 @dataclass(frozen=True)
@@ -88,15 +86,10 @@ def morton_effect(case, result, amplitude_m, phase_deg=(0.0, 90.0), n_phases: in
     Xj = np.array([ax * np.exp(1j * math.radians(phase_deg[0])),
                    ay * np.exp(1j * math.radians(phase_deg[1]))])
     qhat = _pad_response(bearing, eq, W, Xj)
-    Ts = case.physics.supply_temperature_C
-    lub = case.lubricant
-    oil = OilHeat(float(lub.density(Ts)), float(lub.specific_heat(Ts)), float(lub.conductivity(Ts)))
-    energies = [PadEnergy(f.grid) for f in bearing.films]
+    hm = heat_model(bearing, case.physics.thermal.pad, case.lubricant,
+                    case.physics.supply_temperature_C)
     network = None if case.supply is None else SumpNetwork(bearing, case.supply)
     Tj = st.heat.journal_C
-    fem = pad_model(bearing, case.physics.thermal.pad) \
-        if case.physics.physics in ("thd", "tehd") else None
-    Z = [None if fem is None else pad_factors(fem)] * len(bearing.films)
     R, L = g.radius_m, g.length_m
     c1 = 0.0j   # first harmonic of the revolution-averaged journal flux in the body frame
     mean = 0.0  # its mean [W/m2] and the mean film feedback
@@ -110,7 +103,7 @@ def morton_effect(case, result, amplitude_m, phase_deg=(0.0, 90.0), n_phases: in
         sols = bearing.solve_films(coords, [f.full for f in eq.films], rates, edges)
         flows = None if network is None else network.flows(sols, eq.sump_state,
                                                            case.supply.supply_pressure_Pa)
-        heat = solve_heat(energies, sols, oil, g, Ts, Z, Tj, flows)
+        heat = hm.solve(sols, Tj, flows)
         for f, s, p in zip(bearing.films, sols, heat.pads):
             grid = f.grid
             Wj = p.journal_heat_W.ravel()
@@ -118,7 +111,7 @@ def morton_effect(case, result, amplitude_m, phase_deg=(0.0, 90.0), n_phases: in
             # bearing-frame harmonic into the body frame (the static part sums to zero)
             c1 += e * np.sum(Wj * np.exp(-1j * grid.theta_c))
             mean += Wj.sum()
-            H_sum += np.sum(4 * oil.conductivity_W_mK * s.film_fraction.ravel()
+            H_sum += np.sum(4 * hm.oil.conductivity_W_mK * s.film_fraction.ravel()
                             / s.film_thickness_m.ravel() * grid.area)
     c1 /= math.pi * n_phases * R * L  # q(psi) ~ mean + Re(c1 e^{i psi})
     area = 2 * math.pi * R * L * n_phases

@@ -119,6 +119,32 @@ def pad_factors(fem: PadFEM):
     return thermal_factors(fem.thermal_influence)
 
 
+@dataclass
+class HeatModel:
+    """What the heat balance of one bearing needs, built once per solve: the energy assembly
+    of each pad, the oil properties at the supply temperature and the pads' thermal factors."""
+
+    energies: list
+    oil: OilHeat
+    pads: list
+    geometry: object
+    supply_C: float
+
+    def solve(self, sols, journal_C: float | None = None, sump_flows=None) -> BearingHeat:
+        """``thermal.solve_heat`` of the films ``sols`` (journal adiabatic when None)."""
+        return solve_heat(self.energies, sols, self.oil, self.geometry, self.supply_C, self.pads,
+                          journal_C, sump_flows)
+
+
+def heat_model(bearing: Bearing, material: PadMaterial, lubricant, supply_C: float) -> HeatModel:
+    fem = pad_model(bearing, material)
+    oil = OilHeat(float(lubricant.density(supply_C)), float(lubricant.specific_heat(supply_C)),
+                  float(lubricant.conductivity(supply_C)))
+    return HeatModel([PadEnergy(f.grid) for f in bearing.films], oil,
+                     [None if fem is None else pad_factors(fem)] * len(bearing.films),
+                     bearing.geometry, supply_C)
+
+
 def radial_pad_loads(bearing: Bearing, films) -> np.ndarray:
     """Film load of each pad along its pivot line [N] (positive pressing it onto the pivot)."""
     out = []
@@ -224,11 +250,8 @@ class _Coupling:
         self.elastic = physics.physics == "tehd"
         self.flexible = physics.pivot.kind != "rigid"
         self.fem = pad_model(bearing, th.pad) if self.thermal else None
-        self.Z = [None if self.fem is None else pad_factors(self.fem)] * n
-        self.energies = [PadEnergy(f.grid) for f in bearing.films] if self.thermal else None
+        self.heat = heat_model(bearing, th.pad, lubricant, self.Ts) if self.thermal else None
         Ts = self.Ts
-        self.oil = OilHeat(float(lubricant.density(Ts)), float(lubricant.specific_heat(Ts)),
-                           float(lubricant.conductivity(Ts))) if self.thermal else None
         self.grids = [f.grid for f in bearing.films]
         self.rise_s = Ts - th.reference_temperature_C
         # the housing at supply temperature carries the pivots outward
@@ -272,8 +295,7 @@ class _Coupling:
         heat = None
         out = []
         if self.thermal:
-            heat = solve_heat(self.energies, eq.films, self.oil, b.geometry, self.Ts, self.Z,
-                              th.journal_temperature_C, eq.sump_flows)
+            heat = self.heat.solve(eq.films, th.journal_temperature_C, eq.sump_flows)
             out += [p.film_C.ravel() for p in heat.pads]
         loads = np.maximum(radial_pad_loads(b, eq.films), 0.0)
         out.append(np.asarray(self.physics.pivot.deflection(loads)) * np.ones(self.n) * _UM)

@@ -15,9 +15,9 @@ Transforms, chosen where the physics makes the target smoother:
 * **Supply flow.** It is divided by the ideal orifice flow at the supply pressure,
   ``n_sumps Cd A sqrt(2 p_s / rho(T_s))`` (seed eq 1.9). What is left, the share of the
   orifice law that the films and sumps allow, varies slowly.
-* **Positive outputs.** The logarithm is fitted (temperatures as kelvin): flows, power,
-  temperatures, direct stiffness and damping, minimum film. The relative error is then what
-  the fit controls.
+* **Positive outputs.** The logarithm is fitted where every training value is positive
+  (temperatures as kelvin): flows, power, temperatures, direct stiffness and damping,
+  minimum film. The relative error is then what the fit controls.
 * **Everything else** (attitude, cross-coupled K and C, tilts) is fitted as it is.
 
 ``predict`` is vectorised over points. It returns every output in its own units, error
@@ -105,14 +105,15 @@ class ReducedBearing:
         self._orifice_setup()
         keys = [k for k in arr["outputs"] if k not in SKIP_OUTPUTS
                 and (self.outputs is None or k in self.outputs)]
-        self.output_shapes_ = {}
+        self.output_shapes_, self.transforms_ = {}, {}
         Y, cols = [], {}
         for k in keys:
             v = np.asarray(arr["outputs"][k], float).reshape(len(X), -1)
             if not np.all(np.isfinite(v)):
                 continue
             self.output_shapes_[k] = np.asarray(arr["outputs"][k]).shape[1:]
-            t = self._forward(k, v, X)
+            self.transforms_[k] = self._transform_of(k, v)
+            t = self._forward(self.transforms_[k], v, X)
             cols[k] = slice(sum(y.shape[1] for y in Y), sum(y.shape[1] for y in Y) + t.shape[1])
             Y.append(t)
         self.columns_ = cols
@@ -170,21 +171,32 @@ class ReducedBearing:
         rho = np.asarray(self.lubricant_.density(T), float)
         return self.orifice_CdA_ * np.sqrt(2 * p / rho)
 
-    def _forward(self, name, v, X):
+    def _transform_of(self, name, v) -> str:
+        """The target transform of an output (module docstring); a log only where every
+        training value is positive, so that no sign is ever lost."""
         if name == "supply_flow_m3_s" and self.orifice_CdA_:
-            return v / self._ideal_orifice(X)[:, None]
-        if name in LOG_OUTPUTS:
-            return np.log(np.abs(v))
+            return "orifice"
+        if name in LOG_OUTPUTS and np.all(v > 0):
+            return "log"
         if name in KELVIN_OUTPUTS:
+            return "kelvin"
+        return "linear"
+
+    def _forward(self, kind, v, X):
+        if kind == "orifice":
+            return v / self._ideal_orifice(X)[:, None]
+        if kind == "log":
+            return np.log(v)
+        if kind == "kelvin":
             return np.log(v + 273.15)
         return v
 
-    def _inverse(self, name, t, X):
-        if name == "supply_flow_m3_s" and self.orifice_CdA_:
+    def _inverse(self, kind, t, X):
+        if kind == "orifice":
             return t * self._ideal_orifice(X)[:, None]
-        if name in LOG_OUTPUTS:
+        if kind == "log":
             return np.exp(t)
-        if name in KELVIN_OUTPUTS:
+        if kind == "kelvin":
             return np.exp(t) - 273.15
         return t
 
@@ -235,7 +247,8 @@ class ReducedBearing:
         T = T.reshape(len(X), -1)
         out, err = {}, {}
         for k, sl in self.columns_.items():
-            v = self._inverse(k, T[:, sl], X)
+            kind = self.transforms_[k]
+            v = self._inverse(kind, T[:, sl], X)
             shape = self.output_shapes_[k]
             out[k] = v.reshape((len(X),) + shape)
             if S is None:
@@ -243,7 +256,7 @@ class ReducedBearing:
             else:
                 # the std of the transformed target, carried through the transform's slope
                 s = S.reshape(len(X), -1)[:, sl]
-                up = self._inverse(k, T[:, sl] + s, X)
+                up = self._inverse(kind, T[:, sl] + s, X)
                 err[k] = np.abs(up - v).reshape(out[k].shape)
         pred = Prediction(out, err, ood, self._tree.query(self._unit(Z))[0])
         if fields:
@@ -283,22 +296,22 @@ class ReducedBearing:
         outs = []
         for k in names:
             sl = self.columns_[k]
-            outs.append(self._inverse_sx(k, t[sl.start:sl.stop], xs))
+            outs.append(self._inverse_sx(self.transforms_[k], t[sl.start:sl.stop], xs))
         return ca.Function(name, xs, outs, self.names_, names)
 
-    def _inverse_sx(self, name, t, xs):
+    def _inverse_sx(self, kind, t, xs):
         import casadi as ca
 
-        if name == "supply_flow_m3_s" and self.orifice_CdA_:
+        if kind == "orifice":
             val = dict(zip(self.names_, xs))
             p = val.get("supply_pressure_Pa", self.fixed_supply_Pa_)
             T = val.get("supply_temperature_C", self.fixed_supply_C_)
             lub = self.lubricant_
             rho = lub.density15_kg_m3 * (1.0 - lub.expansion_1_K * (T - 15.0))
             return t * self.orifice_CdA_ * ca.sqrt(2 * p / rho)
-        if name in LOG_OUTPUTS:
+        if kind == "log":
             return ca.exp(t)
-        if name in KELVIN_OUTPUTS:
+        if kind == "kelvin":
             return ca.exp(t) - 273.15
         return t
 

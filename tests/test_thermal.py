@@ -7,10 +7,8 @@ import pytest
 from conftest import case_dict
 
 from fullmodel import make_case, solve_at_position, solve_static
-from fullmodel.energy import OilHeat, PadEnergy
 from fullmodel.journal import morton_effect
-from fullmodel.tehd import pad_factors, pad_model
-from fullmodel.thermal import solve_heat
+from fullmodel.tehd import heat_model
 
 
 def thd_dict(physics="thd", **sections):
@@ -30,12 +28,9 @@ def _heat(res, journal_C=None, zero_dissipation=False):
     films = eq.films
     if zero_dissipation:
         films = [dataclasses.replace(s, dissipation_W=np.zeros_like(s.dissipation_W)) for s in films]
-    lub = make_case(thd_dict()).lubricant
-    oil = OilHeat(float(lub.density(40.0)), float(lub.specific_heat(40.0)),
-                  float(lub.conductivity(40.0)))
-    fem = pad_model(case_b, make_case(thd_dict()).physics.thermal.pad)
-    return solve_heat([PadEnergy(f.grid) for f in case_b.films], films, oil, case_b.geometry, 40.0,
-                      [pad_factors(fem)] * len(films), journal_C)
+    case = make_case(thd_dict())
+    return heat_model(case_b, case.physics.thermal.pad, case.lubricant, 40.0).solve(films,
+                                                                                     journal_C)
 
 
 def test_friction_power_goes_into_oil_pads_and_journal(thd):
