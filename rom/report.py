@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fullmodel.errors import ConfigError
+
 from .reduced import ReducedBearing
 
 TEMPERATURES = ("max_pad_temperature_C", "max_film_temperature_C", "journal_temperature_C",
@@ -61,7 +63,7 @@ def held_out(model: ReducedBearing, arrays: dict) -> dict:
     X = arrays["inputs"]
     names = list(arrays["names"])
     if names != model.names_:
-        raise ValueError(f"rom report: the test store varies {names}, the model {model.names_}")
+        raise ConfigError(f"rom report: the test store varies {names}, the model {model.names_}")
     pred = model.predict(X, fields=bool(model.pods_))
     truth = {k: np.asarray(v, float) for k, v in arrays["outputs"].items()}
     rows = {}
