@@ -234,11 +234,14 @@ def main(argv=None) -> int:
 
     from rom.cli import register as register_rom
 
+    from surrogates.cli import register as register_laws
+
     from .rotor_cli import register as register_rotor
 
     register(sub)
     register_rotor(sub)
     register_rom(sub)
+    register_laws(sub)
     args = parser.parse_args(argv)
     if getattr(args, "t_end", None) is not None and args.t_end <= 0:
         print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)

@@ -275,20 +275,22 @@ class ReducedBearing:
         return out
 
     # -- CasADi ---------------------------------------------------------------------------
-    def to_casadi(self, outputs=None, name: str = "bearing"):
+    def to_casadi(self, outputs=None, name: str = "bearing", fields=()):
         """A ``casadi.Function`` with one named scalar input per parameter (in its unit) and one
         named output per scalar output (vectors as columns), the same map as ``predict``: the
-        regression's SX expression wrapped in the same input and output transforms. Smooth
-        wherever the parameters are positive. Save it with ``Function.save`` and read it back
-        with ``casadi.Function.load``."""
+        regression's SX expression wrapped in the same input and output transforms. ``fields``
+        adds the POD reconstruction of those fields, each one output column (pads x n_theta x
+        n_z, C order, as ``fields()`` gives it). Smooth wherever the parameters are positive.
+        Save it with ``Function.save`` and read it back with ``casadi.Function.load``."""
         import casadi as ca
 
         self._check()
         names = list(self.columns_) if outputs is None else list(outputs)
         bad = [k for k in names if k not in self.columns_]
+        bad += [k for k in fields if k not in self.pods_]
         if bad:
             raise ConfigError(f"rom.to_casadi: unknown output(s) {bad} (available: "
-                              f"{', '.join(self.columns_)})")
+                              f"{', '.join(self.columns_)}; fields: {', '.join(self.pods_)})")
         xs = [ca.SX.sym(k) for k in self.names_]
         z = ca.vertcat(*[ca.log(x) if self.scales_[k] == "log" else x
                          for k, x in zip(self.names_, xs)])
@@ -297,7 +299,11 @@ class ReducedBearing:
         for k in names:
             sl = self.columns_[k]
             outs.append(self._inverse_sx(self.transforms_[k], t[sl.start:sl.stop], xs))
-        return ca.Function(name, xs, outs, self.names_, names)
+        for k in fields:
+            pod, cm = self.pods_[k], self.coef_models_[k]
+            a = ca.DM.zeros(0, 1) if cm is None else cm.to_casadi("coef")(z)
+            outs.append(ca.DM(pod.mean_) + ca.DM(pod.scale_) * ca.mtimes(ca.DM(pod.modes_), a))
+        return ca.Function(name, xs, outs, self.names_, names + list(fields))
 
     def _inverse_sx(self, kind, t, xs):
         import casadi as ca

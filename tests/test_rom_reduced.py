@@ -153,3 +153,30 @@ def test_casadi_export_matches_predict_and_its_jacobian(stores, gp, method, tmp_
     f2 = ca.Function.load(path)
     assert float(f2(speed_rpm=x0[0], load_N=x0[1])["Kyy_N_m"]) == float(
         f(speed_rpm=x0[0], load_N=x0[1])["Kyy_N_m"])
+
+
+def test_casadi_export_of_pod_field_reconstructions(stores):
+    """A field output is the POD reconstruction: equal to ``fields()`` (1e-10 of the field's
+    scale), with a Jacobian matching central differences."""
+    import casadi as ca
+
+    m = ReducedBearing("rbf").fit(stores[0])
+    f = m.to_casadi(["eccentricity_ratio"], fields=["pressure_Pa", "film_fraction"])
+    assert f.name_out() == ["eccentricity_ratio", "pressure_Pa", "film_fraction"]
+    x = np.array([[9100.0, 2700.0]])
+    ref = m.fields(x)
+    out = f(speed_rpm=x[0, 0], load_N=x[0, 1])
+    for k in ("pressure_Pa", "film_fraction"):
+        v = np.asarray(out[k]).ravel()
+        r = ref[k][0].ravel()
+        assert np.abs(v - r).max() <= 1e-10 * np.abs(r).max()
+    w = ca.SX.sym("w")
+    p = f(speed_rpm=9100.0, load_N=w)["pressure_Pa"]
+    g = ca.Function("g", [w], [p])
+    J = ca.Function("J", [w], [ca.jacobian(p, w)])
+    h = 1.0
+    fd = (np.asarray(g(2700.0 + h)) - np.asarray(g(2700.0 - h))).ravel() / (2 * h)
+    np.testing.assert_allclose(np.asarray(J(2700.0)).ravel(), fd, rtol=1e-5,
+                               atol=1e-6 * np.abs(fd).max())
+    with pytest.raises(ConfigError, match="unknown output"):
+        m.to_casadi(fields=["no_field"])

@@ -1,0 +1,105 @@
+"""``tpjb laws``: fit the heuristic bearing laws on a training store, print and validate them.
+
+    tpjb laws fit STORE --out LAWS.json [--degree D]
+    tpjb laws show LAWS.json [--json]
+    tpjb laws report LAWS.json [--test STORE2] [--measured [CSV]] [--json] [--plot DIR]
+    tpjb laws export LAWS.json --out F.casadi [--outputs a,b,..]
+
+Exit codes: 0 done, 2 bad input (one line naming what is wrong).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+
+def register(sub) -> None:
+    pl = sub.add_parser("laws", help="heuristic flow / stiffness / damping laws: fit, show, "
+                                     "validate, export to CasADi")
+    ls = pl.add_subparsers(dest="laws_command", required=True)
+    f = ls.add_parser("fit", help="fit every law the store supports")
+    f.add_argument("store")
+    f.add_argument("--out", required=True, help="laws file to write (JSON)")
+    f.add_argument("--degree", type=int, default=3,
+                   help="total degree of the response-surface laws (default 3)")
+    f.set_defaults(run=_fit)
+    s = ls.add_parser("show", help="print the laws: formulas, coefficients, range of validity")
+    s.add_argument("laws")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(run=_show)
+    r = ls.add_parser("report", help="errors against held-out runs and the measured flows")
+    r.add_argument("laws")
+    r.add_argument("--test", metavar="STORE", help="store of full-model runs not used to fit")
+    r.add_argument("--measured", nargs="?", const="", metavar="CSV",
+                   help="measured flows (default: the bundled Table 6.1 rows)")
+    r.add_argument("--json", action="store_true")
+    r.add_argument("--plot", metavar="DIR", help="write laws_parity.png, laws_flow_measured.png")
+    r.set_defaults(run=_report)
+    e = ls.add_parser("export", help="write the laws as a casadi.Function file")
+    e.add_argument("laws")
+    e.add_argument("--out", required=True, help="file for casadi.Function.save")
+    e.add_argument("--outputs", help="comma-separated outputs (default: all)")
+    e.set_defaults(run=_export)
+
+
+def _fit(args) -> int:
+    from fullmodel.errors import ConfigError
+
+    from .laws import BearingLaws
+
+    if not 1 <= args.degree <= 6:
+        raise ConfigError(f"--degree: must be an integer in [1, 6], got {args.degree}")
+    laws = BearingLaws(degree=args.degree).fit(args.store)
+    path = laws.save(args.out)
+    print(f"fitted {len(laws.outputs_)} laws on {laws.provenance_['n_samples']} samples over "
+          f"{', '.join(laws.names_)} (groups {', '.join(laws.features_)}) -> {path}")
+    return 0
+
+
+def _show(args) -> int:
+    from .laws import load
+
+    laws = load(args.laws)
+    print(json.dumps(laws.to_dict(), indent=1) if args.json else laws.describe())
+    return 0
+
+
+def _report(args) -> int:
+    from fullmodel.errors import ConfigError
+    from fullmodel.validation import default_data, read_rows
+    from training.store import Store
+
+    from .laws import load
+    from .laws_report import format_report, held_out, measured, plot
+
+    if args.test is None and args.measured is None:
+        raise ConfigError("laws report: give --test STORE and/or --measured [CSV]")
+    laws = load(args.laws)
+    arrays = Store(args.test).to_arrays() if args.test else None
+    h = held_out(laws, arrays) if arrays is not None else None
+    m = measured(laws, read_rows(args.measured or default_data())) \
+        if args.measured is not None else None
+    if args.json:
+        public = {"held_out": None if h is None else {k: v for k, v in h.items()
+                                                      if k != "predictions"},
+                  "measured": m}
+        print(json.dumps(public, indent=2))
+    else:
+        print(format_report(h, m))
+    if args.plot:
+        for p in plot(laws, h, m, arrays, args.plot):
+            print(f"wrote {p}", file=sys.stderr)
+    return 0
+
+
+def _export(args) -> int:
+    from .laws import load
+
+    laws = load(args.laws)
+    outputs = None if not args.outputs else [k.strip() for k in args.outputs.split(",")]
+    f = laws.to_casadi(outputs)
+    f.save(args.out)
+    print(f"wrote {args.out}: casadi.Function {f.name()} inputs {', '.join(f.name_in())}; "
+          f"outputs {', '.join(f.name_out())}")
+    return 0

@@ -1,0 +1,621 @@
+"""Heuristic bearing laws: closed forms with few coefficients, fitted on full-model data.
+
+Two kinds of law, both in dimensionless groups (SI units in and out):
+
+* ``FlowLaw``, the supply flow and mean sump pressure of a bearing fed through orifices into
+  sumps (seed eqs 1.9, 3.74-3.75, 6.1). Per sump, the orifice delivers what the sump leaks
+  to the environment plus what the pads draw from it::
+
+      sqrt(1 - s^2) = s / (e kappa) + lambda,   lambda = a Lambda Pi^b S^c
+      Q = Q0 sqrt(1 - s^2),   p_sump = s^2 p_s
+
+  with ``Q0 = n_sumps Cd_o A_o sqrt(2 p_s / rho)`` the ideal orifice flow at the whole supply
+  pressure, ``kappa = Cd_o A_o / (Cd_l A_l)`` the orifice-to-leakage ratio of a sump,
+  ``Lambda = n_pads omega R L Cb / (2 Q0)`` the pads' Couette draw over Q0, ``Pi = p_s Cb^2 /
+  (mu omega R^2)`` the supply over the hydrodynamic pressure and ``S`` the Sommerfeld number.
+  The balance is a quadratic in s, solved in closed form (``flow_ratio``). It reduces to the
+  ideal orifice law Q = Q0 as the sump vents freely (kappa -> 0); a pad draw above the
+  orifice's delivery (lambda >= 1) starves the sump (s = 0, Q = Q0). Coefficients a, b, c, e
+  are fitted; e = 1 is the exact orifice-leakage algebra of one uniform sump.
+* ``GroupLaw``, a response surface: a dimensionless output (K Cb / W, C Cb omega / W,
+  eccentricity, power P Cb / (mu omega^2 R^3 L), h_min / Cb, pad temperature rise rho cp dT
+  Cb^2 / (mu omega R^2)) as exp of a polynomial (or the polynomial itself, for cross terms that
+  change sign) of the logarithms of the groups (S, omega, Pi) and of the geometry parameters
+  the data vary, each mapped to [-1, 1] over the fitted range.
+
+``BearingLaws.fit(store)`` fits every law a training store supports and carries the groups'
+definitions, the base case's constants, the fitted range and the provenance. ``predict``
+is vectorised numpy; ``to_casadi`` gives the same map as a ``casadi.Function`` with named
+inputs and outputs (one expression, written once for both backends through ``_Ops``).
+Viscosity is the lubricant's law at the supply temperature; mu, rho and cp at the supply
+temperature enter the groups. Files are JSON, readable and spreadsheet-friendly.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from fullmodel.errors import ConfigError
+
+FORMAT = "tpjb-laws-1"
+LN10 = math.log(10.0)
+KELVIN = 273.15
+# Q0 floor [m3/s] in lambda = d / sqrt(Q0^2 + eps^2): finite derivatives at zero supply pressure
+FLOW_EPS_M3_S = 1e-12
+GEOMETRY = ("clearance_m", "preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads")
+OPERATING = ("speed_rpm", "load_N", "supply_pressure_Pa", "supply_temperature_C")
+
+
+# ---------------------------------------------------------------------------------------------
+class _Ops:
+    """The few functions the laws need, from numpy or casadi: one expression for both."""
+
+    def __init__(self, casadi: bool = False):
+        if casadi:
+            import casadi as ca
+
+            self.log, self.exp, self.sqrt, self.fmax = ca.log, ca.exp, ca.sqrt, ca.fmax
+        else:
+            self.log, self.exp, self.sqrt, self.fmax = np.log, np.exp, np.sqrt, np.maximum
+
+
+NP = _Ops()
+
+
+def smooth_sqrt(x, delta, ops=NP):
+    """Odd, smooth sqrt: x / (x^2 + delta^2)^(1/4) (sign(x) sqrt|x| for |x| >> delta)."""
+    return x / ops.sqrt(ops.sqrt(x * x + delta * delta))
+
+
+# ---------------------------------------------------------------------------------------------
+def flow_ratio(kappa, lam, e, ops=NP):
+    """(q, s): q = Q / Q0 and s = sqrt(p_sump / p_s) from the sump balance
+    sqrt(1 - s^2) = s / (e kappa) + lambda, the root s >= 0 of
+    (1 + k^2) s^2 + 2 lambda k s + lambda^2 - 1 = 0, k = 1 / (e kappa), written as
+    s = (1 - lambda^2) / (lambda k + sqrt(1 + k^2 - lambda^2)) (no cancellation) and clipped
+    at s = 0 for lambda >= 1 (starved sump). q = sqrt(1 - s^2) is C1 across the clip."""
+    k = 1.0 / (e * kappa)
+    disc = ops.fmax(1.0 + k * k - lam * lam, k * k)  # the clamp only acts where s = 0
+    s = ops.fmax(1.0 - lam * lam, 0.0) / (lam * k + ops.sqrt(disc))
+    return ops.sqrt((1.0 - s) * (1.0 + s)), s  # factored: no cancellation as s -> 1
+
+
+class FlowLaw:
+    """Sump-balance flow law (see the module docstring); scikit-learn estimator contract.
+
+    ``fit(G, Y)``: G (n, 4) groups [kappa, Lambda, Pi, S]; Y (n, 2) [Q / Q0, p_sump / p_s].
+    Fitted ``coef_`` = (a, b, c, e) and ``rms_`` (log flow residual).
+    """
+
+    COEFFICIENTS = ("a", "b", "c", "e")
+
+    def __init__(self, sump_weight: float = 1.0):
+        self.sump_weight = sump_weight
+
+    @staticmethod
+    def _lambda(G, coef, ops=NP):
+        a, b, c, _ = coef
+        return a * G[1] * ops.exp(b * ops.log(G[2]) + c * ops.log(G[3]))
+
+    def _model(self, G, coef, ops=NP):
+        q, s = flow_ratio(G[0], self._lambda(G, coef, ops), coef[3], ops)
+        return q, s * s
+
+    def fit(self, G, Y) -> "FlowLaw":
+        from scipy.optimize import least_squares
+
+        G, Y = _check_2d(G, 4, "G"), _check_2d(Y, 2, "Y")
+        if not (np.all(G > 0) and np.all(Y[:, 0] > 0) and np.all(Y[:, 1] >= 0)):
+            raise ConfigError("FlowLaw.fit: groups and flow ratios must be positive, sump "
+                              "pressure ratios >= 0")
+        q, x = Y[:, 0], Y[:, 1]
+        # start: lambda from the observed balance where the sump holds pressure
+        lam = np.sqrt(1.0 - x) - np.sqrt(x) / G[:, 0]
+        ok = (lam > 1e-6) & (x > 1e-6)
+        if ok.sum() >= 4:
+            A = np.column_stack([np.ones(ok.sum()), np.log(G[ok, 2]), np.log(G[ok, 3])])
+            p0 = np.linalg.lstsq(A, np.log(lam[ok] / G[ok, 1]), rcond=None)[0]
+        else:
+            p0 = np.array([0.0, 0.0, 0.0])
+        xs = max(float(np.std(x)), 1e-3) / max(float(np.std(np.log(q))), 1e-6)
+        w = self.sump_weight / xs
+
+        def res(p):
+            qm, xm = self._model(G.T, (math.exp(p[0]), p[1], p[2], math.exp(p[3])))
+            return np.concatenate([np.log(qm / q), w * (xm - x)])
+
+        sol = least_squares(res, np.array([p0[0], p0[1], p0[2], 0.0]), method="lm",
+                            x_scale=1.0, max_nfev=2000)
+        p = sol.x
+        self.coef_ = np.array([math.exp(p[0]), p[1], p[2], math.exp(p[3])])
+        self.rms_ = float(np.sqrt(np.mean(res(p)[:len(q)] ** 2)))
+        return self
+
+    def predict(self, G) -> np.ndarray:
+        """(n, 2): [Q / Q0, p_sump / p_s]."""
+        if not hasattr(self, "coef_"):
+            raise ConfigError("FlowLaw: not fitted")
+        G = _check_2d(G, 4, "G")
+        q, x = self._model(G.T, self.coef_)
+        return np.column_stack([q, x])
+
+    def to_dict(self) -> dict:
+        return {"coef": dict(zip(self.COEFFICIENTS, map(float, self.coef_))), "rms": self.rms_}
+
+    @classmethod
+    def from_dict(cls, d) -> "FlowLaw":
+        law = cls()
+        law.coef_ = np.array([d["coef"][k] for k in cls.COEFFICIENTS])
+        law.rms_ = d["rms"]
+        return law
+
+
+# ---------------------------------------------------------------------------------------------
+def monomials(n_features: int, degree: int) -> np.ndarray:
+    """Exponent rows of every monomial of total degree <= ``degree`` (constant first)."""
+    rows = [p for d in range(degree + 1)
+            for p in itertools.product(range(d + 1), repeat=n_features) if sum(p) == d]
+    return np.array(sorted(set(rows), key=lambda p: (sum(p), [-v for v in p])), dtype=int)
+
+
+class GroupLaw:
+    """y = exp(P(xi)) (``transform = "log"``) or y = P(xi) (``"linear"``), P a polynomial of
+    total degree ``degree`` in xi = features mapped to [-1, 1] over the fitted range.
+
+    ``fit(Z, y)``: Z (n, d) features (already logarithms where the group is a power),
+    y (n,). Fitted: ``low_``, ``high_`` (feature range), ``powers_`` (monomials), ``coef_``.
+    A ridge of ``ridge`` (relative to the normal matrix's trace) keeps the fit well posed.
+    """
+
+    def __init__(self, degree: int = 3, transform: str = "log", ridge: float = 1e-10):
+        self.degree, self.transform, self.ridge = degree, transform, ridge
+
+    def _xi(self, Z):
+        mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
+        return (Z - mid) / np.where(half > 0, half, 1.0)
+
+    def fit(self, Z, y) -> "GroupLaw":
+        Z = _check_2d(Z, None, "Z")
+        y = np.asarray(y, float).ravel()
+        if self.transform not in ("log", "linear"):
+            raise ConfigError(f"GroupLaw.transform: must be log|linear, got {self.transform!r}")
+        if self.transform == "log" and not np.all(y > 0):
+            raise ConfigError("GroupLaw.fit: a log law needs positive targets")
+        self.low_, self.high_ = Z.min(axis=0), Z.max(axis=0)
+        self.powers_ = monomials(Z.shape[1], self.degree)
+        V = self._vandermonde(self._xi(Z))
+        t = np.log(y) if self.transform == "log" else y
+        if len(t) < V.shape[1]:
+            raise ConfigError(f"GroupLaw.fit: {len(t)} samples for {V.shape[1]} coefficients "
+                              f"(degree {self.degree}); lower the degree or add samples")
+        N = V.T @ V
+        N[np.diag_indices_from(N)] += self.ridge * np.trace(N) / len(N)
+        self.coef_ = np.linalg.solve(N, V.T @ t)
+        return self
+
+    def _vandermonde(self, X):
+        return np.prod(X[:, None, :] ** self.powers_[None, :, :], axis=2)
+
+    def predict(self, Z) -> np.ndarray:
+        if not hasattr(self, "coef_"):
+            raise ConfigError("GroupLaw: not fitted")
+        t = self._vandermonde(self._xi(_check_2d(Z, len(self.low_), "Z"))) @ self.coef_
+        return np.exp(t) if self.transform == "log" else t
+
+    def expression(self, z, ops):
+        """The law as an expression of the feature list ``z`` (numpy arrays or casadi SX)."""
+        mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
+        xi = [(zi - m) / (h if h > 0 else 1.0) for zi, m, h in zip(z, mid, half)]
+        t = 0.0
+        for p, c in zip(self.powers_, self.coef_):
+            term = float(c)
+            for x, k in zip(xi, p):
+                for _ in range(k):
+                    term = term * x
+            t = t + term
+        return ops.exp(t) if self.transform == "log" else t
+
+    def to_dict(self) -> dict:
+        return {"degree": self.degree, "transform": self.transform, "ridge": self.ridge,
+                "low": self.low_.tolist(), "high": self.high_.tolist(),
+                "powers": self.powers_.tolist(), "coef": self.coef_.tolist()}
+
+    @classmethod
+    def from_dict(cls, d) -> "GroupLaw":
+        law = cls(d["degree"], d["transform"], d["ridge"])
+        law.low_, law.high_ = np.array(d["low"]), np.array(d["high"])
+        law.powers_, law.coef_ = np.array(d["powers"], int), np.array(d["coef"])
+        return law
+
+
+def _check_2d(A, cols, name):
+    A = np.atleast_2d(np.asarray(A, float))
+    if A.ndim != 2 or (cols is not None and A.shape[1] != cols) or not np.all(np.isfinite(A)):
+        raise ConfigError(f"{name}: must be a finite (n, {cols or 'd'}) array, got shape "
+                          f"{A.shape}")
+    return A
+
+
+# ---------------------------------------------------------------------------------------------
+# Outputs of a store and their dimensionless forms: name -> (scale kind, transform or None).
+# Scale kinds: see BearingLaws._scale. None transform: log if every value is positive.
+DIMENSIONLESS = {
+    "eccentricity_ratio": ("one", "log"),
+    "min_film_thickness_m": ("clearance", "log"),
+    "power_loss_W": ("power", "log"),
+    "max_pad_temperature_C": ("temperature", "log"),
+    "outlet_temperature_C": ("temperature", "log"),
+    **{f"K{a}{b}_N_m": ("stiffness", None) for a in "xy" for b in "xy"},
+    **{f"C{a}{b}_N_s_m": ("damping", None) for a in "xy" for b in "xy"},
+}
+SYMBOLS = {"one": "{name}", "clearance": "{name} / Cb", "power": "{name} Cb / (mu w^2 R^3 L)",
+           "temperature": "({name} - Ts) rho cp Cb^2 / (mu w R^2)", "stiffness": "{name} Cb / W",
+           "damping": "{name} Cb w / W"}
+
+
+def _base_constants(space) -> dict:
+    """What the groups need of the base case that the parameters do not vary."""
+    from fullmodel.config import make_case
+
+    case = make_case(space.case_dict({}))
+    g, lub, op = case.geometry, case.lubricant, case.operating
+    thermal = case.physics.physics != "isothermal"
+    c = {"R": g.radius_m, "Cb": g.clearance_m, "L": g.length_m, "n_pads": g.n_pads,
+         "preload": 1.0 - g.clearance_m / g.pads[0].pad_clearance_m,
+         "speed_rpm": op.speed_rpm, "load_N": float(np.hypot(*op.load_N)),
+         "supply_temperature_C": case.physics.supply_temperature_C if thermal else op.temperature_C,
+         "thermal": thermal,
+         "lubricant": {"law": lub.law, "rho15": lub.density15_kg_m3, "alpha": lub.expansion_1_K,
+                       "A": lub.walther_A, "B": lub.walther_B, "mu0": lub.mu0_Pa_s,
+                       "beta": lub.beta_1_K, "T0": lub.T0_C}}
+    if case.supply is not None:
+        s = case.supply
+        c["supply"] = {"n_sumps": g.n_pads, "orifice_CdA": s.orifice_CdA,
+                       "leakage_CdA": s.leakage_CdA, "density": s.density_kg_m3,
+                       "smoothing_Pa": s.smoothing_Pa}
+        c["supply_pressure_Pa"] = s.supply_pressure_Pa
+    return c
+
+
+def viscosity(lub: dict, T_C, ops=NP):
+    """Dynamic viscosity [Pa s] of ``fullmodel.lubricant.Lubricant`` (its three laws), as one
+    expression for numpy and casadi."""
+    rho = lub["rho15"] * (1.0 - lub["alpha"] * (T_C - 15.0))
+    if lub["law"] == "walther":
+        loglog = lub["A"] - lub["B"] * ops.log(T_C + KELVIN) / LN10
+        return (ops.exp(LN10 * ops.exp(LN10 * loglog)) - 0.7) * 1e-6 * rho
+    return lub["mu0"] * ops.exp(-lub["beta"] * (T_C - lub["T0"]))
+
+
+def specific_heat(lub: dict, T_C):
+    """Cragoe specific heat [J/(kg K)] as in ``fullmodel.lubricant``."""
+    return (1684.0 + 3.39 * T_C) / math.sqrt(lub["rho15"] / 1000.0)
+
+
+class BearingLaws:
+    """Every heuristic law a training store supports, with their groups and fitted range.
+
+    ``fit(store)`` reads the store's space (its base case gives the constants), computes the
+    groups of each finished sample and fits: the ``FlowLaw`` when the case has ``[supply]``,
+    and a ``GroupLaw`` per output of ``DIMENSIONLESS`` present in the store. Inputs of
+    ``predict`` / ``to_casadi`` are the space's parameters, in their units.
+    """
+
+    def __init__(self, degree: int = 3):
+        self.degree = degree
+
+    # -- groups ------------------------------------------------------------------------
+    def _values(self, X, ops=NP):
+        """Physical quantities (SI) at the inputs X (list of arrays or SX, names_ order)."""
+        c = self.constants_
+        v = {k: c[k] for k in OPERATING + ("n_pads", "preload") if k in c}
+        v.update(dict(zip(self.names_, X)))
+        R = c["R"]
+        Cb = v.get("clearance_m", c["Cb"])
+        L = v["L_over_D"] * 2 * R if "L_over_D" in v else c["L"]
+        T = v["supply_temperature_C"]
+        mu = viscosity(c["lubricant"], T, ops)
+        lub = c["lubricant"]
+        rho = lub["rho15"] * (1.0 - lub["alpha"] * (T - 15.0))
+        w = v["speed_rpm"] * math.pi / 30.0
+        W = v["load_N"]
+        S = mu * (w / (2 * math.pi)) * L * 2 * R / W * (R / Cb) ** 2
+        out = {"R": R, "Cb": Cb, "L": L, "T": T, "mu": mu, "rho": rho, "cp": specific_heat(lub, T),
+               "w": w, "W": W, "S": S, "n_pads": v["n_pads"], "v": v}
+        if "supply" in c:
+            sup = c["supply"]
+            p = v["supply_pressure_Pa"]
+            d = sup["smoothing_Pa"]
+            Q0 = sup["n_sumps"] * sup["orifice_CdA"] * smooth_sqrt(2 * p / sup["density"],
+                                                                   2 * d / sup["density"], ops)
+            p_pos = ops.sqrt(p * p + d * d)  # Pi is a power group: keep it positive and smooth
+            out.update(p=p, Q0=Q0, kappa=sup["orifice_CdA"] / sup["leakage_CdA"],
+                       couette=v["n_pads"] * w * R * L * Cb / 2.0,
+                       Pi=p_pos * Cb**2 / (mu * w * R**2))
+        return out
+
+    def _features(self, q, ops=NP):
+        """Feature list: ln S, then ln(speed), ln Pi, supply temperature and the geometry
+        parameters, each where the fit kept it (``features_``)."""
+        v = q["v"]
+        table = {"ln_S": lambda: ops.log(q["S"]), "ln_speed": lambda: ops.log(q["w"]),
+                 "ln_Pi": lambda: ops.log(q["Pi"]),
+                 "supply_temperature_C": lambda: v["supply_temperature_C"],
+                 "ln_clearance_ratio": lambda: ops.log(q["Cb"] / q["R"])}
+        for k in ("preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads"):
+            table[k] = (lambda k=k: v[k])
+        return [table[f]() for f in self.features_]
+
+    def _scale(self, kind, q):
+        """Dimensional value of a dimensionless output = scale * law (+ Ts for temperatures)."""
+        return {"one": 1.0, "clearance": q["Cb"], "power": q["mu"] * q["w"]**2 * q["R"]**3 * q["L"]
+                / q["Cb"], "temperature": q["mu"] * q["w"] * q["R"]**2 / (q["rho"] * q["cp"]
+                                                                           * q["Cb"]**2),
+                "stiffness": q["W"] / q["Cb"], "damping": q["W"] / (q["Cb"] * q["w"])}[kind]
+
+    def _flow_groups(self, q, ops=NP):
+        return [q["kappa"], q["couette"] / ops.sqrt(q["Q0"] ** 2 + FLOW_EPS_M3_S**2), q["Pi"],
+                q["S"]]
+
+    # -- fitting -------------------------------------------------------------------------
+    def fit(self, store) -> "BearingLaws":
+        from training.provenance import provenance
+        from training.store import Store
+
+        store = store if isinstance(store, Store) else Store(store)
+        arr = store.to_arrays()
+        n = len(arr["index"])
+        space = store.design().space
+        if "sommerfeld_number" in space.names:
+            raise ConfigError("laws.fit: a space with sommerfeld_number as a parameter is not "
+                              "supported (vary load_N; S is computed per sample)")
+        if n < 10:
+            raise ConfigError(f"laws.fit: the store {store.path} has {n} finished samples "
+                              "(at least 10 needed)")
+        self.names_ = list(arr["names"])
+        self.low_ = np.array([p.low for p in space.parameters])
+        self.high_ = np.array([p.high for p in space.parameters])
+        self.constants_ = _base_constants(space)
+        X = arr["inputs"]
+        q = self._values(list(X.T))
+        self.features_ = self._choose_features(q)
+        Z = np.column_stack(self._features(q))
+        out = arr["outputs"]
+        self.flow_ = None
+        if "supply" in self.constants_ and "supply_flow_m3_s" in out:
+            G = np.column_stack(np.broadcast_arrays(*self._flow_groups(q)))
+            x = np.mean(np.asarray(out["sump_pressure_Pa"], float), axis=1) / q["p"]
+            Y = np.column_stack([np.asarray(out["supply_flow_m3_s"]) / q["Q0"], x])
+            self.flow_ = FlowLaw().fit(G, Y)
+        self.laws_, self.kinds_ = {}, {}
+        for name, (kind, transform) in DIMENSIONLESS.items():
+            if name not in out:
+                continue
+            y = np.asarray(out[name], float)
+            if y.ndim != 1 or not np.all(np.isfinite(y)):  # per-pad vectors have no law here
+                continue
+            t = (y - q["T"]) if kind == "temperature" else y
+            t = t / self._scale(kind, q)
+            tr = transform or ("log" if np.all(t > 0) else "linear")
+            self.laws_[name] = GroupLaw(self.degree, tr).fit(Z, t)
+            self.kinds_[name] = kind
+        self.range_ = {"parameters": {k: [float(a), float(b)] for k, a, b in
+                                      zip(self.names_, self.low_, self.high_)},
+                       "features": {f: [float(Z[:, i].min()), float(Z[:, i].max())]
+                                    for i, f in enumerate(self.features_)}}
+        recs = list(store.headers().values())
+        self.provenance_ = {"store": str(store.path), "n_samples": int(n),
+                            "config_hash": recs[0].get("config_hash") if recs else None,
+                            "data_provenance": recs[0].get("provenance") if recs else None,
+                            "fitted_with": provenance(), "degree": self.degree}
+        return self
+
+    def _choose_features(self, q) -> list[str]:
+        """ln S always; every other group that varies and is not (nearly) a function of the
+        features already kept (|correlation| > 0.999 with their span), so the polynomial
+        basis stays well posed."""
+        names = set(self.names_)
+        cands = ["ln_S"]
+        if "speed_rpm" in names:
+            cands.append("ln_speed")
+        if "supply_pressure_Pa" in names:
+            cands.append("ln_Pi")
+        if "supply_temperature_C" in names and self.constants_["thermal"]:
+            cands.append("supply_temperature_C")
+        if "clearance_m" in names:
+            cands.append("ln_clearance_ratio")
+        cands += [k for k in ("preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads")
+                  if k in names]
+        keep, cols = [], []
+        self.features_ = cands
+        allz = self._features(q)
+        for f, z in zip(cands, allz):
+            z = np.asarray(z, float)
+            if np.ptp(z) <= 1e-12 * max(1.0, np.abs(z).max()):
+                continue
+            if cols:
+                A = np.column_stack([np.ones_like(z)] + cols)
+                r = z - A @ np.linalg.lstsq(A, z, rcond=None)[0]
+                if np.linalg.norm(r) < 1e-3 * np.linalg.norm(z - z.mean()):
+                    continue
+            keep.append(f)
+            cols.append(z)
+        return keep
+
+    # -- prediction ----------------------------------------------------------------------
+    def _check(self):
+        if not hasattr(self, "laws_"):
+            raise ConfigError("laws: not fitted (call fit or load a fitted file)")
+
+    @property
+    def outputs_(self) -> list[str]:
+        flow = ["supply_flow_m3_s", "sump_pressure_Pa"] if self.flow_ is not None else []
+        return flow + list(self.laws_)
+
+    def inputs(self, points) -> np.ndarray:
+        self._check()
+        if isinstance(points, dict):
+            missing = [k for k in self.names_ if k not in points]
+            if missing:
+                raise ConfigError(f"laws.predict: missing parameter(s) {missing} (law inputs: "
+                                  f"{', '.join(self.names_)})")
+            X = np.column_stack([np.atleast_1d(np.asarray(points[k], float)) for k in self.names_])
+        else:
+            X = np.atleast_2d(np.asarray(points, float))
+        if X.ndim != 2 or X.shape[1] != len(self.names_) or not np.all(np.isfinite(X)):
+            raise ConfigError(f"laws.predict: points must be finite with {len(self.names_)} "
+                              f"columns ({', '.join(self.names_)}), got shape {X.shape}")
+        return X
+
+    def out_of_domain(self, X) -> np.ndarray:
+        span = self.high_ - self.low_
+        return np.any((X < self.low_ - 1e-9 * span) | (X > self.high_ + 1e-9 * span), axis=1)
+
+    def _evaluate(self, X, names, ops):
+        q = self._values(X, ops)
+        out = {}
+        if self.flow_ is not None and ({"supply_flow_m3_s", "sump_pressure_Pa"} & set(names)):
+            qr, x = self.flow_._model(self._flow_groups(q, ops), self.flow_.coef_, ops)
+            out["supply_flow_m3_s"] = q["Q0"] * qr
+            out["sump_pressure_Pa"] = x * q["p"]
+        z = self._features(q, ops)
+        for k in names:
+            if k in self.laws_:
+                kind = self.kinds_[k]
+                v = self.laws_[k].expression(z, ops) * self._scale(kind, q)
+                out[k] = v + q["T"] if kind == "temperature" else v
+        return out
+
+    def predict(self, points, outputs=None) -> dict:
+        """Outputs (SI, temperatures in C) at ``points``: (n, d) array in ``names_`` order or a
+        dict of arrays. Points outside the fitted box are evaluated and warned about."""
+        X = self.inputs(points)
+        ood = self.out_of_domain(X)
+        if ood.any():
+            warnings.warn(f"laws.predict: {int(ood.sum())} of {len(X)} points lie outside the "
+                          f"fitted range {self.range_['parameters']}; extrapolated",
+                          stacklevel=2)
+        names = self._output_names(outputs)
+        out = self._evaluate(list(X.T), names, NP)
+        return {k: np.broadcast_to(np.asarray(out[k], float), (len(X),)).copy() for k in names}
+
+    def _output_names(self, outputs):
+        names = self.outputs_ if outputs is None else list(outputs)
+        bad = [k for k in names if k not in self.outputs_]
+        if bad:
+            raise ConfigError(f"laws: unknown output(s) {bad} (available: "
+                              f"{', '.join(self.outputs_)})")
+        return names
+
+    def to_casadi(self, outputs=None, name: str = "laws"):
+        """``casadi.Function`` with one named scalar input per parameter (its unit) and one
+        named output per law output: the same expression as ``predict``."""
+        import casadi as ca
+
+        self._check()
+        names = self._output_names(outputs)
+        xs = [ca.SX.sym(k) for k in self.names_]
+        out = self._evaluate(xs, names, _Ops(casadi=True))
+        return ca.Function(name, xs, [ca.SX(out[k]) for k in names], self.names_, names)
+
+    # -- persistence and printing --------------------------------------------------------
+    def to_dict(self) -> dict:
+        self._check()
+        return {"format": FORMAT, "degree": self.degree, "names": self.names_,
+                "low": self.low_.tolist(), "high": self.high_.tolist(),
+                "constants": self.constants_, "features": self.features_,
+                "flow": None if self.flow_ is None else self.flow_.to_dict(),
+                "laws": {k: {"kind": self.kinds_[k], **law.to_dict()}
+                         for k, law in self.laws_.items()},
+                "range": self.range_, "provenance": self.provenance_}
+
+    @classmethod
+    def from_dict(cls, d) -> "BearingLaws":
+        law = cls(d["degree"])
+        law.names_, law.low_, law.high_ = d["names"], np.array(d["low"]), np.array(d["high"])
+        law.constants_, law.features_ = d["constants"], d["features"]
+        law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
+        law.laws_ = {k: GroupLaw.from_dict(v) for k, v in d["laws"].items()}
+        law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}
+        law.range_, law.provenance_ = d["range"], d["provenance"]
+        return law
+
+    def save(self, path) -> Path:
+        """JSON file, written atomically."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(path.suffix + f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(self.to_dict(), indent=1))
+        tmp.replace(path)
+        return path
+
+    def describe(self) -> str:
+        """The laws as formulas with their coefficient tables and range of validity."""
+        self._check()
+        c = self.constants_
+        lines = [f"Heuristic laws fitted on {self.provenance_['n_samples']} full-model runs "
+                 f"({self.provenance_['store']})",
+                 "Range of validity (the fitted box; outside it the laws extrapolate):"]
+        lines += [f"  {k:22s} {a:12.6g} .. {b:<12.6g}" for k, (a, b) in
+                  self.range_["parameters"].items()]
+        lines.append(f"Constants: R = {c['R']:g} m, Cb = {c['Cb']:g} m, L = {c['L']:g} m, "
+                     f"{c['n_pads']} pads (where not a parameter)")
+        if self.flow_ is not None:
+            a, b, cc, e = self.flow_.coef_
+            s = c["supply"]
+            lines += [
+                "", "Supply flow and mean sump pressure (sump balance, exact closed form):",
+                "  Q0     = n_sumps Cd_o A_o sqrt(2 p_s / rho)             ideal orifice (eq 1.9)",
+                "  kappa  = Cd_o A_o / (Cd_l A_l)                          orifice / sump leakage",
+                "  Lambda = n_pads w R L Cb / (2 Q0)                       Couette draw / Q0",
+                "  Pi     = p_s Cb^2 / (mu w R^2),  S = mu N L D / W (R/Cb)^2",
+                f"  lambda = {a:.5g} Lambda Pi^({b:.5g}) S^({cc:.5g})",
+                f"  k      = 1 / ({e:.5g} kappa)",
+                "  s      = max(0, 1 - lambda^2) / (lambda k + sqrt(1 + k^2 - lambda^2))",
+                "  Q      = Q0 sqrt(1 - s^2),   p_sump = s^2 p_s",
+                f"  here n_sumps = {s['n_sumps']}, Cd_o A_o = {s['orifice_CdA']:.5g} m2, "
+                f"Cd_l A_l = {s['leakage_CdA']:.5g} m2, rho = {s['density']:g} kg/m3 "
+                f"(kappa = {s['orifice_CdA'] / s['leakage_CdA']:.4g}); rms log-flow residual "
+                f"{self.flow_.rms_:.2e}",
+                "  limits: kappa -> 0 and lambda -> 0 give the ideal orifice Q = Q0; "
+                "lambda >= 1 starves the sumps (Q = Q0, p_sump = 0)"]
+        lines += ["", "Response-surface laws: y = exp(P(xi)) (log) or P(xi) (linear), "
+                      "xi_i = (z_i - mid_i) / half_i over the fitted range:"]
+        feats = self.range_["features"]
+        for i, f in enumerate(self.features_):
+            lo, hi = feats[f]
+            lines.append(f"  z{i + 1} = {f:22s} range {lo:.6g} .. {hi:.6g}")
+        for k, law in self.laws_.items():
+            sym = SYMBOLS[self.kinds_[k]].format(name=k)
+            lines.append(f"  {sym}  [{law.transform}, degree {law.degree}, "
+                         f"{len(law.coef_)} coefficients]")
+            terms = []
+            for p, cf in zip(law.powers_, law.coef_):
+                mono = " ".join(f"xi{j + 1}" + (f"^{e}" if e > 1 else "")
+                                for j, e in enumerate(p) if e) or "1"
+                terms.append(f"{cf:+.5e} {mono}")
+            for j in range(0, len(terms), 4):
+                lines.append("      " + "   ".join(terms[j:j + 4]))
+        lines.append("  (mu, rho, cp at the supply temperature Ts; w = speed in rad/s, "
+                     "N = speed in rev/s, W = load magnitude)")
+        return "\n".join(lines)
+
+
+def load(path) -> BearingLaws:
+    """A fitted ``BearingLaws`` from its JSON file."""
+    try:
+        d = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"laws: file not found: {path}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ConfigError(f"laws: {path} is not a laws file ({e})") from None
+    if not isinstance(d, dict) or d.get("format") != FORMAT:
+        raise ConfigError(f"laws: {path} is not a tpjb laws file (format {FORMAT})")
+    return BearingLaws.from_dict(d)

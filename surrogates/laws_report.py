@@ -1,0 +1,190 @@
+"""How good the heuristic laws are: against held-out full-model runs and, for the supply flow,
+against the measured Table 6.1 rows next to the full model and the two lumped formulas.
+
+Errors are measured as in ``rom.report``: relative for one-signed outputs, relative to the
+sample's larger direct coefficient for cross-coupled K and C, the temperature *rise* over the
+supply temperature for temperatures (a law of the rise), and the supply pressure for the
+mean sump pressure (it is near zero when a sump drains). The issue's targets: flow within
+2 % of the full model, K and C within 5 %, both over the whole held-out set (maximum).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fullmodel.errors import ConfigError
+from rom.report import CROSS, summary
+
+from .laws import BearingLaws
+
+TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
+                                       (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
+FLOW_ROW_LOAD_N = 981.0  # the 100 kg rotor fraction of the Step-1 rig (validation.STEP1_CASE)
+
+
+def _errors(name, pred, X, names, truth) -> np.ndarray:
+    t = np.asarray(truth[name], float)
+    if name == "sump_pressure_Pa":
+        return np.abs(pred - t.mean(axis=1)) / X[:, names.index("supply_pressure_Pa")]
+    if name in CROSS:
+        a, b = CROSS[name]
+        return np.abs(pred - t) / np.maximum(np.abs(truth[a]), np.abs(truth[b]))
+    if name.endswith("_temperature_C"):
+        Ts = (X[:, names.index("supply_temperature_C")] if "supply_temperature_C" in names
+              else np.nan)
+        return np.abs(pred - t) / np.abs(t - Ts)
+    return np.abs(pred / t - 1.0)
+
+
+def held_out(laws: BearingLaws, arrays: dict) -> dict:
+    """Per output: median / p95 / max error over a test store's arrays, and the targets."""
+    names = list(arrays["names"])
+    if names != laws.names_:
+        raise ConfigError(f"laws report: the test store varies {names}, the laws {laws.names_}")
+    X = arrays["inputs"]
+    truth = {k: np.asarray(v, float) for k, v in arrays["outputs"].items()}
+    pred = laws.predict(X)
+    rows, checks = {}, []
+    for k, v in pred.items():
+        if k not in truth:
+            continue
+        rows[k] = summary(_errors(k, v, X, names, truth))
+        if k in TARGETS:
+            checks.append({"output": k, "bound": TARGETS[k], "max": rows[k]["max"],
+                           "met": rows[k]["max"] <= TARGETS[k]})
+    return {"n_test": int(len(X)), "outputs": rows, "targets": checks,
+            "predictions": {k: v.tolist() for k, v in pred.items()}}
+
+
+def measured(laws: BearingLaws, rows, validation: dict | None = None) -> dict:
+    """Supply-flow law at the measured rows (load: the rig's 981 N) against the measurement,
+    the full model (``fullmodel.validation.validate_flow_rates``) and the two lumped formulas."""
+    from fullmodel.validation import validate_flow_rates
+
+    need = {"speed_rpm", "supply_pressure_Pa", "supply_temperature_C"}
+    if laws.flow_ is None or not need <= set(laws.names_) | set(laws.constants_):
+        raise ConfigError("laws report --measured: the laws need a flow law over speed, supply "
+                          "pressure and supply temperature (a Step-1 store)")
+    v = validation or validate_flow_rates(rows)
+    pts = {"speed_rpm": np.array([r.speed_rad_s * 30.0 / np.pi for r in rows]),
+           "load_N": np.full(len(rows), FLOW_ROW_LOAD_N),
+           "supply_pressure_Pa": np.array([r.pressure_MPa * 1e6 for r in rows]),
+           "supply_temperature_C": np.array([r.temperature_K - 273.15 for r in rows])}
+    law = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
+    out = []
+    for o, q in zip(v["rows"], law["supply_flow_m3_s"]):
+        out.append({k: o[k] for k in ("row", "pressure_MPa", "temperature_K", "speed_rad_s",
+                                      "measured_l_min", "model_l_min", "ideal_orifice_l_min",
+                                      "ge_formula_l_min")} | {"law_l_min": float(q * 6e4)})
+    meas = np.array([o["measured_l_min"] for o in out])
+    res = {"rows": out}
+    for key in ("law", "model", "ideal_orifice", "ge_formula"):
+        e = np.abs(np.array([o[f"{key}_l_min"] for o in out]) / meas - 1.0)
+        res[key] = {"mean_abs_rel_error": float(e.mean()), "max_abs_rel_error": float(e.max())}
+    lm = np.array([o["law_l_min"] / o["model_l_min"] - 1.0 for o in out])
+    res["law_vs_model_max_abs_rel"] = float(np.abs(lm).max())
+    return res
+
+
+def format_report(h: dict | None, m: dict | None) -> str:
+    lines = []
+    if h is not None:
+        lines += [f"Laws against {h['n_test']} held-out full-model runs (error: relative; cross "
+                  "K, C relative to the larger direct term; temperatures relative to the rise; "
+                  "sump pressure relative to the supply pressure)",
+                  f"  {'output':24s} {'median':>9s} {'p95':>9s} {'max':>9s}  target"]
+        targets = {c["output"]: c for c in h["targets"]}
+        for k, r in h["outputs"].items():
+            c = targets.get(k)
+            t = "" if c is None else f"  max <= {100 * c['bound']:.0f} %: " + (
+                "met" if c["met"] else "NOT MET")
+            lines.append(f"  {k:24s} {100 * r['median']:8.3f}% {100 * r['p95']:8.3f}% "
+                         f"{100 * r['max']:8.3f}%{t}")
+    if m is not None:
+        lines += ["", "Supply flow against the measured rows (Table 6.1), l/min",
+                  "  row  dp[MPa]  T[K]    measured   law (err)         full model (err)  "
+                  "ideal orifice (err) GE formula (err)"]
+        for o in m["rows"]:
+            ms = o["measured_l_min"]
+            cells = "".join(f"  {o[k]:7.2f} ({100 * (o[k] / ms - 1):+5.1f}%)" for k in
+                            ("law_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min"))
+            lines.append(f"  {o['row']:>3}  {o['pressure_MPa']:7.3f}  {o['temperature_K']:6.2f}"
+                         f"  {ms:8.2f}{cells}")
+        for key, label in (("law", "flow law"), ("model", "full model"),
+                           ("ideal_orifice", "ideal orifice"), ("ge_formula", "GE formula")):
+            lines.append(f"  {label:14s} mean |rel err| {100 * m[key]['mean_abs_rel_error']:5.2f} %"
+                         f", max {100 * m[key]['max_abs_rel_error']:5.2f} %")
+        lines.append(f"  law vs full model at these rows: max {100 * m['law_vs_model_max_abs_rel']:.2f} %")
+    return "\n".join(lines)
+
+
+def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None, outdir):
+    """``laws_parity.png`` (law vs full model, held-out runs) and, with measured rows,
+    ``laws_flow_measured.png`` (flow vs supply pressure: measured, full model, law, formulas)."""
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    if h is not None:
+        truth = arrays["outputs"]
+        keys = [k for k in h["predictions"] if k in truth]
+        ncol = 4
+        nrow = -(-len(keys) // ncol)
+        fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.1 * nrow), squeeze=False)
+        for ax, k in zip(axes.flat, keys):
+            t = np.asarray(truth[k], float)
+            t = t.mean(axis=1) if t.ndim > 1 else t
+            p = np.asarray(h["predictions"][k])
+            ax.plot(t, p, ".", ms=4)
+            lo, hi = min(t.min(), p.min()), max(t.max(), p.max())
+            ax.plot([lo, hi], [lo, hi], "k-", lw=0.7)
+            ax.set_title(f"{k}\nmax err {100 * h['outputs'][k]['max']:.2f} %", fontsize=8)
+            ax.tick_params(labelsize=7)
+        for ax in list(axes.flat)[len(keys):]:
+            ax.axis("off")
+        fig.supxlabel("full model (held-out runs)")
+        fig.supylabel("heuristic law")
+        fig.tight_layout()
+        files.append(out / "laws_parity.png")
+        fig.savefig(files[-1], dpi=110)
+        plt.close(fig)
+    if m is not None:
+        rows = m["rows"]
+        temps = np.array([o["temperature_K"] for o in rows])
+        groups = [g for g in (temps < 330.0, temps >= 330.0) if g.any()]
+        fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+        for ax, g in zip(axes[0], groups):
+            sel = [o for o, k in zip(rows, g) if k]
+            T = float(np.mean([o["temperature_K"] for o in sel])) - 273.15
+            w = float(np.mean([o["speed_rad_s"] for o in sel]))
+            lo, hi = laws.range_["parameters"].get("supply_pressure_Pa", (1e5, 1.2e6))
+            p = np.linspace(lo, hi, 60)
+            pts = {"speed_rpm": np.full_like(p, w * 30 / np.pi), "load_N": np.full_like(
+                p, FLOW_ROW_LOAD_N), "supply_pressure_Pa": p, "supply_temperature_C": np.full_like(p, T)}
+            q = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
+            from fullmodel.validation import lumped_flows
+
+            ideal, ge = lumped_flows(p)
+            ax.plot(p / 1e6, q["supply_flow_m3_s"] * 6e4, "-", label="heuristic flow law")
+            ax.plot([o["pressure_MPa"] for o in sel], [o["model_l_min"] for o in sel], "s",
+                    mfc="none", label="full model (at the rows)")
+            ax.plot(p / 1e6, ideal * 6e4, "--", label="ideal orifice")
+            ax.plot(p / 1e6, ge * 6e4, ":", label="GE formula")
+            ax.plot([o["pressure_MPa"] for o in sel], [o["measured_l_min"] for o in sel], "ko",
+                    label="measured (Table 6.1)")
+            ax.set_xlabel("supply pressure drop [MPa]")
+            ax.set_ylabel("bearing flow [l/min]")
+            ax.set_title(f"T = {T:.1f} C, {w:.0f} rad/s, {FLOW_ROW_LOAD_N:.0f} N")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        files.append(out / "laws_flow_measured.png")
+        fig.savefig(files[-1], dpi=120)
+        plt.close(fig)
+    return files

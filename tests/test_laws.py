@@ -1,0 +1,234 @@
+"""Heuristic laws: closed-form limits, recovery of known coefficients, accuracy against
+held-out full-model runs and the measured Table 6.1 flows, and their CasADi export."""
+
+import json
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+from conftest import TEST_RIG, case_dict
+
+from fullmodel.cli import main
+from fullmodel.errors import ConfigError
+from fullmodel.lubricant import Lubricant
+from fullmodel.validation import STEP1_CASE, default_data, read_rows
+from surrogates.laws import (BearingLaws, FlowLaw, GroupLaw, flow_ratio, load, monomials,
+                             viscosity)
+from surrogates.laws_report import held_out, measured
+from training.design import make_design
+from training.runner import run
+from training.space import make_space
+from training.store import Store
+
+STEP1_SPACE = {"base": STEP1_CASE,
+               "parameters": {"speed_rpm": {"low": 2000.0, "high": 6000.0},
+                              "load_N": {"low": 400.0, "high": 2000.0, "scale": "log"},
+                              "supply_pressure_Pa": {"low": 1e5, "high": 1.2e6},
+                              "supply_temperature_C": {"low": 40.0, "high": 70.0}}}
+RIG_SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
+             "parameters": {"speed_rpm": {"low": 6000.0, "high": 16000.0, "scale": "log"},
+                            "load_N": {"low": 1000.0, "high": 4000.0},
+                            "preload": {"low": 0.25, "high": 0.5},
+                            "L_over_D": {"low": 0.3, "high": 0.6}}}
+
+
+def _stores(root, space, n_train, n_test):
+    space = make_space(space)
+    out = []
+    for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 3)):
+        st = Store(root / name)
+        run(make_design(space, n, method, seed=seed), st, workers=1, progress=False)
+        out.append(st)
+    return out
+
+
+@pytest.fixture(scope="module")
+def step1(tmp_path_factory):
+    """64 Sobol training and 16 LHS test runs of the Step-1 bearing on its sumps, and the laws."""
+    train, test = _stores(tmp_path_factory.mktemp("laws_step1"), STEP1_SPACE, 64, 16)
+    return BearingLaws(degree=3).fit(train), train, test
+
+
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory):
+    """A family of isothermal test-rig bearings (no sumps) over speed, load, preload and L/D:
+    96 + 16 runs on a coarse mesh."""
+    train, test = _stores(tmp_path_factory.mktemp("laws_rig"), RIG_SPACE, 96, 16)
+    return BearingLaws(degree=3).fit(train), train, test
+
+
+# -- the flow law's closed form ----------------------------------------------------------------
+def test_flow_ratio_solves_the_sump_balance_and_has_its_limits():
+    kappa = np.array([0.05, 0.4, 1.0, 3.0, 50.0])
+    for lam in (0.0, 0.3, 0.7, 0.99):
+        for e in (0.5, 1.0):
+            q, s = flow_ratio(kappa, lam, e)
+            # orifice delivery = sump leakage + pad draw, to round-off (absolute: q is
+            # ill-conditioned in s when the sump holds nearly the supply pressure)
+            np.testing.assert_allclose(q, s / (e * kappa) + lam, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(q, np.sqrt(1 - s**2), rtol=1e-13)
+    # a freely venting sump (kappa -> 0): the ideal orifice
+    q, _ = flow_ratio(1e-8, 0.0, 1.0)
+    assert abs(q - 1.0) < 1e-12
+    # no draw: two orifices in series, Q / Q0 = 1 / sqrt(1 + kappa^2)
+    q, _ = flow_ratio(0.75, 0.0, 1.0)
+    assert abs(q - 1.0 / math.sqrt(1.0 + 0.75**2)) < 1e-14
+    # no leakage (kappa -> inf): the orifice feeds the pads alone, Q = draw
+    q, _ = flow_ratio(1e9, 0.6, 1.0)
+    assert abs(q - 0.6) < 1e-8
+    # the pads draw more than the orifice delivers: a starved sump, full orifice flow
+    q, s = flow_ratio(0.4, np.array([1.0, 1.5, 40.0]), 1.0)
+    np.testing.assert_array_equal(s, 0.0)
+    np.testing.assert_array_equal(q, 1.0)
+
+
+def test_flow_law_recovers_known_coefficients():
+    rng = np.random.default_rng(1)
+    n = 200
+    G = np.column_stack([np.full(n, 0.42), np.exp(rng.uniform(-2.0, 1.8, n)), np.exp(rng.uniform(-2, 1.5, n)),
+                         np.exp(rng.uniform(-0.6, 2.4, n))])
+    true = np.array([0.27, 0.21, 0.07, 0.81])
+    truth = FlowLaw()
+    truth.coef_ = true
+    Y = truth.predict(G)
+    assert (Y[:, 1] == 0).any() and (Y[:, 1] > 0).any()  # both regimes in the data
+    fitted = FlowLaw().fit(G, Y)
+    np.testing.assert_allclose(fitted.coef_, true, rtol=1e-6)
+
+
+def test_group_law_recovers_a_known_polynomial():
+    rng = np.random.default_rng(2)
+    Z = rng.uniform(-3, 2, (120, 3))
+    law = GroupLaw(degree=2, transform="log").fit(Z, np.ones(120))  # sets range and monomials
+    xi = law._xi(Z)
+    coef = rng.normal(size=len(law.powers_))
+    y = np.exp(np.prod(xi[:, None, :] ** law.powers_[None], axis=2) @ coef)
+    np.testing.assert_allclose(GroupLaw(2, "log").fit(Z, y).coef_, coef, atol=1e-7)
+    assert len(monomials(3, 2)) == 10 and len(monomials(2, 3)) == 10
+
+
+@pytest.mark.parametrize("lub", [Lubricant.from_grade("ISO VG32"), Lubricant.from_grade("VG68"),
+                                 Lubricant.exponential(0.03, 0.03, 40.0)])
+def test_law_viscosity_is_the_lubricant_law(lub):
+    d = {"law": lub.law, "rho15": lub.density15_kg_m3, "alpha": lub.expansion_1_K, "A": lub.walther_A,
+         "B": lub.walther_B, "mu0": lub.mu0_Pa_s, "beta": lub.beta_1_K, "T0": lub.T0_C}
+    T = np.linspace(20.0, 120.0, 11)
+    np.testing.assert_allclose(viscosity(d, T), lub.viscosity(T), rtol=1e-12)
+
+
+# -- against the full model and the measurements ----------------------------------------------
+def test_flow_law_is_within_2_percent_of_held_out_full_model_runs(step1):
+    laws, _, test = step1
+    rep = held_out(laws, test.to_arrays())
+    assert rep["outputs"]["supply_flow_m3_s"]["max"] < 0.02
+    assert rep["outputs"]["sump_pressure_Pa"]["max"] < 0.02  # of the supply pressure
+
+
+def test_flow_law_against_measured_rows_matches_the_full_model_and_beats_the_orifice(step1):
+    laws = step1[0]
+    m = measured(laws, read_rows(default_data()))
+    assert m["law_vs_model_max_abs_rel"] < 0.01
+    assert m["law"]["mean_abs_rel_error"] <= m["model"]["mean_abs_rel_error"]
+    assert m["law"]["mean_abs_rel_error"] < m["ideal_orifice"]["mean_abs_rel_error"] - 0.02
+
+
+def test_flow_increases_with_supply_pressure_and_stays_smooth_at_zero(step1):
+    laws = step1[0]
+    p = np.linspace(0.0, 2.4e6, 400)
+    pts = {"speed_rpm": np.full_like(p, 3790.0), "load_N": np.full_like(p, 981.0),
+           "supply_pressure_Pa": p, "supply_temperature_C": np.full_like(p, 50.0)}
+    with pytest.warns(UserWarning, match="outside the fitted range"):
+        out = laws.predict(pts)
+    q = out["supply_flow_m3_s"]
+    assert np.all(np.isfinite(q)) and np.all(np.diff(q) > 0)
+    assert np.all(out["sump_pressure_Pa"] >= 0) and np.all(out["sump_pressure_Pa"] < p + 1e-9)
+    f = laws.to_casadi(["supply_flow_m3_s", "sump_pressure_Pa"])
+    J = f.jacobian()
+    for p0 in (0.0, 1.0, 1e5):
+        args = {"speed_rpm": 3790.0, "load_N": 981.0, "supply_pressure_Pa": p0,
+                "supply_temperature_C": 50.0}
+        jac = J(**args, out_supply_flow_m3_s=0, out_sump_pressure_Pa=0)
+        d = float(jac["jac_supply_flow_m3_s_supply_pressure_Pa"])
+        assert math.isfinite(d) and d > 0
+
+
+def test_stiffness_and_damping_laws_are_within_5_percent_over_a_geometry_family(rig):
+    """No sumps: K and C of the isothermal rig bearing over speed, load, preload and L/D."""
+    laws, _, test = rig
+    assert laws.features_ == ["ln_S", "ln_speed", "preload", "L_over_D"]
+    rep = held_out(laws, test.to_arrays())
+    for c in rep["targets"]:
+        assert c["met"], c
+    assert rep["outputs"]["eccentricity_ratio"]["max"] < 0.05
+    assert rep["outputs"]["power_loss_W"]["max"] < 0.02
+
+
+# -- CasADi export -----------------------------------------------------------------------------
+def test_casadi_export_matches_predict_and_finite_differences(step1, tmp_path):
+    laws, _, test = step1
+    X = test.to_arrays()["inputs"]
+    f = laws.to_casadi()
+    assert f.name_in() == laws.names_ and f.name_out() == laws.outputs_
+    ref = laws.predict(X)
+    for x, i in zip(X, range(len(X))):
+        res = f(*x)
+        for k, v in zip(f.name_out(), res):
+            assert abs(float(v) - ref[k][i]) <= 1e-10 * max(abs(ref[k][i]), 1e-300), k
+    # Jacobian against central differences in each input
+    x0 = X[3]
+    xs = ca.SX.sym("x", len(x0))
+    F = ca.Function("F", [xs], [ca.vertcat(*f(*[xs[i] for i in range(len(x0))]))])
+    J = ca.Function("J", [xs], [ca.jacobian(F(xs), xs)])
+    Ja = np.array(J(x0))
+    for j in range(len(x0)):
+        h = 1e-6 * abs(x0[j])
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        fd = (np.array(F(xp)) - np.array(F(xm))).ravel() / (2 * h)
+        scale = np.abs(np.array(F(x0)).ravel()) / abs(x0[j])
+        np.testing.assert_allclose(Ja[:, j], fd, rtol=1e-5, atol=1e-6 * scale.max())
+    # CasADi's own serialisation round trip
+    path = tmp_path / "laws.casadi"
+    f.save(str(path))
+    g = ca.Function.load(str(path))
+    np.testing.assert_array_equal(np.array(ca.vertcat(*g(*X[0]))), np.array(ca.vertcat(*f(*X[0]))))
+
+
+def test_json_round_trip_and_cli(step1, tmp_path, capsys):
+    laws, train, test = step1
+    path = laws.save(tmp_path / "laws.json")
+    back = load(path)
+    X = test.to_arrays()["inputs"]
+    a, b = laws.predict(X), back.predict(X)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    out = tmp_path / "cli.json"
+    assert main(["laws", "fit", str(train.path), "--out", str(out)]) == 0
+    assert main(["laws", "show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "lambda = " in text and "Range of validity" in text and "Kxx_N_m Cb / W" in text
+    assert main(["laws", "report", str(out), "--test", str(test.path), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["held_out"]["outputs"]["supply_flow_m3_s"]["max"] < 0.02
+    assert main(["laws", "export", str(out), "--out", str(tmp_path / "f.casadi"),
+                 "--outputs", "supply_flow_m3_s"]) == 0
+    assert ca.Function.load(str(tmp_path / "f.casadi")).name_out() == ["supply_flow_m3_s"]
+
+
+def test_bad_input_is_one_line_exit_2(step1, tmp_path, capsys):
+    laws, train, _ = step1
+    assert main(["laws", "fit", str(train.path), "--out", str(tmp_path / "x.json"),
+                 "--degree", "9"]) == 2
+    assert "--degree" in capsys.readouterr().err
+    bogus = tmp_path / "bogus.json"
+    bogus.write_text("{}")
+    assert main(["laws", "show", str(bogus)]) == 2
+    err = capsys.readouterr().err
+    assert "not a tpjb laws file" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.json").exists()
+    with pytest.raises(ConfigError, match="unknown output"):
+        laws.to_casadi(["nope"])
+    with pytest.raises(ConfigError, match="missing parameter"):
+        laws.predict({"speed_rpm": 3000.0})
