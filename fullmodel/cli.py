@@ -235,6 +235,8 @@ def main(argv=None) -> int:
     from rom.cli import register as register_rom
 
     from surrogates.cli import register as register_laws
+    from surrogates.cli import register_demo
+    from surrogates.network.cli import register as register_network
 
     from .rotor_cli import register as register_rotor
 
@@ -242,6 +244,8 @@ def main(argv=None) -> int:
     register_rotor(sub)
     register_rom(sub)
     register_laws(sub)
+    register_network(sub)
+    register_demo(sub)
     args = parser.parse_args(argv)
     if getattr(args, "t_end", None) is not None and args.t_end <= 0:
         print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)

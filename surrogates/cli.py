@@ -4,6 +4,7 @@
     tpjb laws show LAWS.json [--json]
     tpjb laws report LAWS.json [--test STORE2] [--measured [CSV]] [--json] [--plot DIR]
     tpjb laws export LAWS.json --out F.casadi [--outputs a,b,..]
+    tpjb demo [--out DIR] [--samples N] [--test-samples M] [--workers K]
 
 Exit codes: 0 done, 2 bad input (one line naming what is wrong).
 """
@@ -102,4 +103,24 @@ def _export(args) -> int:
     f.save(args.out)
     print(f"wrote {args.out}: casadi.Function {f.name()} inputs {', '.join(f.name_in())}; "
           f"outputs {', '.join(f.name_out())}")
+    return 0
+
+
+def register_demo(sub) -> None:
+    d = sub.add_parser("demo", help="end to end on the bundled Step-1 bearing and test plant: "
+                                    "full-model sweep, POD + laws, CasADi plant solved and "
+                                    "optimised (a few minutes)")
+    d.add_argument("--out", default="tpjb_demo", help="folder for every result (default "
+                                                      "tpjb_demo; a rerun resumes its stores)")
+    d.add_argument("--samples", type=int, default=128, help="training runs (default 128)")
+    d.add_argument("--test-samples", type=int, default=32, help="held-out runs (default 32)")
+    d.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
+    d.set_defaults(run=_demo)
+
+
+def _demo(args) -> int:
+    from .demo import format_summary, run_demo
+
+    s = run_demo(args.out, args.samples, args.test_samples, args.workers)
+    print(format_summary(s, args.out))
     return 0

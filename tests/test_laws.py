@@ -232,3 +232,27 @@ def test_bad_input_is_one_line_exit_2(step1, tmp_path, capsys):
         laws.to_casadi(["nope"])
     with pytest.raises(ConfigError, match="missing parameter"):
         laws.predict({"speed_rpm": 3000.0})
+
+
+def test_laws_as_bearings_of_the_lube_oil_network():
+    """The bundled test plant with its two bearings as the committed GEJB200M-05 laws: each
+    bearing's flow is the law at the bearing's own supply pressure and temperature, and the
+    pump delivers at least what the bearings take (the relief valve takes the rest)."""
+    from pathlib import Path
+
+    from surrogates.network.network import load_network
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+    laws = load(root / "gejb200m05_laws.json")
+    r = load_network(root / "network_test_plant_laws.toml").solve("design")
+    v = r.values
+    total = 0.0
+    for b in ("bearing_NDE", "bearing_DE"):
+        pt = {"speed_rpm": 3790.0, "load_N": 981.0,
+              "supply_pressure_Pa": v[f"{b}.supply_pressure_Pa"],
+              "supply_temperature_C": v[f"{b}.supply_temperature_C"]}
+        q = laws.predict(pt)["supply_flow_m3_s"][0]
+        assert v[f"{b}.flow_m3_s"] == pytest.approx(q, rel=1e-9)
+        total += v[f"{b}.flow_m3_s"]
+    assert v["total.bearing_flow_m3_s"] == pytest.approx(total, rel=1e-12)
+    assert v["total.pump_flow_m3_s"] >= total

@@ -1,0 +1,84 @@
+"""Heuristic laws (issue 7) on the bundled spaces: fit, held-out errors, measured flows.
+
+For each space: a Sobol training design and an LHS test design (fixed seeds) are run into
+stores under --work (resumed if present), the laws are fitted on the training store and
+checked against the test store; for the Step-1 bearing also against the measured Table 6.1
+flows next to the full model and the two lumped formulas. Writes, per space, into --out:
+laws.json, show.txt (the formulas), report.txt, report.json, laws_parity.png and, for
+Step 1, laws_flow_measured.png; and bench.txt from benchmarks/bench_laws.py.
+
+    python benchmarks/validate_laws.py [--spaces step1,rig_tehd] [--work DIR] [--out docs/laws]
+
+step1:    examples/gejb200m05_space.toml, 256 + 64 runs (about 10 s on 2 cores)
+rig_tehd: examples/test_rig_space.toml (TEHD test rig on its sumps), 320 + 100 runs (about
+          4 min on 2 cores)
+"""
+
+import argparse
+import contextlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from fullmodel.validation import default_data, read_rows  # noqa: E402
+from surrogates.laws import BearingLaws  # noqa: E402
+from surrogates.laws_report import format_report, held_out, measured, plot  # noqa: E402
+from training.design import make_design  # noqa: E402
+from training.runner import run  # noqa: E402
+from training.space import load_space  # noqa: E402
+from training.store import Store  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SPACES = {"step1": ("gejb200m05_space.toml", 256, 64, True),
+          "rig_tehd": ("test_rig_space.toml", 320, 100, False)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--spaces", default="step1,rig_tehd")
+    ap.add_argument("--work", default="laws_work", help="folder for the stores (resumed)")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "laws"))
+    ap.add_argument("--workers", type=int, default=None)
+    args = ap.parse_args()
+    for key in args.spaces.split(","):
+        if key not in SPACES:
+            sys.exit(f"--spaces: must name {', '.join(SPACES)}, got {key!r}")
+        fname, n_train, n_test, with_measured = SPACES[key]
+        space = load_space(ROOT / "examples" / fname)
+        work, out = Path(args.work) / key, Path(args.out) / key
+        out.mkdir(parents=True, exist_ok=True)
+        stores = []
+        for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 7)):
+            st = Store(work / name)
+            print(f"[{key}] {name}: {n} {method} runs -> {st.path}", file=sys.stderr)
+            run(make_design(space, n, method, seed=seed), st, workers=args.workers)
+            stores.append(st)
+        laws = BearingLaws(degree=3).fit(stores[0])
+        laws.save(out / "laws.json")
+        (out / "show.txt").write_text(laws.describe() + "\n")
+        arrays = stores[1].to_arrays()
+        h = held_out(laws, arrays)
+        m = measured(laws, read_rows(default_data())) if with_measured else None
+        text = format_report(h, m)
+        print(f"== {key}: {fname}, {n_train} training / {n_test} held-out runs")
+        print(text)
+        (out / "report.txt").write_text(text + "\n")
+        (out / "report.json").write_text(json.dumps(
+            {"held_out": {k: v for k, v in h.items() if k != "predictions"}, "measured": m},
+            indent=1))
+        plot(laws, h, m, arrays, out)
+        bench = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_laws.py"),
+                                str(out / "laws.json")], capture_output=True, text=True,
+                               env={**os.environ, "PYTHONPATH": str(ROOT)})
+        (out / "bench.txt").write_text(bench.stdout)
+        print(bench.stdout, bench.stderr, end="")
+
+
+if __name__ == "__main__":
+    with contextlib.suppress(KeyboardInterrupt):
+        main()

@@ -1,0 +1,147 @@
+"""``tpjb demo``: the toolkit's main job end to end on the bundled Step-1 bearing and plant.
+
+1. full-model sweep: a Sobol training design and an LHS test design over
+   ``examples/gejb200m05_space.toml`` (the seed's GEJB200M-05 on its sumps: speed, load,
+   supply pressure and temperature), run into crash-safe stores with a progress bar;
+2. reduced model: POD of the fields and RBF regressions (``rom.ReducedBearing``), checked
+   on the test runs;
+3. heuristic laws (``surrogates.laws``): fitted, checked on the test runs and against the
+   measured Table 6.1 flows next to the full model and the lumped formulas;
+4. plant: the seed's test plant (``examples/network_test_plant_laws.toml``) with both
+   bearings as the laws just fitted, solved at every case, simulated through a pump trip, and
+   its supply restrictors and pressure set-point optimised with IPOPT.
+
+Everything is written into one folder (stores, models, reports, plots, ``summary.json``);
+a run into an existing folder resumes its stores.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from fullmodel.errors import ConfigError
+from fullmodel.errors import read_toml
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = None,
+             progress: bool = True) -> dict:
+    from fullmodel.validation import default_data, read_rows
+    from rom.reduced import ReducedBearing
+    from rom.report import format_report as format_rom
+    from rom.report import held_out as rom_held_out
+    from training.design import make_design
+    from training.runner import run
+    from training.space import load_space
+    from training.store import Store
+
+    from .laws import BearingLaws
+    from .laws_report import format_report, held_out, measured, plot
+    from .network.cli import format_optimum, plot_optimum
+    from .network.dynamics import simulate
+    from .network.network import make_network
+    from .network.optimise import optimise
+
+    if n_train < 16 or n_test < 4:
+        raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "
+                          f">= 4 (got {n_test})")
+    for f in ("gejb200m05_space.toml", "network_test_plant_laws.toml"):
+        if not (EXAMPLES / f).exists():
+            raise ConfigError(f"demo: needs the repository's examples/{f} (not found in "
+                              f"{EXAMPLES}); run it from a source checkout")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    summary = {}
+
+    _say(f"[1/4] full-model sweep: {n_train} training + {n_test} test runs of the GEJB200M-05")
+    space = load_space(EXAMPLES / "gejb200m05_space.toml")
+    stores = []
+    for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 7)):
+        st = Store(out / f"store_{name}")
+        run(make_design(space, n, method, seed=seed), st, workers=workers, progress=progress)
+        stores.append(st)
+    status = stores[0].status()
+    summary["sweep"] = {"train": status, "test": stores[1].status(),
+                        "wall_s": time.perf_counter() - t0}
+    test_arrays = stores[1].to_arrays()
+
+    _say("[2/4] reduced model: POD of the fields + RBF regressions")
+    rom = ReducedBearing("rbf").fit(stores[0])
+    rom.save(out / "rom.pkl")
+    rep = rom_held_out(rom, test_arrays)
+    (out / "rom_report.txt").write_text(format_rom(rep) + "\n")
+    summary["rom"] = {k: rep["outputs"][k]["rel"]["max"] for k in
+                      ("supply_flow_m3_s", "eccentricity_ratio", "power_loss_W", "Kxx_N_m")
+                      if k in rep["outputs"]}
+
+    _say("[3/4] heuristic laws: fit, held-out runs, measured flows (Table 6.1)")
+    laws = BearingLaws().fit(stores[0])
+    laws.save(out / "laws.json")
+    (out / "laws.txt").write_text(laws.describe() + "\n")
+    h = held_out(laws, test_arrays)
+    m = measured(laws, read_rows(default_data()))
+    (out / "laws_report.txt").write_text(format_report(h, m) + "\n")
+    plot(laws, h, m, test_arrays, out)
+    summary["laws"] = {"held_out_max": {k: v["max"] for k, v in h["outputs"].items()},
+                       "measured": {k: m[k] for k in ("law", "model", "ideal_orifice",
+                                                      "ge_formula")}}
+
+    _say("[4/4] plant: the seed's test plant with the fitted laws as its bearings")
+    data = read_toml(EXAMPLES / "network_test_plant_laws.toml", "network")
+    for b in data["bearing"]:
+        b["file"] = str((out / "laws.json").resolve())
+    net = make_network(data, EXAMPLES)
+    cases = [net.solve(c.name) for c in net.cases]
+    (out / "network_steady.json").write_text(json.dumps([r.to_dict() for r in cases], indent=1))
+    sim = simulate(net)
+    sim.to_csv(out / "network_transient.csv")
+    sim.plot(out, net)
+    opt = optimise(net)
+    (out / "network_optimum.txt").write_text(format_optimum(opt) + "\n")
+    (out / "network_optimum.json").write_text(json.dumps(opt.to_dict(), indent=1))
+    plot_optimum(opt, net, out)
+    summary["plant"] = {
+        "steady": {r.case: {b.name: r.values[f"{b.name}.flow_l_min"] for b in net.bearings}
+                   | {"pump_flow_l_min": r.values["total.pump_flow_m3_s"] * 6e4}
+                   for r in cases},
+        "trip": sim.bearings,
+        "optimum": {"objective": opt.objective, "start": opt.objective_start,
+                    "optimum": opt.objective_optimum, "unit": opt.objective_unit,
+                    "active": opt.active, "status": opt.ipopt_status}}
+    summary["wall_s"] = time.perf_counter() - t0
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    return summary
+
+
+def format_summary(s: dict, out) -> str:
+    sw, laws, plant = s["sweep"], s["laws"], s["plant"]
+    lines = [f"tpjb demo: done in {s['wall_s']:.1f} s; everything is in {out}/",
+             f"  full model: {sw['train']['ok']} training + {sw['test']['ok']} test runs "
+             f"(failed {sw['train']['failed'] + sw['test']['failed']})",
+             "  reduced model (RBF + POD), max held-out error: " + ", ".join(
+                 f"{k} {100 * v:.2f} %" for k, v in s["rom"].items()),
+             "  heuristic laws, max held-out error: " + ", ".join(
+                 f"{k} {100 * v:.2f} %" for k, v in laws["held_out_max"].items()
+                 if k in ("supply_flow_m3_s", "power_loss_W", "Kxx_N_m", "Cxx_N_s_m")),
+             "  supply flow vs measured (Table 6.1), mean |rel err|: " + ", ".join(
+                 f"{k} {100 * v['mean_abs_rel_error']:.2f} %" for k, v in laws["measured"].items())]
+    for case, v in plant["steady"].items():
+        lines.append(f"  plant, case {case}: " + ", ".join(f"{k} {x:.1f} l/min" for k, x in
+                                                           v.items()))
+    for name, r in plant["trip"].items():
+        lines.append(f"  pump trip: {name} min flow {r['min_flow_l_min']:.1f} l/min at "
+                     f"{r['t_min_flow_s']:.2f} s, below its minimum for "
+                     f"{r['time_below_min_s']:.2f} s")
+    o = plant["optimum"]
+    lines.append(f"  optimum ({o['status']}): {o['objective']} {o['start']:.2f} -> "
+                 f"{o['optimum']:.2f} {o['unit']}; active: {'; '.join(o['active'])}")
+    return "\n".join(lines)

@@ -1,0 +1,154 @@
+"""``tpjb network``: steady solve, transient and design optimisation of a lube-oil network.
+
+    tpjb network solve NET.toml [--case NAME] [--json]
+    tpjb network simulate NET.toml [--csv FILE] [--plot DIR]
+    tpjb network optimise NET.toml [--json] [--plot DIR]
+
+Exit codes (set by the caller's ``main``): 0 done, 2 bad input (ConfigError, one line),
+3 no solution (ConvergenceError).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .components import Q_SCALE
+
+
+def register(sub) -> None:
+    pn = sub.add_parser("network", help="lube-oil supply network: solve, simulate, optimise")
+    ns = pn.add_subparsers(dest="network_command", required=True)
+    s = ns.add_parser("solve", help="steady state of every operating case")
+    s.add_argument("network", help="network file (TOML)")
+    s.add_argument("--case", help="one case only (default: all)")
+    s.add_argument("--json", action="store_true", help="print every output (SI) as JSON")
+    s.set_defaults(run=_solve)
+    d = ns.add_parser("simulate", help="transient through the [simulate] events (IDAS)")
+    d.add_argument("network")
+    d.add_argument("--csv", metavar="FILE", help="write every output step (SI) as CSV")
+    d.add_argument("--plot", metavar="DIR", help="write network_transient.png into DIR")
+    d.set_defaults(run=_simulate)
+    o = ns.add_parser("optimise", help="size the restrictors and set-points with IPOPT ([optimise])")
+    o.add_argument("network")
+    o.add_argument("--json", action="store_true")
+    o.add_argument("--plot", metavar="DIR", help="write network_optimum.png into DIR")
+    o.set_defaults(run=_optimise)
+
+
+def _solve(args) -> int:
+    from .network import load_network
+
+    net = load_network(args.network)
+    cases = [net.case(args.case)] if args.case else (net.cases or [net.case()])
+    results = [net.solve(c) for c in cases]
+    if args.json:
+        print(json.dumps([r.to_dict() for r in results], indent=2))
+        return 0
+    for r in results:
+        v = r.values
+        print(f"case {r.case!r}: {r.iterations} Newton iterations, max scaled residual "
+              f"{r.max_residual:.1e}; pump flow {v['total.pump_flow_m3_s'] / Q_SCALE:.2f} l/min, "
+              f"pump power {v['total.pump_power_W'] / 1e3:.2f} kW")
+        for n in net.nodes:
+            print(f"  node {n.name:16s} {v[n.name + '.pressure_Pa'] / 1e5:9.4f} bar g "
+                  f"{v[n.name + '.temperature_C']:8.2f} C")
+        for b in net.bearings:
+            print(f"  bearing {b.name:13s} {v[b.name + '.flow_l_min']:9.3f} l/min at "
+                  f"{v[b.name + '.supply_pressure_Pa'] / 1e5:.4f} bar g, "
+                  f"{v[b.name + '.supply_temperature_C']:.2f} C (min {b.element.min_flow_l_min:g} l/min)")
+        for w in r.warnings:
+            print(f"  warning: {w}")
+    return 0
+
+
+def _simulate(args) -> int:
+    from .dynamics import simulate
+    from .network import load_network
+
+    net = load_network(args.network)
+    res = simulate(net)
+    print(f"simulated {res.t[-1]:g} s in {len(res.t) - 1} output steps; events: "
+          + (", ".join(f"{e.action} {e.target} at {e.t_s:g} s" for e in res.events) or "none"))
+    for name, rep in res.bearings.items():
+        first = rep["first_below_min_s"]
+        print(f"  bearing {name:13s} min flow {rep['min_flow_l_min']:.3f} l/min at {rep['t_min_flow_s']:.3f} s; "
+              + (f"below {rep['min_flow_limit_l_min']:g} l/min from {first:.3f} s "
+                 f"({rep['time_above_min_after_first_event_s']:.3f} s after the first event), "
+                 f"{rep['time_below_min_s']:.3f} s in all" if first is not None
+                 else f"never below {rep['min_flow_limit_l_min']:g} l/min"))
+    if args.csv:
+        print(f"wrote {res.to_csv(args.csv)}", file=sys.stderr)
+    if args.plot:
+        for p in res.plot(args.plot, net):
+            print(f"wrote {p}", file=sys.stderr)
+    return 0
+
+
+def _optimise(args) -> int:
+    from .network import load_network
+    from .optimise import optimise
+
+    net = load_network(args.network)
+    res = optimise(net)
+    print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res))
+    if args.plot:
+        print(f"wrote {plot_optimum(res, net, args.plot)}", file=sys.stderr)
+    return 0
+
+
+def format_optimum(res) -> str:
+    """The optimisation result as text: variables, objective, active constraints, re-solve."""
+    lines = [f"IPOPT {res.ipopt_status} in {res.iterations} iterations ({res.solve_time_s:.3f} s, "
+             f"build {res.build_time_s:.3f} s) over cases {', '.join(res.cases)}",
+             f"  objective ({res.objective}, mean over cases): {res.objective_start:.4f} -> "
+             f"{res.objective_optimum:.4f} {res.objective_unit}"]
+    for k, v in res.variables.items():
+        lines.append(f"  {k:32s} {v['start']:.6g} -> {v['optimum']:.6g}   [{v['low']:g}, {v['high']:g}]")
+    lines.append("  active: " + ("; ".join(res.active) or "none"))
+    for c in res.constraints:
+        lines.append(f"    {c['name']:52s} value {c['value']:.6g} {c['unit']}, slack {c['slack']:.3g}, "
+                     f"multiplier {c['multiplier']:.3g}")
+    ver = res.verification
+    lines.append(f"  re-solved at the optimum by the rootfinder: max state difference "
+                 f"{ver['max_state_difference_scaled']:.1e} (scaled), max constraint violation "
+                 f"{ver['max_constraint_violation']:.1e}")
+    return "\n".join(lines)
+
+
+def plot_optimum(res, net, out_dir):
+    """``network_optimum.png``: design variables (start, optimum) and bearing flows per case."""
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    names = list(res.variables)
+    x = np.arange(len(names))
+    rel = lambda key: [res.variables[k][key] / res.variables[k]["high"] for k in names]  # noqa: E731
+    ax[0].bar(x - 0.2, rel("start"), 0.4, label="start")
+    ax[0].bar(x + 0.2, rel("optimum"), 0.4, label="optimum")
+    ax[0].set_xticks(x, names, rotation=60, ha="right", fontsize=7)
+    ax[0].set_ylabel("value / upper bound")
+    ax[0].legend()
+    bearings = [b.name for b in net.bearings]
+    xb = np.arange(len(bearings))
+    for i, r in enumerate(res.steady):
+        ax[1].bar(xb + (i - len(res.steady) / 2 + 0.5) * 0.8 / len(res.steady),
+                  [r.values[f"{b}.flow_l_min"] for b in bearings], 0.8 / len(res.steady), label=r.case)
+    for j, b in enumerate(net.bearings):
+        ax[1].hlines(b.element.min_flow_l_min, j - 0.45, j + 0.45, color="k", lw=1)
+    ax[1].set_xticks(xb, bearings, rotation=60, ha="right", fontsize=7)
+    ax[1].set_ylabel("bearing flow at the optimum [l/min] (bars: minimum)")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "network_optimum.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

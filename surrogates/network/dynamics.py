@@ -1,0 +1,234 @@
+"""Dynamic simulation of a lube-oil network: a DAE integrated by IDAS (SUNDIALS, via CasADi).
+
+Differential states:
+
+* the gas volume V of each accumulator [m3, scaled to litres]: ``dV/dt = -Q_acc``, with the
+  node pressure tied to the gas by the polytropic law ``(p + p_atm) V^n = (p_pre + p_atm)
+  V_pre^n`` (an algebraic equation);
+* the speed n of each pump [rpm, scaled to krpm]: ``dn/dt = (n_target - n) / tau``, tau the
+  pump's ``rundown_time_s`` after a trip and its ``start_time_s`` after a start.
+
+The oil an accumulator discharges leaves at the temperature of its node at the start (the
+stored oil's heat capacity is large against a transient of seconds).
+
+Everything else (pressures, flows, temperatures) is algebraic: the steady equations of
+``network.Assembly`` at each instant (no oil compressibility in the pipes, no thermal
+inertia). The run starts from the steady state of ``[simulate] case``; events change
+parameters at given times and the integration restarts there (IDAS computes the consistent
+algebraic state):
+
+    [[simulate.event]]
+    t_s = 1.0
+    action = "trip"          # "trip" | "start" (pump = ...) | "set" (parameter = ..., value = ...)
+    pump = "pump_A"
+
+Reported per bearing: the smallest flow and when it occurs, the first time the flow falls
+below the bearing's ``min_flow_l_min`` and the total time below it.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from fullmodel.errors import ConfigError, ConvergenceError
+
+from .components import Q_SCALE, Table
+
+V_SCALE = 1e-3   # m3 per litre
+N_SCALE = 1e3    # rpm per krpm
+
+
+@dataclass
+class Event:
+    t_s: float
+    action: str
+    target: str          # pump or parameter name
+    value: float = 0.0
+
+
+@dataclass
+class SimulationResult:
+    """``t`` [s] and ``columns`` {output name: array over t}, SI units (as ``SteadyResult``),
+    plus the states ``PUMP.speed_rpm`` and ``ACC.gas_volume_m3``; ``bearings`` the per-bearing
+    flow report."""
+
+    t: np.ndarray
+    columns: dict
+    bearings: dict
+    events: list = field(default_factory=list)
+
+    def to_csv(self, path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["t_s"] + list(self.columns))
+            for i, t in enumerate(self.t):
+                w.writerow([f"{t:.9g}"] + [f"{v[i]:.9g}" for v in self.columns.values()])
+        return path
+
+    def plot(self, out_dir, net) -> list:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+        for b in net.bearings:
+            line, = ax[0].plot(self.t, self.columns[f"{b.name}.flow_m3_s"] / Q_SCALE, label=b.name)
+            if b.element.min_flow_l_min > 0:
+                ax[0].axhline(b.element.min_flow_l_min, ls="--", color=line.get_color(), lw=0.8)
+        ax[0].set_ylabel("bearing flow [l/min]")
+        for n in net.nodes:
+            if n.pressure_Pa is None:
+                ax[1].plot(self.t, self.columns[f"{n.name}.pressure_Pa"] / 1e5, label=n.name)
+        ax[1].set_ylabel("pressure [bar g]")
+        for p in net.pumps:
+            ax[2].plot(self.t, self.columns[f"{p.name}.speed_rpm"], label=p.name)
+        ax[2].set_ylabel("pump speed [rpm]")
+        ax[2].set_xlabel("t [s]")
+        for a in ax:
+            a.legend(fontsize=7)
+            a.grid(alpha=0.3)
+            for e in self.events:
+                a.axvline(e.t_s, color="k", lw=0.5, alpha=0.5)
+        fig.tight_layout()
+        path = out / "network_transient.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return [path]
+
+
+def read_events(net, table: Table) -> list:
+    events = []
+    raw = table.data.get("event", [])
+    table.used.add("event")
+    if not isinstance(raw, list):
+        raise ConfigError("simulate.event: must be an array of tables ([[simulate.event]])")
+    pumps = {p.name: p for p in net.pumps}
+    for i, ed in enumerate(raw):
+        t = Table(ed, f"simulate.event[{i}]")
+        ts = t.num("t_s", lo=0.0, lo_ok=True)
+        action = t.str("action", choices=["trip", "start", "set"])
+        if action == "set":
+            name = t.str("parameter")
+            if name not in net.parameters:
+                raise ConfigError(f"simulate.event[{i}].parameter: unknown parameter {name!r} "
+                                  f"(parameters: {', '.join(net.parameters)})")
+            events.append(Event(ts, action, name, t.num("value")))
+        else:
+            name = t.str("pump")
+            if name not in pumps:
+                raise ConfigError(f"simulate.event[{i}].pump: unknown pump {name!r} (pumps: {', '.join(pumps)})")
+            events.append(Event(ts, action, name))
+        t.done()
+    return sorted(events, key=lambda e: e.t_s)
+
+
+def simulate(net, case=None, t_end_s=None, dt_s=None, events=None, rtol=None) -> SimulationResult:
+    """Integrate the network from the steady state of ``case`` through ``events``; arguments
+    left None come from the TOML's ``[simulate]`` table."""
+    t = Table(net.raw.get("simulate", {}), "simulate")
+    case = case if case is not None else t.str("case", net.case().name)
+    t_end = t_end_s if t_end_s is not None else t.num("t_end_s", 10.0, 0.0)
+    dt = dt_s if dt_s is not None else t.num("dt_s", 0.01, 0.0, t_end, True)
+    tol = rtol if rtol is not None else t.num("rtol", 1e-8, 0.0, 1e-2)
+    evs = read_events(net, t) if events is None else sorted(events, key=lambda e: e.t_s)
+    t.done()
+    if not 0 < dt <= t_end:
+        raise ConfigError(f"simulate.dt_s: must be in (0, t_end_s = {t_end:g}], got {dt:g}")
+    asm = net.assembly
+    steady = net.solve(case)
+    pumps, accs = net.pumps, net.accumulators
+    # DAE symbols: states (gas volumes [l], pump speeds [krpm]), algebraic z, parameters
+    x = ca.SX.sym("x", len(accs) + len(pumps))
+    z = ca.SX.sym("z", asm.nz)
+    p = ca.SX.sym("p", len(asm.pnames))
+    tau = ca.SX.sym("tau", len(pumps))
+    vols = {a.name: x[i] * V_SCALE for i, a in enumerate(accs)}
+    speeds = {pu.name: x[len(accs) + i] * N_SCALE for i, pu in enumerate(pumps)}
+    stored = {a.name: steady[f"{a.node}.temperature_C"] for a in accs}
+    alg, _, out = asm.equations(z, p, speeds=speeds, gas_volumes=vols, stored_C=stored)
+    ode = [-z[asm.ia[a.name]] * Q_SCALE / V_SCALE for a in accs]
+    ode += [(p[asm.pnames.index(f"{pu.name}.speed_rpm")] / N_SCALE - x[len(accs) + i]) / tau[i]
+            for i, pu in enumerate(pumps)]
+    for pu in pumps:
+        out[f"{pu.name}.speed_rpm"] = speeds[pu.name]
+    names = list(out)
+    pp = ca.vertcat(p, tau)
+    dae = {"x": x, "z": z, "p": pp, "ode": ca.vertcat(*ode), "alg": ca.vertcat(*alg)}
+    y_fun = ca.Function("y", [x, z, pp], [ca.vertcat(*out.values())])
+    # initial state: the steady solution
+    par = steady.p.copy()
+    taus = np.array([pu.element.rundown_time_s for pu in pumps])
+    x0 = np.array([steady[f"{a.name}.gas_volume_m3"] / V_SCALE for a in accs]
+                  + [par[asm.pnames.index(f"{pu.name}.speed_rpm")] / N_SCALE for pu in pumps])
+    z0 = steady.z.copy()
+    cuts = sorted({e.t_s for e in evs if 0 <= e.t_s < t_end} | {0.0, t_end})
+    grid = np.unique(np.concatenate([np.arange(0.0, t_end + 0.5 * dt, dt)[:-1], [t_end], cuts]))
+    times, rows = [0.0], [np.asarray(y_fun(x0, z0, np.concatenate([par, taus]))).ravel()]
+    for t0, t1 in zip(cuts[:-1], cuts[1:]):
+        for e in evs:
+            if e.t_s == t0:
+                _apply(e, net, asm, par, taus, pumps)
+        tout = grid[(grid > t0) & (grid <= t1)]
+        F = ca.integrator("segment", "idas", dae, t0, tout,
+                          {"abstol": tol, "reltol": tol, "max_num_steps": 100000})
+        try:
+            sol = F(x0=x0, z0=z0, p=np.concatenate([par, taus]))
+        except RuntimeError as err:
+            raise ConvergenceError(f"network {net.name!r}: IDAS failed between t = {t0:g} and "
+                                   f"{t1:g} s ({str(err).splitlines()[-1][:200]})") from None
+        X, Z = np.asarray(sol["xf"]), np.asarray(sol["zf"])
+        for k, tk in enumerate(tout):
+            times.append(tk)
+            rows.append(np.asarray(y_fun(X[:, k], Z[:, k], np.concatenate([par, taus]))).ravel())
+        x0, z0 = X[:, -1], Z[:, -1]
+    tt = np.array(times)
+    Y = np.array(rows)
+    cols = {k: Y[:, i] for i, k in enumerate(names)}
+    t_first = evs[0].t_s if evs else 0.0
+    return SimulationResult(tt, cols, {b.name: _bearing_report(tt, cols[f"{b.name}.flow_m3_s"] / Q_SCALE,
+                                                               b.element.min_flow_l_min, t_first)
+                                       for b in net.bearings}, evs)
+
+
+def _apply(e: Event, net, asm, par, taus, pumps):
+    if e.action == "set":
+        par[asm.pnames.index(e.target)] = e.value
+        return
+    i = [pu.name for pu in pumps].index(e.target)
+    el = pumps[i].element
+    par[asm.pnames.index(f"{e.target}.speed_rpm")] = 0.0 if e.action == "trip" else el.rated_speed_rpm
+    taus[i] = el.rundown_time_s if e.action == "trip" else el.start_time_s
+
+
+def _bearing_report(t, q_l_min, q_min, t_first_event) -> dict:
+    """Smallest flow, first time below the minimum flow and the time spent below it (linear
+    interpolation between output steps)."""
+    below = q_l_min < q_min
+    first = None
+    if below.any():
+        k = int(np.argmax(below))
+        first = float(t[k]) if k == 0 else float(
+            t[k - 1] + (t[k] - t[k - 1]) * (q_l_min[k - 1] - q_min) / (q_l_min[k - 1] - q_l_min[k]))
+    s = q_l_min - q_min
+    time_below = 0.0
+    for k in range(1, len(t)):
+        a, b, h = s[k - 1], s[k], t[k] - t[k - 1]
+        if a < 0 and b < 0:
+            time_below += h
+        elif (a < 0) != (b < 0):
+            time_below += h * (-min(a, b)) / abs(b - a)
+    i = int(np.argmin(q_l_min))
+    return {"min_flow_limit_l_min": q_min, "min_flow_l_min": float(q_l_min[i]), "t_min_flow_s": float(t[i]),
+            "first_below_min_s": first,
+            "time_above_min_after_first_event_s": (None if first is None else first - t_first_event),
+            "time_below_min_s": time_below}

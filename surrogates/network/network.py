@@ -1,0 +1,560 @@
+"""Lube-oil network: TOML description, assembly into CasADi equations, steady solve.
+
+A network is a graph of nodes joined by branches (``components``): pumps, valves, orifices,
+pipes, filter, cooler, a 3-way temperature control valve and the bearings; pressurised gas
+accumulators sit on nodes. A node with a fixed pressure is a reservoir (with a fixed
+``temperature_C``) or a drain (its temperature mixed from what flows in).
+
+Unknowns (scaled to order one): free node pressures [bar], branch flows [l/min], internal
+pressures (bearing behind a restrictor) [bar], accumulator flows [l/min] and the temperatures
+of the nodes without a fixed one [degC / 100]. Equations: each branch's law, mass balance at
+every free node (mass flow rho(T_from) Q), the accumulator (no flow at steady state; gas law in
+the dynamic model) and the energy balance at every node of unknown temperature, by mixing what
+flows in (equal specific heats; smooth upwinding ``max(m, 0)``):
+``sum_in m (T_in - T_node) = 0``, with ``T_in`` the branch's outlet temperature.
+
+Every value a case or the optimiser may change is a *parameter* named ``component.key``
+(``pump_A.speed_rpm``, ``pcv.setpoint_Pa``, ``B1.restrictor_diameter_m``, ``tank.temperature_C``):
+``Network.parameter_names``. The steady state is ``casadi.rootfinder`` (Newton with line
+search) on the equations as a function of the parameters, so its derivatives follow from the
+implicit function theorem.
+
+Units: SI (Pa gauge, m3/s, kg/s, W, m), temperatures in degC.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from fullmodel.errors import ConfigError, ConvergenceError, read_toml
+
+from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
+                         Pump, SurrogateBearing, Table, TemperatureControlValve, smax0)
+from .oil import Oil
+
+# Smoothing of the upwind weights max(m, 0) of the energy balance [m3/s] (0.1 l/min): it keeps
+# stagnant nodes (a closed branch, a stopped pump) well determined, as the mean of their
+# neighbours, and moves working-point temperatures by (EPS_MIX / Q)^2 / 4 of the
+# neighbours' differences (< 1e-6 K at 100 l/min).
+EPS_MIX = 0.1 * Q_SCALE
+
+
+@dataclass
+class Node:
+    name: str
+    elevation_m: float = 0.0
+    pressure_Pa: float | None = None      # fixed (reservoir or drain), gauge
+    temperature_C: float | None = None    # fixed (reservoir); only with a fixed pressure
+
+
+@dataclass
+class Branch:
+    name: str
+    element: object
+    from_node: str
+    to_node: str
+
+
+@dataclass
+class Accumulator:
+    """Gas-charged accumulator on a node: p_abs V^n = (p_pre + p_atm) V_pre^n."""
+
+    name: str
+    node: str
+    precharge_pressure_Pa: float   # gauge, at gas volume gas_volume_m3
+    gas_volume_m3: float
+    polytropic_n: float = 1.4
+
+
+@dataclass
+class Case:
+    name: str
+    values: dict   # parameter name -> value
+
+
+@dataclass
+class Network:
+    """The parsed network (build with ``load_network`` or ``make_network``)."""
+
+    name: str
+    oil: Oil
+    nodes: list
+    branches: list
+    accumulators: list
+    cases: list
+    atmospheric_pressure_Pa: float = 101325.0
+    tol: float = 1e-10
+    max_iter: int = 100
+    root: Path = Path(".")
+    raw: dict = field(default_factory=dict)   # the TOML data (simulate / optimise read theirs)
+
+    def __post_init__(self):
+        self._asm = None
+
+    # -- parameters --------------------------------------------------------------------------
+    @property
+    def parameters(self) -> dict:
+        """Every parameter name and its default value (the TOML's)."""
+        out = {}
+        for n in self.nodes:
+            if n.pressure_Pa is not None:
+                out[f"{n.name}.pressure_Pa"] = n.pressure_Pa
+            if n.temperature_C is not None:
+                out[f"{n.name}.temperature_C"] = n.temperature_C
+        for b in self.branches:
+            for k, v in b.element.parameters().items():
+                out[f"{b.name}.{k}"] = v
+        return out
+
+    @property
+    def parameter_names(self) -> list:
+        return list(self.parameters)
+
+    @property
+    def bearings(self) -> list:
+        return [b for b in self.branches if isinstance(b.element, Bearing)]
+
+    @property
+    def pumps(self) -> list:
+        return [b for b in self.branches if isinstance(b.element, Pump)]
+
+    def case(self, name=None) -> Case:
+        if not self.cases and name in (None, "default"):
+            return Case("default", {})   # the TOML's values as they are
+        if name is None:
+            return self.cases[0]
+        for c in self.cases:
+            if c.name == name:
+                return c
+        raise ConfigError(f"case: unknown case {name!r} (cases: {', '.join(c.name for c in self.cases)})")
+
+    def parameter_vector(self, case=None, **overrides) -> np.ndarray:
+        """Parameter values of a case (a Case, a case name or None for the first) with
+        ``overrides`` {name: value} on top."""
+        c = case if isinstance(case, Case) else self.case(case)
+        vals = {**self.parameters, **c.values, **overrides}
+        unknown = [k for k in vals if k not in self.parameters]
+        if unknown:
+            raise ConfigError(f"parameter {unknown[0]!r}: unknown (parameters: {', '.join(self.parameters)})")
+        return np.array([float(vals[k]) for k in self.parameters])
+
+    # -- assembly and solve ------------------------------------------------------------------
+    @property
+    def assembly(self) -> Assembly:
+        if self._asm is None:
+            self._asm = Assembly(self)
+        return self._asm
+
+    def solve(self, case=None, guess=None, **overrides) -> SteadyResult:
+        """Steady state of a case (see ``parameter_vector``); ``guess`` a previous result or z."""
+        p = self.parameter_vector(case, **overrides)
+        name = case.name if isinstance(case, Case) else self.case(case).name
+        return self.assembly.solve(p, guess, name)
+
+
+class Assembly:
+    """The network's unknowns, equations and outputs as CasADi SX functions."""
+
+    def __init__(self, net: Network):
+        self.net = net
+        self.node = {n.name: n for n in net.nodes}
+        self.free = [n.name for n in net.nodes if n.pressure_Pa is None]
+        self.hot = [n.name for n in net.nodes if n.temperature_C is None]   # unknown temperature
+        self.pnames = net.parameter_names
+        self.rho_ref = float(net.oil.density(40.0))
+        labels, k = [], 0
+        self.ip = {}
+        for n in self.free:
+            self.ip[n] = k
+            k += 1
+            labels.append(f"pressure of node {n!r}")
+        self.iq = {}
+        for b in net.branches:
+            self.iq[b.name] = list(range(k, k + b.element.n_flows))
+            k += b.element.n_flows
+            labels += [f"flow of branch {b.name!r}"] * b.element.n_flows
+        self.ix = {}
+        for b in net.branches:
+            self.ix[b.name] = list(range(k, k + b.element.n_internal))
+            k += b.element.n_internal
+            labels += [f"internal pressure of {b.name!r}"] * b.element.n_internal
+        self.ia = {}
+        for a in net.accumulators:
+            self.ia[a.name] = k
+            k += 1
+            labels.append(f"flow into accumulator {a.name!r}")
+        self.iT = {}
+        for n in self.hot:
+            self.iT[n] = k
+            k += 1
+            labels.append(f"temperature of node {n!r}")
+        self.nz, self.unknown_labels = k, labels
+        z, p = ca.SX.sym("z", self.nz), ca.SX.sym("p", len(self.pnames))
+        r, self.equation_labels, out = self.equations(z, p)
+        self.output_names = list(out)
+        self.residual = ca.Function("residual", [z, p], [ca.vertcat(*r)], ["z", "p"], ["r"])
+        self.outputs = ca.Function("outputs", [z, p], [ca.vertcat(*out.values())], ["z", "p"], ["y"])
+        # hydraulics alone at frozen temperatures: the first stage of the default start
+        hyd = [i for i in range(self.nz) if i not in set(self.iT.values())]
+        ieq = [i for i, lab in enumerate(self.equation_labels) if not lab.startswith("energy")]
+        zh, zT = ca.SX.sym("zh", len(hyd)), ca.SX.sym("zT", len(self.iT))
+        zfull = ca.SX.zeros(self.nz)
+        zfull[hyd] = zh
+        zfull[list(self.iT.values())] = zT
+        rh = self.residual(zfull, p)[ieq]
+        self._hyd = hyd
+        self.hydraulic = ca.rootfinder("hydraulic", "newton",
+                                       ca.Function("rh", [zh, ca.vertcat(p, zT)], [rh]),
+                                       {"abstol": net.tol, "max_iter": net.max_iter, "error_on_fail": False,
+                                        "show_eval_warnings": False})
+        self._anchor = None   # (p, z) of the last converged solve: the continuation's start
+        self.solver = ca.rootfinder("steady", "newton", self.residual,
+                                    {"abstol": net.tol, "max_iter": net.max_iter, "error_on_fail": False,
+                                     "show_eval_warnings": False})
+
+    # -- equations ---------------------------------------------------------------------------
+    def equations(self, z, p, speeds=None, gas_volumes=None, stored_C=None):
+        """Residuals, their labels and the named outputs at unknowns z and parameters p.
+        ``speeds`` {pump: expr} replaces the pumps' speed parameters and ``gas_volumes``
+        {accumulator: expr} makes the accumulators' gas law an equation (dynamic model), with
+        ``stored_C`` {accumulator: temperature of the oil it holds}."""
+        net, oil = self.net, self.net.oil
+        par = dict(zip(self.pnames, ca.vertsplit(p)))
+        if speeds:
+            par.update({f"{k}.speed_rpm": v for k, v in speeds.items()})
+        P, T = {}, {}
+        for n in net.nodes:
+            P[n.name] = z[self.ip[n.name]] * P_SCALE if n.name in self.ip else par[f"{n.name}.pressure_Pa"]
+            T[n.name] = z[self.iT[n.name]] * T_SCALE if n.name in self.iT else par[f"{n.name}.temperature_C"]
+        mass_in = {n: 0 for n in self.free}
+        heat_in = {n: 0 for n in self.hot}
+        res, labels, out = [], [], {}
+        for n in net.nodes:
+            out[f"{n.name}.pressure_Pa"] = P[n.name]
+            out[f"{n.name}.temperature_C"] = T[n.name]
+        pump_flow = pump_power = bearing_flow = 0
+        for b in net.branches:
+            el, a, c = b.element, b.from_node, b.to_node
+            rho = oil.density(T[a])
+            dz = self.node[a].elevation_m - self.node[c].elevation_m
+            q = [z[i] * Q_SCALE for i in self.iq[b.name]]
+            x = [z[i] * P_SCALE for i in self.ix[b.name]]
+            local = {k: par[f"{b.name}.{k}"] for k in el.parameters()}
+            s = Port(P[a] - P[c] + rho * G * dz, P[a], P[c], T[a], T[c], q, x, local, oil, rho,
+                     oil.viscosity(T[a]), oil.specific_heat(T[a]))
+            r = el.residuals(s)
+            res += r
+            labels += [f"law of branch {b.name!r}"] * len(r)
+            for qk, T_out, fname in zip(q, el.outlet_temperatures(s), el.flow_names):
+                m = rho * qk
+                key = b.name + (f".{fname}" if fname else "")
+                out[f"{key}.flow_m3_s"] = qk
+                out[f"{key}.mass_flow_kg_s"] = m
+                if a in mass_in:
+                    mass_in[a] = mass_in[a] - m
+                if c in mass_in:
+                    mass_in[c] = mass_in[c] + m
+                m_eps = rho * EPS_MIX
+                if c in heat_in:
+                    heat_in[c] = heat_in[c] + smax0(m, m_eps) * (T_out - T[c])
+                if a in heat_in:   # reverse flow carries the to-node's oil back unchanged
+                    heat_in[a] = heat_in[a] + smax0(-m, m_eps) * (T[c] - T[a])
+            for k, v in el.outputs(s).items():
+                out[f"{b.name}.{k}"] = v
+            if isinstance(el, Pump):
+                pump_flow = pump_flow + q[0]
+                pump_power = pump_power + el.power_W(s)
+            if isinstance(el, Bearing):
+                bearing_flow = bearing_flow + q[0]
+        for acc in net.accumulators:
+            qa = z[self.ia[acc.name]] * Q_SCALE
+            mass_in[acc.node] = mass_in[acc.node] - oil.density(T[acc.node]) * qa
+            out[f"{acc.name}.flow_m3_s"] = qa
+            pa = net.atmospheric_pressure_Pa
+            pre = acc.precharge_pressure_Pa + pa
+            if gas_volumes is None:
+                res.append(qa / Q_SCALE)   # steady: no flow; the gas volume follows the pressure
+                V = acc.gas_volume_m3 * (pre / (P[acc.node] + pa)) ** (1.0 / acc.polytropic_n)
+            else:
+                V = gas_volumes[acc.name]
+                res.append((P[acc.node] + pa - pre * (acc.gas_volume_m3 / V) ** acc.polytropic_n) / P_SCALE)
+            labels.append(f"accumulator {acc.name!r}")
+            out[f"{acc.name}.gas_volume_m3"] = V
+            if gas_volumes is not None and acc.node in heat_in:
+                # discharged oil leaves at the temperature it was stored at (the start's)
+                m_out = -oil.density(T[acc.node]) * qa
+                heat_in[acc.node] = heat_in[acc.node] + smax0(m_out, self.rho_ref * EPS_MIX) * (
+                    stored_C[acc.name] - T[acc.node])
+        m_scale = self.rho_ref * Q_SCALE
+        for n in self.free:
+            res.append(mass_in[n] / m_scale)
+            labels.append(f"mass balance at node {n!r}")
+        for n in self.hot:
+            res.append(heat_in[n] / (m_scale * T_SCALE))
+            labels.append(f"energy balance at node {n!r}")
+        out["total.pump_flow_m3_s"] = pump_flow
+        out["total.pump_power_W"] = pump_power
+        out["total.bearing_flow_m3_s"] = bearing_flow
+        return res, labels, out
+
+    # -- initial guess and solve -------------------------------------------------------------
+    def guess(self, p) -> np.ndarray:
+        """A start for Newton: the hydraulics solved at the mean reservoir temperature
+        everywhere, from free pressures at half the highest source pressure (fixed pressures
+        and the running pumps' shut-off pressures) and 1 l/min in every branch."""
+        net = self.net
+        vals = dict(zip(self.pnames, p))
+        rho = self.rho_ref
+        high = [v for k, v in vals.items() if k.endswith(".pressure_Pa")]
+        for b in net.pumps:
+            s = vals[f"{b.name}.speed_rpm"] / b.element.rated_speed_rpm
+            if hasattr(b.element, "a0_m"):
+                high.append(rho * G * b.element.a0_m * s * s)
+        p0 = 0.5 * max(high + [1e5])
+        temps = [v for k, v in vals.items() if k.endswith(".temperature_C")] or [40.0]
+        z = np.zeros(self.nz)
+        for i in self.ip.values():
+            z[i] = p0 / P_SCALE
+        for ii in self.iq.values():
+            z[ii] = 1.0
+        for ii in self.ix.values():
+            z[ii] = 0.5 * p0 / P_SCALE
+        for i in self.iT.values():
+            z[i] = np.mean(temps) / T_SCALE
+        zT = z[list(self.iT.values())]
+        zh = np.asarray(self.hydraulic(z[self._hyd], np.concatenate([p, zT]))).ravel()
+        if np.all(np.isfinite(zh)):
+            z[self._hyd] = zh
+        return z
+
+    def _newton(self, z0, p):
+        z = np.asarray(self.solver(z0, p)).ravel()
+        r = np.asarray(self.residual(z, p)).ravel()
+        ok = bool(np.all(np.isfinite(r)) and np.abs(r).max() <= 10 * self.net.tol)
+        return z, r, ok, int(self.solver.stats().get("iter_count", 0))
+
+    def _continuation(self, p, max_tries=40):
+        """Newton along p(s) = p_last + s (p - p_last), s from 0 to 1, from the last converged
+        state (steps doubled on success, quartered on failure)."""
+        p_a, z = self._anchor
+        s, step, iters = 0.0, 1.0, 0
+        for _ in range(max_tries):
+            step = min(step, 1.0 - s)
+            z_try, _, ok, it = self._newton(z, p_a + (s + step) * (p - p_a))
+            iters += it
+            if ok:
+                s, z, step = s + step, z_try, 2.0 * step
+                if s >= 1.0:
+                    return z, True, iters
+            else:
+                step /= 4.0
+        return z, False, iters
+
+    def solve(self, p, guess=None, case_name="") -> SteadyResult:
+        """Newton from ``guess`` (a result or z; default ``guess(p)``); if that fails, a
+        parameter continuation from the last state this assembly converged to."""
+        p = np.asarray(p, float)
+        z0 = self.guess(p) if guess is None else np.asarray(getattr(guess, "z", guess), float)
+        z, r, ok, iters = self._newton(z0, p)
+        if not ok and self._anchor is not None:
+            zc, ok, it = self._continuation(p)
+            iters += it
+            if ok:
+                z, r = zc, np.asarray(self.residual(zc, p)).ravel()
+        if not ok:
+            bad = ~np.isfinite(r)
+            worst = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(r)))
+            raise ConvergenceError(
+                f"network {self.net.name!r}, case {case_name!r}: the steady solve did not converge "
+                f"({iters} Newton iterations); largest scaled residual {r[worst]:.3g} in the "
+                f"{self.equation_labels[worst]}", residual=float(np.abs(r[worst])))
+        self._anchor = (p.copy(), z.copy())
+        y = np.asarray(self.outputs(z, p)).ravel()
+        return SteadyResult(case_name, dict(zip(self.output_names, y.tolist())), z, p,
+                            iters, float(np.abs(r).max()),
+                            self.domain_warnings({**dict(zip(self.pnames, p)),
+                                                  **dict(zip(self.output_names, y))}))
+
+    def domain_warnings(self, values) -> list:
+        """Bearings evaluated outside the training box of their law (where it is known)."""
+        out = []
+        for b in self.net.bearings:
+            el = b.element
+            if not isinstance(el, SurrogateBearing) or not el.bounds:
+                continue
+            for k, (lo, hi) in el.bounds.items():
+                v = values.get(f"{b.name}.{k}", el.fixed.get(k))
+                if v is not None and not lo <= v <= hi:
+                    out.append(f"bearing {b.name!r}: {k} = {v:.6g} outside the training range "
+                               f"[{lo:.6g}, {hi:.6g}] of {Path(el.file).name} (extrapolated)")
+        return out
+
+    def steady_map(self, outputs, z0) -> ca.Function:
+        """A differentiable map parameters -> the named outputs at the steady state (through
+        the rootfinder, from the fixed start z0)."""
+        p = ca.MX.sym("p", len(self.pnames))
+        zs = self.solver(ca.DM(z0), p)
+        y = self.outputs(zs, p)
+        idx = [self.output_names.index(k) for k in outputs]
+        return ca.Function("steady_map", [p], [y[idx]], ["p"], ["y"])
+
+
+@dataclass
+class SteadyResult:
+    """Steady state: ``values`` maps output names (``node.pressure_Pa``,
+    ``node.temperature_C``, ``branch.flow_m3_s``, ``branch.mass_flow_kg_s``, element and
+    bearing outputs ``bearing.key``, ``total.*``) to SI values."""
+
+    case: str
+    values: dict
+    z: np.ndarray
+    p: np.ndarray
+    iterations: int
+    max_residual: float
+    warnings: list
+
+    def __getitem__(self, key):
+        return self.values[key]
+
+    def to_dict(self) -> dict:
+        return {"case": self.case, "iterations": self.iterations, "max_scaled_residual": self.max_residual,
+                "warnings": self.warnings, "values": self.values}
+
+
+# -- reading the TOML ----------------------------------------------------------------------------
+_TOP = ("network", "lubricant", "node", "branch", "bearing", "accumulator", "case", "simulate", "optimise")
+
+
+def load_network(path) -> Network:
+    """Read a network TOML file (paths inside relative to it)."""
+    path = Path(path)
+    return make_network(read_toml(path, "network"), path.parent)
+
+
+def _array(data, key):
+    v = data.get(key, [])
+    if not isinstance(v, list) or not all(isinstance(t, dict) for t in v):
+        raise ConfigError(f"{key}: must be an array of tables ([[{key}]])")
+    return v
+
+
+def _name(t: Table, taken: set) -> str:
+    name = t.str("name")
+    if not name or "." in name or name in taken:
+        raise ConfigError(f"{t.where}.name: must be non-empty, without '.', and unique, got {name!r}")
+    taken.add(name)
+    return name
+
+
+def make_network(data: dict, root=Path(".")) -> Network:
+    """Build a Network from a TOML-style dict (see the module docstring and README)."""
+    for k in data:
+        if k not in _TOP:
+            raise ConfigError(f"network file: unknown table {k!r} (admissible: {', '.join(_TOP)})")
+    top = Table(data.get("network", {}), "network")
+    name = top.str("name", "network")
+    p_atm = top.num("atmospheric_pressure_Pa", 101325.0, 0.0)
+    tol = top.num("tol", 1e-10, 0.0, 1e-2)
+    max_iter = int(top.num("max_iter", 100, 1, 10000, True))
+    top.done()
+    oil = Oil.from_table(data.get("lubricant", "ISO VG32"))
+    taken = set()
+    nodes = []
+    for i, nd in enumerate(_array(data, "node")):
+        t = Table(nd, f"node[{i}]")
+        n = Node(_name(t, taken), t.num("elevation_m", 0.0))
+        if "pressure_Pa" in nd:
+            n.pressure_Pa = t.num("pressure_Pa", lo=-p_atm)
+        if "temperature_C" in nd:
+            if n.pressure_Pa is None:
+                raise ConfigError(f"node[{i}].temperature_C: only a node with a fixed pressure_Pa "
+                                  "(a reservoir) has a fixed temperature")
+            n.temperature_C = t.num("temperature_C", lo=-50.0, hi=300.0)
+        t.done()
+        nodes.append(n)
+    if not any(n.pressure_Pa is not None for n in nodes):
+        raise ConfigError("node: at least one node needs a fixed pressure_Pa (a reservoir or drain)")
+    node_names = {n.name for n in nodes}
+    branches = []
+    for key in ("branch", "bearing"):
+        for i, bd in enumerate(_array(data, key)):
+            where = f"{key}[{i}]"
+            t = Table(bd, where)
+            bname = _name(t, taken)
+            where = f"{key} {bname!r}"
+            t.where = where
+            ends = []
+            for e in ("from", "to"):
+                v = t.str(e)
+                if v not in node_names:
+                    raise ConfigError(f"{where}.{e}: unknown node {v!r} (nodes: {', '.join(sorted(node_names))})")
+                ends.append(v)
+            if ends[0] == ends[1]:
+                raise ConfigError(f"{where}.to: must differ from 'from' ({ends[0]!r})")
+            if key == "branch":
+                kind = t.str("type", choices=list(ELEMENTS))
+                el = ELEMENTS[kind].read(t)
+            else:
+                kind = t.str("model", choices=list(BEARINGS))
+                el = BEARINGS[kind].read(t, root, where) if kind == "surrogate" else BEARINGS[kind].read(t)
+            t.done()
+            branches.append(Branch(bname, el, *ends))
+    if not any(isinstance(b.element, Bearing) for b in branches):
+        raise ConfigError("bearing: the network has no bearing ([[bearing]])")
+    accs = []
+    for i, ad in enumerate(_array(data, "accumulator")):
+        t = Table(ad, f"accumulator[{i}]")
+        a = Accumulator(_name(t, taken), t.str("node"), t.num("precharge_pressure_Pa", lo=0.0, lo_ok=True),
+                        t.num("gas_volume_m3", lo=0.0), t.num("polytropic_n", 1.4, 1.0, 2.0, True))
+        t.done()
+        if a.node not in node_names or next(n for n in nodes if n.name == a.node).pressure_Pa is not None:
+            raise ConfigError(f"accumulator[{i}].node: must be a node without a fixed pressure, got {a.node!r}")
+        accs.append(a)
+    net = Network(name, oil, nodes, branches, accs, [], p_atm, tol, max_iter, Path(root), data)
+    net.cases = [_case(net, i, cd) for i, cd in enumerate(_array(data, "case"))]
+    if len({c.name for c in net.cases}) != len(net.cases):
+        raise ConfigError("case: names must be unique")
+    return net
+
+
+def _case(net: Network, i: int, cd: dict) -> Case:
+    """Case keys: name, speed_rpm (every bearing), load_N (a number for every bearing or a
+    table per bearing), supply_temperature_C (the TCV set-points, else the reservoirs'
+    temperatures), and [case.set] with any parameter by name."""
+    t = Table(cd, f"case[{i}]")
+    name = t.str("name", f"case{i}")
+    t.where = f"case {name!r}"
+    vals = {}
+    bearings = [b.name for b in net.bearings]
+    if "speed_rpm" in cd:
+        v = t.num("speed_rpm", lo=0.0)
+        vals.update({f"{b}.speed_rpm": v for b in bearings})
+    if "load_N" in cd:
+        if isinstance(cd["load_N"], dict):
+            lt = t.sub("load_N")
+            for b in lt.data:
+                if b not in bearings:
+                    raise ConfigError(f"{t.where}.load_N.{b}: unknown bearing (bearings: {', '.join(bearings)})")
+                vals[f"{b}.load_N"] = lt.num(b, lo=0.0, lo_ok=True)
+        else:
+            v = t.num("load_N", lo=0.0, lo_ok=True)
+            vals.update({f"{b}.load_N": v for b in bearings})
+    if "supply_temperature_C" in cd:
+        v = t.num("supply_temperature_C", lo=-50.0, hi=300.0)
+        tcvs = [b.name for b in net.branches if isinstance(b.element, TemperatureControlValve)]
+        keys = [f"{b}.setpoint_C" for b in tcvs] or \
+            [f"{n.name}.temperature_C" for n in net.nodes if n.temperature_C is not None]
+        vals.update({k: v for k in keys})
+    st = t.sub("set")
+    if st is not None:
+        params = net.parameters
+        for k in st.data:
+            if k not in params:
+                raise ConfigError(f"{t.where}.set.{k}: unknown parameter (parameters: {', '.join(params)})")
+            vals[k] = st.num(k)
+    t.done()
+    return Case(name, vals)
