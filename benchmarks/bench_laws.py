@@ -55,8 +55,8 @@ def main():
         # the same function packed as one input vector and one output vector, as an optimiser
         # or a plant model sees it: no per-argument Python conversion
         x = ca.SX.sym("x", len(x0))
-        packed = ca.Function("packed", [x], [ca.vertcat(*f(*ca.vertsplit(x)))])
-        jac = ca.Function("jacobian_packed", [x], [ca.jacobian(packed(x), x)])
+        packed = ca.Function("packed", [x], [ca.vertcat(*f(*ca.vertsplit(x)))], {"cse": True})
+        jac = ca.Function("jacobian_packed", [x], [ca.jacobian(packed(x), x)], {"cse": True})
         xd = ca.DM(x0)
         np.testing.assert_allclose(np.array(packed(xd)).ravel(),
                                    [float(v) for v in f(*x0)] if len(outs) > 1 else [float(f(*x0))],

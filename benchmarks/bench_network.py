@@ -1,12 +1,13 @@
 """Speed of the lube-oil network model on the 10-bearing plant (examples/network_10_bearings.toml).
 
-The bearings are reduced bearing models (an RBF ROM of the seed's GEJB200M-05 bearing, fitted
-here on 24 isothermal full-model runs over speed, supply pressure and supply temperature),
-each behind a 10 mm supply restrictor. Prints, on one thread: the time to fit the ROM, to
+The bearings are, by default, the committed heuristic laws of the seed's GEJB200M-05 bearing
+(examples/gejb200m05_laws.json); with --bearings rom, an RBF reduced model fitted here on 24
+isothermal full-model runs over speed, supply pressure and supply temperature; either behind
+a 10 mm supply restrictor; with --bearings orifice, the TOML's orifice bearings. Prints, on one thread: the time to fit the ROM, to
 build the network's CasADi functions, one steady solve from the default start and warm
 (restarted from the previous solution; targets <= 10 ms), and the restrictor-and-set-point
 optimisation over the plant's 3 operating cases (target <= 2 s, build included).
-Run: python benchmarks/bench_network.py [--orifice] (--orifice: the TOML's orifice bearings).
+Run: python benchmarks/bench_network.py [--bearings laws|rom|orifice]
 """
 
 import argparse
@@ -58,25 +59,31 @@ def best(f, repeat):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--orifice", action="store_true", help="keep the TOML's orifice bearings")
+    ap.add_argument("--bearings", choices=["laws", "rom", "orifice"], default="laws")
     args = ap.parse_args()
     data = read_toml(ROOT / "examples" / "network_10_bearings.toml", "network")
     with tempfile.TemporaryDirectory() as tmp:
-        if not args.orifice:
-            t0 = time.perf_counter()
-            rom = fit_rom(Path(tmp))
-            print(f"ROM: RBF on 24 full-model runs (GEJB200M-05, isothermal), fitted in "
-                  f"{time.perf_counter() - t0:.2f} s")
+        if args.bearings != "orifice":
+            if args.bearings == "rom":
+                t0 = time.perf_counter()
+                model = fit_rom(Path(tmp))
+                print(f"ROM: RBF on 24 full-model runs (GEJB200M-05, isothermal), fitted in "
+                      f"{time.perf_counter() - t0:.2f} s")
+            else:
+                model = ROOT / "examples" / "gejb200m05_laws.json"
+                print(f"bearings: heuristic laws {model.relative_to(ROOT)}")
             for b in data["bearing"]:
                 for k in ("diameter_m", "n_holes", "Cd"):
                     b.pop(k)
-                b.update(model="surrogate", file=str(rom), restrictor_diameter_m=0.010, load_N=981.0)
+                b.update(model="surrogate", file=str(model), restrictor_diameter_m=0.010,
+                         load_N=981.0)
             data["optimise"]["diameter_bounds_m"] = [4.0e-3, 1.6e-2]
         t0 = time.perf_counter()
         net = make_network(data, ROOT / "examples")
         asm = net.assembly
         build = time.perf_counter() - t0
-        kind = "orifice" if args.orifice else "surrogate (ROM behind a restrictor)"
+        kind = {"orifice": "orifice", "rom": "surrogate (ROM behind a restrictor)",
+                "laws": "surrogate (heuristic laws behind a restrictor)"}[args.bearings]
         print(f"network: {len(net.nodes)} nodes, {len(net.branches)} branches, {len(net.bearings)} "
               f"{kind} bearings, {asm.nz} unknowns; build {build * 1e3:.0f} ms")
         p = net.parameter_vector("design")

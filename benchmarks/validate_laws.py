@@ -7,11 +7,14 @@ flows next to the full model and the two lumped formulas. Writes, per space, int
 laws.json, show.txt (the formulas), report.txt, report.json, laws_parity.png and, for
 Step 1, laws_flow_measured.png; and bench.txt from benchmarks/bench_laws.py.
 
-    python benchmarks/validate_laws.py [--spaces step1,rig_tehd] [--work DIR] [--out docs/laws]
+    python benchmarks/validate_laws.py [--spaces step1,rig_tehd,rig_geometry] [--work DIR]
+                                       [--out docs/laws]
 
 step1:    examples/gejb200m05_space.toml, 256 + 64 runs (about 10 s on 2 cores)
 rig_tehd: examples/test_rig_space.toml (TEHD test rig on its sumps), 320 + 100 runs (about
           4 min on 2 cores)
+rig_geometry: examples/test_rig_geometry_space.toml (isothermal test rig over speed, load,
+          clearance, preload, L/D and pivot offset), 256 + 64 runs (about 15 s on 2 cores)
 """
 
 import argparse
@@ -35,12 +38,13 @@ from training.store import Store  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SPACES = {"step1": ("gejb200m05_space.toml", 256, 64, True),
-          "rig_tehd": ("test_rig_space.toml", 320, 100, False)}
+          "rig_tehd": ("test_rig_space.toml", 320, 100, False),
+          "rig_geometry": ("test_rig_geometry_space.toml", 256, 64, False)}
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--spaces", default="step1,rig_tehd")
+    ap.add_argument("--spaces", default="step1,rig_tehd,rig_geometry")
     ap.add_argument("--work", default="laws_work", help="folder for the stores (resumed)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "laws"))
     ap.add_argument("--workers", type=int, default=None)

@@ -523,7 +523,9 @@ class BearingLaws:
         names = self._output_names(outputs)
         xs = [ca.SX.sym(k) for k in self.names_]
         out = self._evaluate(xs, names, _Ops(casadi=True))
-        return ca.Function(name, xs, [ca.SX(out[k]) for k in names], self.names_, names)
+        # cse: the laws share their groups and monomials; evaluate each once
+        return ca.Function(name, xs, [ca.SX(out[k]) for k in names], self.names_, names,
+                           {"cse": True})
 
     # -- persistence and printing --------------------------------------------------------
     def to_dict(self) -> dict:

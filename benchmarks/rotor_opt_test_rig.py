@@ -1,0 +1,178 @@
+"""Rotor-bearing optimisation of the seed test rig on surrogate bearings (heuristic laws or RBF), checked against
+the full bearing model.
+
+    python benchmarks/rotor_opt_test_rig.py [--store DIR] [--samples 256] [--workers 2]
+                                            [--surrogate laws|rbf]
+
+Builds (or reuses) a Sobol training store over ``examples/test_rig_geometry_space.toml``,
+fits the bearing surrogate (default: the heuristic K, C laws of ``surrogates.laws``, degree 3;
+or the RBF ``ReducedBearing``), and on ``examples/test_rig_rotor.toml`` (W1) optimises the
+geometry of both bearings (one geometry, each bearing at its own static reaction) twice:
+(1) maximise the stability margin, the least log decrement of the modes up to twice the top
+speed over 3000-12000 rpm; (2) minimise the peak unbalance response at the response nodes
+with the margin held at or above ``--min-log-dec``. Each optimum, and the seed geometry, is
+re-solved with the full model. Prints the tables and writes ``log_decrement.png``,
+``response.png`` and ``rotor_opt.json`` into ``--out`` (default docs/rotor_opt).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fullmodel.rotor_config import load_rotor  # noqa: E402
+from rom.reduced import ReducedBearing  # noqa: E402
+from surrogates.laws import BearingLaws  # noqa: E402
+from surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
+                                  verify)
+from training.design import make_design  # noqa: E402
+from training.runner import run  # noqa: E402
+from training.space import load_space  # noqa: E402
+from training.store import Store  # noqa: E402
+
+SEED = {"clearance_m": 7.0e-5, "preload": 0.44, "L_over_D": 0.4, "pivot_offset": 0.5}  # Table 6.2
+UNITS = {"clearance_m": ("um", 1e6), "preload": ("-", 1.0), "L_over_D": ("-", 1.0),
+         "pivot_offset": ("-", 1.0)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--store", help="training store folder (kept and reused; default a temp dir)")
+    ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--speeds", type=int, default=10, help="analysis speeds over 3000-12000 rpm")
+    ap.add_argument("--min-log-dec", type=float, default=0.15,
+                    help="least margin of the response optimisation")
+    ap.add_argument("--surrogate", choices=["laws", "rbf"], default="laws")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "rotor_opt"))
+    a = ap.parse_args(argv)
+
+    tmp = None if a.store else tempfile.TemporaryDirectory()
+    store = Store(a.store or tmp.name)
+    space = load_space(ROOT / "examples" / "test_rig_geometry_space.toml")
+    t0 = time.perf_counter()
+    run(make_design(space, a.samples, "sobol", seed=0), store, workers=a.workers, progress=False)
+    st = store.status()
+    t_store = time.perf_counter() - t0
+    t = time.perf_counter()
+    rom = (BearingLaws(degree=3) if a.surrogate == "laws"
+           else ReducedBearing("rbf", fields=False)).fit(store)
+    t_fit = time.perf_counter() - t
+    system = load_rotor(ROOT / "examples" / "test_rig_rotor.toml")
+    box = training_box(rom)
+    model = system_model(system, rom.to_casadi(list(COEFFICIENTS)), box,
+                         speeds_rpm=np.linspace(3000.0, 12000.0, a.speeds))
+    print(f"store: {st['ok']} ok, {st['failed']} failed, {t_store:.1f} s ({a.workers} workers); "
+          f"{a.surrogate} fit {t_fit:.2f} s; {model.speeds_rad_s.size} speeds, "
+          f"{model.n_modes} modes per speed, modes of interest up to "
+          f"{model.max_frequency_rad_s:.0f} rad/s")
+
+    studies = {}
+    for name, kw in (("stability", {}), ("response", {"min_log_decrement": a.min_log_dec})):
+        t = time.perf_counter()
+        res = optimise(model, SEED, objective=name, **kw)
+        t_opt = time.perf_counter() - t
+        t = time.perf_counter()
+        ver = verify(model, res.optimum, system.bearing_cases)
+        studies[name] = (res, ver, t_opt, time.perf_counter() - t)
+    ver0 = verify(model, SEED, system.bearing_cases)
+
+    rows = [("design", "start", *[f"opt ({n})" for n in studies])]
+    for k in model.design:
+        u, s = UNITS[k]
+        rows.append((f"{k} [{u}]", f"{SEED[k] * s:.4g}",
+                     *[f"{r.optimum[k] * s:.4g}" for r, *_ in studies.values()]))
+    rows.append(("min log dec, surrogate", f"{ver0.surrogate.min_log_decrement:.4f}",
+                 *[f"{v.surrogate.min_log_decrement:.4f}" for _, v, *_ in studies.values()]))
+    rows.append(("min log dec, full model", f"{ver0.full.min_log_decrement:.4f}",
+                 *[f"{v.full.min_log_decrement:.4f}" for _, v, *_ in studies.values()]))
+    rows.append(("  difference", f"{ver0.log_decrement_error:+.4f}",
+                 *[f"{v.log_decrement_error:+.4f}" for _, v, *_ in studies.values()]))
+    rows.append(("peak response [um], surrogate", f"{ver0.surrogate.peak_response_m * 1e6:.4f}",
+                 *[f"{v.surrogate.peak_response_m * 1e6:.4f}" for _, v, *_ in studies.values()]))
+    rows.append(("peak response [um], full model", f"{ver0.full.peak_response_m * 1e6:.4f}",
+                 *[f"{v.full.peak_response_m * 1e6:.4f}" for _, v, *_ in studies.values()]))
+    rows.append(("  difference", f"{100 * ver0.peak_response_error:+.2f} %",
+                 *[f"{100 * v.peak_response_error:+.2f} %" for _, v, *_ in studies.values()]))
+    w = [max(len(r[j]) for r in rows) for j in range(len(rows[0]))]
+    for r in rows:
+        print("  ".join(c.ljust(w[j]) if j == 0 else c.rjust(w[j]) for j, c in enumerate(r)))
+    for name, (res, ver, t_opt, t_ver) in studies.items():
+        print(f"{name}: IPOPT {res.status}, {res.iterations} iterations, {t_opt:.1f} s; objective "
+              f"{res.start_objective:.4f} -> {res.optimum_objective:.4f}; active bounds: "
+              f"{', '.join(res.active_bounds) or 'none'}; active constraints: "
+              f"{', '.join(res.active_constraints) or 'none'}; full-model check {t_ver:.1f} s")
+    worst = max(np.abs(v.surrogate.min_log_decrement_per_speed
+                       - v.full.min_log_decrement_per_speed).max()
+                for v in [ver0] + [s[1] for s in studies.values()])
+    print(f"largest per-speed log-decrement difference, surrogate vs full model: {worst:.4f}")
+
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    _plots(out, model, ver0, studies)
+    rpm = (model.speeds_rad_s * 30 / math.pi).tolist()
+
+    def ev(v):
+        return {"min_log_decrement_per_speed": v.min_log_decrement_per_speed.tolist(),
+                "min_log_decrement": v.min_log_decrement,
+                "peak_response_per_speed_m": v.amplitude_m.max(axis=1).tolist(),
+                "peak_response_m": v.peak_response_m}
+
+    doc = {"speeds_rpm": rpm, "box": box, "n_samples": st["ok"],
+           "max_frequency_rad_s": model.max_frequency_rad_s,
+           "start": {"design": SEED, "surrogate": ev(ver0.surrogate), "full": ev(ver0.full)},
+           "studies": {n: {"optimum": r.optimum, "objective": [r.start_objective, r.optimum_objective],
+                           "status": r.status, "iterations": r.iterations,
+                           "active_bounds": r.active_bounds,
+                           "active_constraints": r.active_constraints,
+                           "surrogate": ev(v.surrogate), "full": ev(v.full),
+                           "log_decrement_error": v.log_decrement_error,
+                           "peak_response_error": v.peak_response_error}
+                       for n, (r, v, *_) in studies.items()}}
+    (out / "rotor_opt.json").write_text(json.dumps(doc, indent=1))
+    print(f"wrote {out}/log_decrement.png, response.png, rotor_opt.json; "
+          f"total {time.perf_counter() - t0:.0f} s")
+    if tmp is not None:
+        tmp.cleanup()
+    return 0
+
+
+def _plots(out, model, ver0, studies):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rpm = model.speeds_rad_s * 30 / math.pi
+    cases = [("seed geometry", ver0, "k")] + [(f"optimum ({n})", s[1], c)
+                                              for (n, s), c in zip(studies.items(), ("C0", "C3"))]
+    for fname, get, label in (
+            ("log_decrement.png", lambda e: e.min_log_decrement_per_speed,
+             "least log decrement, modes of interest"),
+            ("response.png", lambda e: 1e6 * e.amplitude_m.max(axis=1),
+             "peak unbalance response [um]")):
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for name, v, c in cases:
+            ax.plot(rpm, get(v.surrogate), "-", color=c, label=f"{name}, surrogate")
+            ax.plot(rpm, get(v.full), "o", color=c, mfc="none", label=f"{name}, full model")
+        ax.set_xlabel("speed [rpm]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / fname, dpi=120)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
