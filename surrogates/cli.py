@@ -1,6 +1,6 @@
 """``tpjb laws``: fit the heuristic bearing laws on a training store, print and validate them.
 
-    tpjb laws fit STORE --out LAWS.json [--degree D]
+    tpjb laws fit STORE --out LAWS.json [--degree D] [--flow-degree F]
     tpjb laws show LAWS.json [--json]
     tpjb laws report LAWS.json [--test STORE2] [--measured [CSV]] [--json] [--plot DIR]
     tpjb laws export LAWS.json --out F.casadi [--outputs a,b,..]
@@ -24,6 +24,9 @@ def register(sub) -> None:
     f.add_argument("--out", required=True, help="laws file to write (JSON)")
     f.add_argument("--degree", type=int, default=3,
                    help="total degree of the response-surface laws (default 3)")
+    f.add_argument("--flow-degree", type=int, default=2,
+                   help="total degree of the flow law's pad-draw exponent (default 2; 1 is a "
+                        "power law in the groups)")
     f.set_defaults(run=_fit)
     s = ls.add_parser("show", help="print the laws: formulas, coefficients, range of validity")
     s.add_argument("laws")
@@ -49,9 +52,10 @@ def _fit(args) -> int:
 
     from .laws import BearingLaws
 
-    if not 1 <= args.degree <= 6:
-        raise ConfigError(f"--degree: must be an integer in [1, 6], got {args.degree}")
-    laws = BearingLaws(degree=args.degree).fit(args.store)
+    for name, v in (("--degree", args.degree), ("--flow-degree", args.flow_degree)):
+        if not 1 <= v <= 6:
+            raise ConfigError(f"{name}: must be an integer in [1, 6], got {v}")
+    laws = BearingLaws(degree=args.degree, flow_degree=args.flow_degree).fit(args.store)
     path = laws.save(args.out)
     print(f"fitted {len(laws.outputs_)} laws on {laws.provenance_['n_samples']} samples over "
           f"{', '.join(laws.names_)} (groups {', '.join(laws.features_)}) -> {path}")

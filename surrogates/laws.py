@@ -6,17 +6,20 @@ Two kinds of law, both in dimensionless groups (SI units in and out):
   sumps (seed eqs 1.9, 3.74-3.75, 6.1). Per sump, the orifice delivers what the sump leaks
   to the environment plus what the pads draw from it::
 
-      sqrt(1 - s^2) = s / (e kappa) + lambda,   lambda = a Lambda Pi^b S^c
+      sqrt(1 - s^2) = s / (e kappa) + lambda,   lambda = Lambda exp(D(xi))
       Q = Q0 sqrt(1 - s^2),   p_sump = s^2 p_s
 
   with ``Q0 = n_sumps Cd_o A_o sqrt(2 p_s / rho)`` the ideal orifice flow at the whole supply
   pressure, ``kappa = Cd_o A_o / (Cd_l A_l)`` the orifice-to-leakage ratio of a sump,
   ``Lambda = n_pads omega R L Cb / (2 Q0)`` the pads' Couette draw over Q0, ``Pi = p_s Cb^2 /
   (mu omega R^2)`` the supply over the hydrodynamic pressure and ``S`` the Sommerfeld number.
-  The balance is a quadratic in s, solved in closed form (``flow_ratio``). It reduces to the
-  ideal orifice law Q = Q0 as the sump vents freely (kappa -> 0); a pad draw above the
-  orifice's delivery (lambda >= 1) starves the sump (s = 0, Q = Q0). Coefficients a, b, c, e
-  are fitted; e = 1 is the exact orifice-leakage algebra of one uniform sump.
+  The draw's exponent D is a low-degree polynomial in the logarithms of the groups (and the
+  geometry parameters the data vary; see ``GroupLaw``): degree 1 is the power law
+  ``lambda = a Lambda Pi^b S^c ...``. The balance is a quadratic in s, solved in closed form
+  (``flow_ratio``). It reduces to the ideal orifice law Q = Q0 as the sump vents freely
+  (kappa -> 0) without draw; a pad draw above the orifice's delivery (lambda >= 1) starves the
+  sump (s = 0, Q = Q0). e and D's coefficients are fitted; e = 1 is the exact orifice-leakage
+  algebra of one uniform sump.
 * ``GroupLaw``, a response surface: a dimensionless output (K Cb / W, C Cb omega / W,
   eccentricity, power P Cb / (mu omega^2 R^3 L), h_min / Cb, pad temperature rise rho cp dT
   Cb^2 / (mu omega R^2)) as exp of a polynomial (or the polynomial itself, for cross terms that
@@ -44,7 +47,7 @@ import numpy as np
 
 from fullmodel.errors import ConfigError
 
-FORMAT = "tpjb-laws-1"
+FORMAT = "tpjb-laws-2"
 LN10 = math.log(10.0)
 KELVIN = 273.15
 # Q0 floor [m3/s] in lambda = d / sqrt(Q0^2 + eps^2): finite derivatives at zero supply pressure
@@ -85,76 +88,6 @@ def flow_ratio(kappa, lam, e, ops=NP):
     disc = ops.fmax(1.0 + k * k - lam * lam, k * k)  # the clamp only acts where s = 0
     s = ops.fmax(1.0 - lam * lam, 0.0) / (lam * k + ops.sqrt(disc))
     return ops.sqrt((1.0 - s) * (1.0 + s)), s  # factored: no cancellation as s -> 1
-
-
-class FlowLaw:
-    """Sump-balance flow law (see the module docstring); scikit-learn estimator contract.
-
-    ``fit(G, Y)``: G (n, 4) groups [kappa, Lambda, Pi, S]; Y (n, 2) [Q / Q0, p_sump / p_s].
-    Fitted ``coef_`` = (a, b, c, e) and ``rms_`` (log flow residual).
-    """
-
-    COEFFICIENTS = ("a", "b", "c", "e")
-
-    def __init__(self, sump_weight: float = 1.0):
-        self.sump_weight = sump_weight
-
-    @staticmethod
-    def _lambda(G, coef, ops=NP):
-        a, b, c, _ = coef
-        return a * G[1] * ops.exp(b * ops.log(G[2]) + c * ops.log(G[3]))
-
-    def _model(self, G, coef, ops=NP):
-        q, s = flow_ratio(G[0], self._lambda(G, coef, ops), coef[3], ops)
-        return q, s * s
-
-    def fit(self, G, Y) -> "FlowLaw":
-        from scipy.optimize import least_squares
-
-        G, Y = _check_2d(G, 4, "G"), _check_2d(Y, 2, "Y")
-        if not (np.all(G > 0) and np.all(Y[:, 0] > 0) and np.all(Y[:, 1] >= 0)):
-            raise ConfigError("FlowLaw.fit: groups and flow ratios must be positive, sump "
-                              "pressure ratios >= 0")
-        q, x = Y[:, 0], Y[:, 1]
-        # start: lambda from the observed balance where the sump holds pressure
-        lam = np.sqrt(1.0 - x) - np.sqrt(x) / G[:, 0]
-        ok = (lam > 1e-6) & (x > 1e-6)
-        if ok.sum() >= 4:
-            A = np.column_stack([np.ones(ok.sum()), np.log(G[ok, 2]), np.log(G[ok, 3])])
-            p0 = np.linalg.lstsq(A, np.log(lam[ok] / G[ok, 1]), rcond=None)[0]
-        else:
-            p0 = np.array([0.0, 0.0, 0.0])
-        xs = max(float(np.std(x)), 1e-3) / max(float(np.std(np.log(q))), 1e-6)
-        w = self.sump_weight / xs
-
-        def res(p):
-            qm, xm = self._model(G.T, (math.exp(p[0]), p[1], p[2], math.exp(p[3])))
-            return np.concatenate([np.log(qm / q), w * (xm - x)])
-
-        sol = least_squares(res, np.array([p0[0], p0[1], p0[2], 0.0]), method="lm",
-                            x_scale=1.0, max_nfev=2000)
-        p = sol.x
-        self.coef_ = np.array([math.exp(p[0]), p[1], p[2], math.exp(p[3])])
-        self.rms_ = float(np.sqrt(np.mean(res(p)[:len(q)] ** 2)))
-        return self
-
-    def predict(self, G) -> np.ndarray:
-        """(n, 2): [Q / Q0, p_sump / p_s]."""
-        if not hasattr(self, "coef_"):
-            raise ConfigError("FlowLaw: not fitted")
-        G = _check_2d(G, 4, "G")
-        q, x = self._model(G.T, self.coef_)
-        return np.column_stack([q, x])
-
-    def to_dict(self) -> dict:
-        return {"coef": dict(zip(self.COEFFICIENTS, map(float, self.coef_))), "rms": self.rms_}
-
-    @classmethod
-    def from_dict(cls, d) -> "FlowLaw":
-        law = cls()
-        law.coef_ = np.array([d["coef"][k] for k in cls.COEFFICIENTS])
-        law.rms_ = d["rms"]
-        return law
 
 
 # ---------------------------------------------------------------------------------------------
@@ -235,6 +168,77 @@ class GroupLaw:
         return law
 
 
+class FlowLaw:
+    """Sump-balance flow law (see the module docstring); scikit-learn estimator contract.
+
+    The pads' draw is ``lambda = Lambda exp(P(xi))``, P a polynomial of total degree
+    ``degree`` in the features xi (as ``GroupLaw``): degree 1 is the power law
+    ``a Lambda Pi^b S^c ...`` in the groups, degree 2 adds their curvature.
+
+    ``fit(X, Y)``: X (n, 2 + d) = [kappa, Lambda, z_1 .. z_d] (features z, logarithms where the
+    group is a power); Y (n, 2) = [Q / Q0, p_sump / p_s]. Fitted: ``e_`` (leakage factor),
+    ``draw_`` (the ``GroupLaw`` of lambda / Lambda) and ``rms_`` (log-flow residual).
+    """
+
+    def __init__(self, degree: int = 2, sump_weight: float = 1.0):
+        self.degree, self.sump_weight = degree, sump_weight
+
+    @staticmethod
+    def _model(kappa, Lam, z, e, draw, ops=NP):
+        q, s = flow_ratio(kappa, Lam * draw.expression(z, ops), e, ops)
+        return q, s * s
+
+    def fit(self, X, Y) -> "FlowLaw":
+        from scipy.optimize import least_squares
+
+        X, Y = _check_2d(X, None, "X"), _check_2d(Y, 2, "Y")
+        if X.shape[1] < 3:
+            raise ConfigError("FlowLaw.fit: X needs kappa, Lambda and at least one feature")
+        if not (np.all(X[:, :2] > 0) and np.all(Y[:, 0] > 0) and np.all(Y[:, 1] >= 0)):
+            raise ConfigError("FlowLaw.fit: kappa, Lambda and flow ratios must be positive, sump "
+                              "pressure ratios >= 0")
+        kappa, Lam, Z = X[:, 0], X[:, 1], X[:, 2:]
+        q, x = Y[:, 0], Y[:, 1]
+        draw = GroupLaw(self.degree, "log").fit(Z, np.ones(len(Z)))  # range and monomials
+        V = draw._vandermonde(draw._xi(Z))
+        # start: the draw from the observed balance where the sump holds pressure
+        lam = np.sqrt(1.0 - x) - np.sqrt(x) / kappa
+        ok = (lam > 1e-6) & (x > 1e-6)
+        c0 = np.zeros(V.shape[1])
+        if ok.sum() >= V.shape[1]:
+            c0 = np.linalg.lstsq(V[ok], np.log(lam[ok] / Lam[ok]), rcond=None)[0]
+        w = self.sump_weight * max(float(np.std(np.log(q))), 1e-6) / max(float(np.std(x)), 1e-3)
+        zs = list(Z.T)
+
+        def res(p):
+            draw.coef_ = p[1:]
+            qm, xm = self._model(kappa, Lam, zs, math.exp(p[0]), draw)
+            return np.concatenate([np.log(qm / q), w * (xm - x)])
+
+        sol = least_squares(res, np.concatenate([[0.0], c0]), method="lm", max_nfev=200 * len(c0))
+        draw.coef_ = sol.x[1:]
+        self.e_, self.draw_ = math.exp(sol.x[0]), draw
+        self.rms_ = float(np.sqrt(np.mean(res(sol.x)[:len(q)] ** 2)))
+        return self
+
+    def predict(self, X) -> np.ndarray:
+        """(n, 2): [Q / Q0, p_sump / p_s]."""
+        if not hasattr(self, "draw_"):
+            raise ConfigError("FlowLaw: not fitted")
+        X = _check_2d(X, 2 + len(self.draw_.low_), "X")
+        q, x = self._model(X[:, 0], X[:, 1], list(X[:, 2:].T), self.e_, self.draw_)
+        return np.column_stack([q, x])
+
+    def to_dict(self) -> dict:
+        return {"degree": self.degree, "e": self.e_, "draw": self.draw_.to_dict(), "rms": self.rms_}
+
+    @classmethod
+    def from_dict(cls, d) -> "FlowLaw":
+        law = cls(d["degree"])
+        law.e_, law.draw_, law.rms_ = d["e"], GroupLaw.from_dict(d["draw"]), d["rms"]
+        return law
+
+
 def _check_2d(A, cols, name):
     A = np.atleast_2d(np.asarray(A, float))
     if A.ndim != 2 or (cols is not None and A.shape[1] != cols) or not np.all(np.isfinite(A)):
@@ -308,8 +312,8 @@ class BearingLaws:
     ``predict`` / ``to_casadi`` are the space's parameters, in their units.
     """
 
-    def __init__(self, degree: int = 3):
-        self.degree = degree
+    def __init__(self, degree: int = 3, flow_degree: int = 2):
+        self.degree, self.flow_degree = degree, flow_degree
 
     # -- groups ------------------------------------------------------------------------
     def _values(self, X, ops=NP):
@@ -361,8 +365,8 @@ class BearingLaws:
                 "stiffness": q["W"] / q["Cb"], "damping": q["W"] / (q["Cb"] * q["w"])}[kind]
 
     def _flow_groups(self, q, ops=NP):
-        return [q["kappa"], q["couette"] / ops.sqrt(q["Q0"] ** 2 + FLOW_EPS_M3_S**2), q["Pi"],
-                q["S"]]
+        """kappa and Lambda (the Couette draw over a Q0 kept off zero)."""
+        return [q["kappa"], q["couette"] / ops.sqrt(q["Q0"] ** 2 + FLOW_EPS_M3_S**2)]
 
     # -- fitting -------------------------------------------------------------------------
     def fit(self, store) -> "BearingLaws":
@@ -390,10 +394,10 @@ class BearingLaws:
         out = arr["outputs"]
         self.flow_ = None
         if "supply" in self.constants_ and "supply_flow_m3_s" in out:
-            G = np.column_stack(np.broadcast_arrays(*self._flow_groups(q)))
+            G = np.column_stack(np.broadcast_arrays(*self._flow_groups(q), *Z.T))
             x = np.mean(np.asarray(out["sump_pressure_Pa"], float), axis=1) / q["p"]
             Y = np.column_stack([np.asarray(out["supply_flow_m3_s"]) / q["Q0"], x])
-            self.flow_ = FlowLaw().fit(G, Y)
+            self.flow_ = FlowLaw(self.flow_degree).fit(G, Y)
         self.laws_, self.kinds_ = {}, {}
         for name, (kind, transform) in DIMENSIONLESS.items():
             if name not in out:
@@ -414,7 +418,8 @@ class BearingLaws:
         self.provenance_ = {"store": str(store.path), "n_samples": int(n),
                             "config_hash": recs[0].get("config_hash") if recs else None,
                             "data_provenance": recs[0].get("provenance") if recs else None,
-                            "fitted_with": provenance(), "degree": self.degree}
+                            "fitted_with": provenance(), "degree": self.degree,
+                            "flow_degree": self.flow_degree}
         return self
 
     def _choose_features(self, q) -> list[str]:
@@ -481,11 +486,12 @@ class BearingLaws:
     def _evaluate(self, X, names, ops):
         q = self._values(X, ops)
         out = {}
+        z = self._features(q, ops)
         if self.flow_ is not None and ({"supply_flow_m3_s", "sump_pressure_Pa"} & set(names)):
-            qr, x = self.flow_._model(self._flow_groups(q, ops), self.flow_.coef_, ops)
+            kappa, Lam = self._flow_groups(q, ops)
+            qr, x = self.flow_._model(kappa, Lam, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
-        z = self._features(q, ops)
         for k in names:
             if k in self.laws_:
                 kind = self.kinds_[k]
@@ -530,7 +536,8 @@ class BearingLaws:
     # -- persistence and printing --------------------------------------------------------
     def to_dict(self) -> dict:
         self._check()
-        return {"format": FORMAT, "degree": self.degree, "names": self.names_,
+        return {"format": FORMAT, "degree": self.degree, "flow_degree": self.flow_degree,
+                "names": self.names_,
                 "low": self.low_.tolist(), "high": self.high_.tolist(),
                 "constants": self.constants_, "features": self.features_,
                 "flow": None if self.flow_ is None else self.flow_.to_dict(),
@@ -540,7 +547,7 @@ class BearingLaws:
 
     @classmethod
     def from_dict(cls, d) -> "BearingLaws":
-        law = cls(d["degree"])
+        law = cls(d["degree"], d["flow_degree"])
         law.names_, law.low_, law.high_ = d["names"], np.array(d["low"]), np.array(d["high"])
         law.constants_, law.features_ = d["constants"], d["features"]
         law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
@@ -569,45 +576,51 @@ class BearingLaws:
                   self.range_["parameters"].items()]
         lines.append(f"Constants: R = {c['R']:g} m, Cb = {c['Cb']:g} m, L = {c['L']:g} m, "
                      f"{c['n_pads']} pads (where not a parameter)")
+        feats = self.range_["features"]
+        lines += ["", "Features, each mapped to xi_i = (z_i - mid_i) / half_i in [-1, 1] over the "
+                      "fitted range:"]
+        for i, f in enumerate(self.features_):
+            lo, hi = feats[f]
+            lines.append(f"  z{i + 1} = {f:22s} range {lo:.6g} .. {hi:.6g}")
         if self.flow_ is not None:
-            a, b, cc, e = self.flow_.coef_
             s = c["supply"]
+            fl = self.flow_
             lines += [
                 "", "Supply flow and mean sump pressure (sump balance, exact closed form):",
                 "  Q0     = n_sumps Cd_o A_o sqrt(2 p_s / rho)             ideal orifice (eq 1.9)",
                 "  kappa  = Cd_o A_o / (Cd_l A_l)                          orifice / sump leakage",
                 "  Lambda = n_pads w R L Cb / (2 Q0)                       Couette draw / Q0",
                 "  Pi     = p_s Cb^2 / (mu w R^2),  S = mu N L D / W (R/Cb)^2",
-                f"  lambda = {a:.5g} Lambda Pi^({b:.5g}) S^({cc:.5g})",
-                f"  k      = 1 / ({e:.5g} kappa)",
+                f"  lambda = Lambda exp(D(xi))        pad draw / Q0, D of degree {fl.degree} below",
+                f"  k      = 1 / ({fl.e_:.5g} kappa)",
                 "  s      = max(0, 1 - lambda^2) / (lambda k + sqrt(1 + k^2 - lambda^2))",
                 "  Q      = Q0 sqrt(1 - s^2),   p_sump = s^2 p_s",
                 f"  here n_sumps = {s['n_sumps']}, Cd_o A_o = {s['orifice_CdA']:.5g} m2, "
                 f"Cd_l A_l = {s['leakage_CdA']:.5g} m2, rho = {s['density']:g} kg/m3 "
                 f"(kappa = {s['orifice_CdA'] / s['leakage_CdA']:.4g}); rms log-flow residual "
-                f"{self.flow_.rms_:.2e}",
+                f"{fl.rms_:.2e}",
                 "  limits: kappa -> 0 and lambda -> 0 give the ideal orifice Q = Q0; "
-                "lambda >= 1 starves the sumps (Q = Q0, p_sump = 0)"]
-        lines += ["", "Response-surface laws: y = exp(P(xi)) (log) or P(xi) (linear), "
-                      "xi_i = (z_i - mid_i) / half_i over the fitted range:"]
-        feats = self.range_["features"]
-        for i, f in enumerate(self.features_):
-            lo, hi = feats[f]
-            lines.append(f"  z{i + 1} = {f:22s} range {lo:.6g} .. {hi:.6g}")
+                "lambda >= 1 starves the sumps (Q = Q0, p_sump = 0)",
+                f"  D(xi)  [{len(fl.draw_.coef_)} coefficients]"]
+            lines += self._terms(fl.draw_)
+        lines += ["", "Response-surface laws: y = exp(P(xi)) (log) or P(xi) (linear):"]
         for k, law in self.laws_.items():
             sym = SYMBOLS[self.kinds_[k]].format(name=k)
             lines.append(f"  {sym}  [{law.transform}, degree {law.degree}, "
                          f"{len(law.coef_)} coefficients]")
-            terms = []
-            for p, cf in zip(law.powers_, law.coef_):
-                mono = " ".join(f"xi{j + 1}" + (f"^{e}" if e > 1 else "")
-                                for j, e in enumerate(p) if e) or "1"
-                terms.append(f"{cf:+.5e} {mono}")
-            for j in range(0, len(terms), 4):
-                lines.append("      " + "   ".join(terms[j:j + 4]))
+            lines += self._terms(law)
         lines.append("  (mu, rho, cp at the supply temperature Ts; w = speed in rad/s, "
                      "N = speed in rev/s, W = load magnitude)")
         return "\n".join(lines)
+
+    @staticmethod
+    def _terms(law) -> list[str]:
+        terms = []
+        for p, cf in zip(law.powers_, law.coef_):
+            mono = " ".join(f"xi{j + 1}" + (f"^{e}" if e > 1 else "")
+                            for j, e in enumerate(p) if e) or "1"
+            terms.append(f"{cf:+.5e} {mono}")
+        return ["      " + "   ".join(terms[j:j + 4]) for j in range(0, len(terms), 4)]
 
 
 def load(path) -> BearingLaws:

@@ -83,18 +83,22 @@ def test_flow_ratio_solves_the_sump_balance_and_has_its_limits():
     np.testing.assert_array_equal(q, 1.0)
 
 
-def test_flow_law_recovers_known_coefficients():
+@pytest.mark.parametrize("degree", [1, 2])
+def test_flow_law_recovers_known_coefficients(degree):
     rng = np.random.default_rng(1)
-    n = 200
-    G = np.column_stack([np.full(n, 0.42), np.exp(rng.uniform(-2.0, 1.8, n)), np.exp(rng.uniform(-2, 1.5, n)),
-                         np.exp(rng.uniform(-0.6, 2.4, n))])
-    true = np.array([0.27, 0.21, 0.07, 0.81])
-    truth = FlowLaw()
-    truth.coef_ = true
-    Y = truth.predict(G)
+    n = 300
+    Z = rng.uniform(-2.0, 2.0, (n, 2))
+    X = np.column_stack([np.full(n, 0.42), np.exp(rng.uniform(-2.0, 1.8, n)), Z])
+    truth = FlowLaw(degree)
+    truth.draw_ = GroupLaw(degree, "log").fit(Z, np.ones(n))
+    truth.draw_.coef_ = rng.normal(scale=0.3, size=len(truth.draw_.powers_))
+    truth.draw_.coef_[0] = -1.2
+    truth.e_ = 0.81
+    Y = truth.predict(X)
     assert (Y[:, 1] == 0).any() and (Y[:, 1] > 0).any()  # both regimes in the data
-    fitted = FlowLaw().fit(G, Y)
-    np.testing.assert_allclose(fitted.coef_, true, rtol=1e-6)
+    fitted = FlowLaw(degree).fit(X, Y)
+    assert fitted.e_ == pytest.approx(0.81, rel=1e-6)
+    np.testing.assert_allclose(fitted.draw_.coef_, truth.draw_.coef_, atol=1e-6)
 
 
 def test_group_law_recovers_a_known_polynomial():

@@ -100,9 +100,12 @@ def _run_in_background(tmp_path, seed):
     path = design.save(tmp_path / "d.json")
     store = Store(tmp_path / "st")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    # SIGINT at its default disposition, as on a terminal: a shell starting the test suite in
+    # the background (`cmd &`) passes SIGINT on as ignored, and Python then never sees Ctrl-C
     proc = subprocess.Popen([sys.executable, "-m", "fullmodel.cli", "train", "run", str(path),
                              "--out", str(store.path), "--workers", "2"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while len(store.indices()) < 6 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)

@@ -13,8 +13,6 @@ from __future__ import annotations
 import json
 import sys
 
-from .components import Q_SCALE
-
 
 def register(sub) -> None:
     pn = sub.add_parser("network", help="lube-oil supply network: solve, simulate, optimise")
@@ -48,7 +46,7 @@ def _solve(args) -> int:
     for r in results:
         v = r.values
         print(f"case {r.case!r}: {r.iterations} Newton iterations, max scaled residual "
-              f"{r.max_residual:.1e}; pump flow {v['total.pump_flow_m3_s'] / Q_SCALE:.2f} l/min, "
+              f"{r.max_residual:.1e}; pump flow {v['total.pump_flow_m3_s'] * 6e4:.2f} l/min, "
               f"pump power {v['total.pump_power_W'] / 1e3:.2f} kW")
         for n in net.nodes:
             print(f"  node {n.name:16s} {v[n.name + '.pressure_Pa'] / 1e5:9.4f} bar g "
