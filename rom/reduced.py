@@ -207,21 +207,10 @@ class ReducedBearing:
 
     def inputs(self, points) -> np.ndarray:
         """(n, d) inputs in the order of ``names_`` from an array or a dict of arrays."""
+        from training.space import points_array
+
         self._check()
-        if isinstance(points, dict):
-            missing = [k for k in self.names_ if k not in points]
-            if missing:
-                raise ConfigError(f"rom.predict: missing parameter(s) {missing} (model inputs: "
-                                  f"{', '.join(self.names_)})")
-            X = np.column_stack([np.atleast_1d(np.asarray(points[k], float)) for k in self.names_])
-        else:
-            X = np.atleast_2d(np.asarray(points, float))
-        if X.ndim != 2 or X.shape[1] != len(self.names_):
-            raise ConfigError(f"rom.predict: points must have {len(self.names_)} columns "
-                              f"({', '.join(self.names_)}), got shape {X.shape}")
-        if not np.all(np.isfinite(X)):
-            raise ConfigError("rom.predict: points must be finite")
-        return X
+        return points_array(points, self.names_, "rom.predict")
 
     def out_of_domain(self, X) -> np.ndarray:
         span = self.high_ - self.low_

@@ -465,18 +465,14 @@ class BearingLaws:
         return flow + list(self.laws_)
 
     def inputs(self, points) -> np.ndarray:
+        from training.space import points_array
+
         self._check()
-        if isinstance(points, dict):
-            missing = [k for k in self.names_ if k not in points]
-            if missing:
-                raise ConfigError(f"laws.predict: missing parameter(s) {missing} (law inputs: "
-                                  f"{', '.join(self.names_)})")
-            X = np.column_stack([np.atleast_1d(np.asarray(points[k], float)) for k in self.names_])
-        else:
-            X = np.atleast_2d(np.asarray(points, float))
-        if X.ndim != 2 or X.shape[1] != len(self.names_) or not np.all(np.isfinite(X)):
-            raise ConfigError(f"laws.predict: points must be finite with {len(self.names_)} "
-                              f"columns ({', '.join(self.names_)}), got shape {X.shape}")
+        X = points_array(points, self.names_, "laws.predict")
+        for k in ("speed_rpm", "load_N", "clearance_m", "L_over_D"):  # they enter as logarithms
+            if k in self.names_ and not np.all(X[:, self.names_.index(k)] > 0):
+                raise ConfigError(f"laws.predict: {k} must be > 0, got "
+                                  f"{X[:, self.names_.index(k)].min():g}")
         return X
 
     def out_of_domain(self, X) -> np.ndarray:

@@ -236,6 +236,9 @@ def test_bad_input_is_one_line_exit_2(step1, tmp_path, capsys):
         laws.to_casadi(["nope"])
     with pytest.raises(ConfigError, match="missing parameter"):
         laws.predict({"speed_rpm": 3000.0})
+    with pytest.raises(ConfigError, match="speed_rpm must be > 0"):
+        laws.predict({"speed_rpm": 0.0, "load_N": 981.0, "supply_pressure_Pa": 5e5,
+                      "supply_temperature_C": 50.0})
 
 
 def test_laws_as_bearings_of_the_lube_oil_network():

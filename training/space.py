@@ -203,3 +203,19 @@ def make_space(data: dict, root: Path = Path(".")) -> Space:
     for u in (0.0, 1.0):
         make_case(space.case_dict({p.name: float(p.from_unit(np.array(u))) for p in params}))
     return space
+
+
+def points_array(points, names: list[str], what: str) -> np.ndarray:
+    """(n, d) array of operating points in the order of ``names`` from an (n, d) array or a
+    dict of arrays keyed by parameter name; ConfigError (naming ``what``) otherwise."""
+    if isinstance(points, dict):
+        missing = [k for k in names if k not in points]
+        if missing:
+            raise ConfigError(f"{what}: missing parameter(s) {missing} (inputs: {', '.join(names)})")
+        X = np.column_stack([np.atleast_1d(np.asarray(points[k], float)) for k in names])
+    else:
+        X = np.atleast_2d(np.asarray(points, float))
+    if X.ndim != 2 or X.shape[1] != len(names) or not np.all(np.isfinite(X)):
+        raise ConfigError(f"{what}: points must be finite with {len(names)} columns "
+                          f"({', '.join(names)}), got shape {X.shape}")
+    return X

@@ -255,13 +255,20 @@ class CheckValve(Element):
                    t.num("opening_band_Pa", 5e4, 0.0), t.num("Cd", 0.61, 0.0, 1.0, True),
                    t.num("leak_fraction", 1e-6, 0.0, 1.0))
 
+    def _opening(self, s):
+        return clamp01((s.dp - self.cracking_pressure_Pa) / self.opening_band_Pa)
+
     def residuals(self, s):
-        x = clamp01((s.dp - self.cracking_pressure_Pa) / self.opening_band_Pa)
-        A = circle_area(self.diameter_m) * (self.leak_fraction + (1 - self.leak_fraction) * x)
-        return [(s.q[0] - orifice_flow(self.Cd * A, s.dp, s.rho)) / Q_SCALE]
+        return [_valve_residual(self, s, self._opening(s))]
 
     def outputs(self, s):
-        return {"opening": clamp01((s.dp - self.cracking_pressure_Pa) / self.opening_band_Pa)}
+        return {"opening": self._opening(s)}
+
+
+def _valve_residual(v, s, opening):
+    """Orifice law through a valve's open area (a closed valve keeps ``leak_fraction``)."""
+    A = circle_area(v.diameter_m) * (v.leak_fraction + (1 - v.leak_fraction) * opening)
+    return (s.q[0] - orifice_flow(v.Cd * A, s.dp, s.rho)) / Q_SCALE
 
 
 @dataclass
@@ -289,8 +296,7 @@ class ReliefValve(Element):
         return clamp01((s.dp - s.par["set_pressure_Pa"]) / self.opening_band_Pa)
 
     def residuals(self, s):
-        A = circle_area(self.diameter_m) * (self.leak_fraction + (1 - self.leak_fraction) * self._opening(s))
-        return [(s.q[0] - orifice_flow(self.Cd * A, s.dp, s.rho)) / Q_SCALE]
+        return [_valve_residual(self, s, self._opening(s))]
 
     def outputs(self, s):
         return {"opening": self._opening(s)}
