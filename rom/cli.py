@@ -61,8 +61,14 @@ def _report(args) -> int:
     from .reduced import load
     from .report import format_report, held_out, plot_report
 
+    from fullmodel.errors import ConfigError
+
     model = load(args.model)
-    arrays = Store(args.test).to_arrays()
+    test = Store(args.test)
+    if test.design().space.base_hash() != model.space_.base_hash():
+        raise ConfigError(f"--test: the store {args.test} was run on another bearing case than "
+                          "the model was fitted on")
+    arrays = test.to_arrays()
     rep = held_out(model, arrays)
     public = {k: v for k, v in rep.items() if not k.startswith("_")}
     print(json.dumps(public, indent=2) if args.json else format_report(rep))

@@ -81,7 +81,13 @@ def _report(args) -> int:
     if args.test is None and args.measured is None:
         raise ConfigError("laws report: give --test STORE and/or --measured [CSV]")
     laws = load(args.laws)
-    arrays = Store(args.test).to_arrays() if args.test else None
+    arrays = None
+    if args.test:
+        test = Store(args.test)
+        if test.design().space.base_hash() != laws.base_hash_:
+            raise ConfigError(f"--test: the store {args.test} was run on another bearing case "
+                              "than the laws were fitted on")
+        arrays = test.to_arrays()
     h = held_out(laws, arrays) if arrays is not None else None
     m = measured(laws, read_rows(args.measured or default_data())) \
         if args.measured is not None else None

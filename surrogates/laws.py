@@ -387,6 +387,7 @@ class BearingLaws:
         self.low_ = np.array([p.low for p in space.parameters])
         self.high_ = np.array([p.high for p in space.parameters])
         self.constants_ = _base_constants(space)
+        self.base_hash_ = space.base_hash()
         X = arr["inputs"]
         q = self._values(list(X.T))
         self.features_ = self._choose_features(q)
@@ -539,7 +540,7 @@ class BearingLaws:
                 "flow": None if self.flow_ is None else self.flow_.to_dict(),
                 "laws": {k: {"kind": self.kinds_[k], **law.to_dict()}
                          for k, law in self.laws_.items()},
-                "range": self.range_, "provenance": self.provenance_}
+                "range": self.range_, "provenance": self.provenance_, "base_hash": self.base_hash_}
 
     @classmethod
     def from_dict(cls, d) -> "BearingLaws":
@@ -549,7 +550,7 @@ class BearingLaws:
         law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
         law.laws_ = {k: GroupLaw.from_dict(v) for k, v in d["laws"].items()}
         law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}
-        law.range_, law.provenance_ = d["range"], d["provenance"]
+        law.range_, law.provenance_, law.base_hash_ = d["range"], d["provenance"], d["base_hash"]
         return law
 
     def save(self, path) -> Path:

@@ -221,8 +221,12 @@ def test_json_round_trip_and_cli(step1, tmp_path, capsys):
     assert ca.Function.load(str(tmp_path / "f.casadi")).name_out() == ["supply_flow_m3_s"]
 
 
-def test_bad_input_is_one_line_exit_2(step1, tmp_path, capsys):
+def test_bad_input_is_one_line_exit_2(step1, rig, tmp_path, capsys):
     laws, train, _ = step1
+    path = laws.save(tmp_path / "step1.json")
+    # a test store of another bearing, even over the same parameter names, is refused
+    assert main(["laws", "report", str(path), "--test", str(rig[2].path)]) == 2
+    assert "another bearing case" in capsys.readouterr().err
     assert main(["laws", "fit", str(train.path), "--out", str(tmp_path / "x.json"),
                  "--degree", "9"]) == 2
     assert "--degree" in capsys.readouterr().err

@@ -109,6 +109,14 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
                  "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["out_of_domain"] is False
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=fast", "load_N=2500"]) == 2
+    # a test store of another bearing over the same parameters is refused
+    other = make_space({**SPACE, "base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4},
+                                                   bearing={"preload": 0.3})})
+    st = Store(tmp_path / "other")
+    run(make_design(other, 4, "sobol", seed=0), st, workers=1, progress=False)
+    capsys.readouterr()
+    assert main(["rom", "report", str(model), "--test", str(st.path)]) == 2
+    assert "another bearing case" in capsys.readouterr().err
 
 
 def test_distance_indicator_is_zero_on_the_data_and_grows_away(stores, gp):

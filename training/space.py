@@ -100,6 +100,13 @@ class Space:
         """SHA-256 of the canonical JSON of the space: the config hash of its datasets."""
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
+    def base_hash(self) -> str:
+        """SHA-256 of the base case and fixed values alone: two spaces with the same base hash
+        describe the same bearing, whatever their parameter boxes (a test store may span
+        another box than the training store, never another bearing)."""
+        return hashlib.sha256(json.dumps({"base": self.base, "fixed": self.fixed},
+                                         sort_keys=True).encode()).hexdigest()
+
     def case_dict(self, values: dict) -> dict:
         """The base case with the fixed and the given parameter values applied (a Sommerfeld
         number last: it sets the load from the speed, viscosity and geometry so applied)."""
