@@ -6,9 +6,9 @@ The plant is ``M q'' + (C_r + Omega G) q' + K_r q = f`` (``fullmodel.rotor``: co
 matrices, SI units, node coordinates x, y, theta_x, theta_y) with each bearing adding its
 2 x 2 stiffness K [N/m] and damping C [N s/m] at its journal node (``dF = -K dq - C dq/dt``).
 K and C come from a ``casadi.Function`` surrogate (``BearingLaws.to_casadi``,
-``ReducedBearing.to_casadi``), with one named scalar input per parameter in its unit (``speed_rpm`` [rpm] plus the geometry:
-``clearance_m`` [m], ``preload`` [-], ``L_over_D`` [-], ``pivot_offset`` [-], ...) and the
-named outputs ``Kxx_N_m`` ... ``Cyy_N_s_m``. The design variables are some of those inputs,
+``ReducedBearing.to_casadi``), with one named scalar input per parameter in its unit
+(``speed_rpm`` [rpm] plus the geometry: ``clearance_m`` [m], ``preload`` [-], ``L_over_D``
+[-], ``pivot_offset`` [-], ...) and the named outputs ``Kxx_N_m`` ... ``Cyy_N_s_m``. The design variables are some of those inputs,
 bounded by the surrogate's training box; the speed is each analysis speed; every other input
 (a bearing's load) is held per bearing.
 
