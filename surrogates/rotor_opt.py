@@ -8,9 +8,9 @@ matrices, SI units, node coordinates x, y, theta_x, theta_y) with each bearing a
 K and C come from a ``casadi.Function`` surrogate (``BearingLaws.to_casadi``,
 ``ReducedBearing.to_casadi``), with one named scalar input per parameter in its unit
 (``speed_rpm`` [rpm] plus the geometry: ``clearance_m`` [m], ``preload`` [-], ``L_over_D``
-[-], ``pivot_offset`` [-], ...) and the named outputs ``Kxx_N_m`` ... ``Cyy_N_s_m``. The design variables are some of those inputs,
-bounded by the surrogate's training box; the speed is each analysis speed; every other input
-(a bearing's load) is held per bearing.
+[-], ``pivot_offset`` [-], ...) and the named outputs ``Kxx_N_m`` ... ``Cyy_N_s_m``. The
+design variables are some of those inputs, bounded by the surrogate's training box; the
+speed is each analysis speed; every other input (a bearing's load) is held per bearing.
 
 * **Stability margin.** The damped modes at each speed are the eigenvalues lambda of
   ``A = [[0, I], [-M^-1 K, -M^-1 C]]``, with log decrement
