@@ -157,3 +157,29 @@ def test_sump_pressure_step_follows_the_linearised_analytic_response():
     assert np.abs(tr.sump_pressure_Pa - analytic).max() < 1e-2 * step  # 1.8e-3 measured
     # time constant check: halfway through the slowest mode the analytic and simulated agree
     assert np.abs(tr.sump_pressure_Pa[-1] - s_inf).max() < 1e-2 * step
+
+
+def _step1_at(p_MPa, mesh):
+    d = copy.deepcopy(STEP1_CASE)
+    d["operating"].update(speed_rpm=600.0 * 30.0 / np.pi, load_N=[0.0, -600.0], temperature_C=50.0)
+    d["supply"]["supply_pressure_Pa"] = p_MPa * 1e6
+    d["solver"] = {"n_theta": mesh[0], "n_z": mesh[1]}
+    return solve_static(make_case(d))
+
+
+def test_flooded_stiffness_and_the_flow_are_mesh_converged():
+    """Step-1 bearing at 600 rad/s, 600 N: with flooded sumps (0.5 MPa) K at the default mesh
+    is within 0.5 % of a 4x finer mesh; the supply flow is mesh-independent even starved."""
+    coarse, fine = _step1_at(0.5, (30, 12)), _step1_at(0.5, (120, 48))
+    K0, K1 = np.array(coarse.stiffness_N_m), np.array(fine.stiffness_N_m)
+    assert abs(K0[0, 0] / K1[0, 0] - 1) < 5e-3 and abs(K0[1, 1] / K1[1, 1] - 1) < 5e-3
+    s0, s1 = _step1_at(0.2, (30, 12)), _step1_at(0.2, (120, 48))
+    assert abs(s0.supply_flow_m3_s / s1.supply_flow_m3_s - 1) < 1e-3
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: K of a starved pad converges at first order "
+                   "in the mesh (the reformation front moves cell by cell): Kxx 5.73e7 at 30x12, "
+                   "6.46e7 at 60x24, 6.78e7 at 120x48 at 0.2 MPa; see the issue-7 note")
+def test_starved_stiffness_is_mesh_converged():
+    coarse, fine = _step1_at(0.2, (30, 12)), _step1_at(0.2, (120, 48))
+    assert abs(coarse.stiffness_N_m[0][0] / fine.stiffness_N_m[0][0] - 1) < 0.05
