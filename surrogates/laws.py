@@ -29,7 +29,7 @@ Two kinds of law, both in dimensionless groups (SI units in and out):
 ``BearingLaws.fit(store)`` fits every law a training store supports and carries the groups'
 definitions, the base case's constants, the fitted range and the provenance. ``predict``
 is vectorised numpy; ``to_casadi`` gives the same map as a ``casadi.Function`` with named
-inputs and outputs (one expression, written once for both backends through ``_Ops``).
+inputs and outputs (one expression, written once for both backends through ``oil.Ops``).
 Viscosity is the lubricant's law at the supply temperature; mu, rho and cp at the supply
 temperature enter the groups. Files are JSON, readable and spreadsheet-friendly.
 """
@@ -47,31 +47,15 @@ import numpy as np
 
 from fullmodel.errors import ConfigError
 
+from .oil import NP, Oil, Ops
+
 FORMAT = "tpjb-laws-2"
-LN10 = math.log(10.0)
-KELVIN = 273.15
 # Q0 floor [m3/s] in lambda = d / sqrt(Q0^2 + eps^2): finite derivatives at zero supply pressure
 FLOW_EPS_M3_S = 1e-12
-GEOMETRY = ("clearance_m", "preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads")
 OPERATING = ("speed_rpm", "load_N", "supply_pressure_Pa", "supply_temperature_C")
 
 
 # ---------------------------------------------------------------------------------------------
-class _Ops:
-    """The few functions the laws need, from numpy or casadi: one expression for both."""
-
-    def __init__(self, casadi: bool = False):
-        if casadi:
-            import casadi as ca
-
-            self.log, self.exp, self.sqrt, self.fmax = ca.log, ca.exp, ca.sqrt, ca.fmax
-        else:
-            self.log, self.exp, self.sqrt, self.fmax = np.log, np.exp, np.sqrt, np.maximum
-
-
-NP = _Ops()
-
-
 def smooth_sqrt(x, delta, ops=NP):
     """Odd, smooth sqrt: x / (x^2 + delta^2)^(1/4) (sign(x) sqrt|x| for |x| >> delta)."""
     return x / ops.sqrt(ops.sqrt(x * x + delta * delta))
@@ -269,16 +253,12 @@ def _base_constants(space) -> dict:
     from fullmodel.config import make_case
 
     case = make_case(space.case_dict({}))
-    g, lub, op = case.geometry, case.lubricant, case.operating
+    g, op = case.geometry, case.operating
     thermal = case.physics.physics != "isothermal"
     c = {"R": g.radius_m, "Cb": g.clearance_m, "L": g.length_m, "n_pads": g.n_pads,
-         "preload": 1.0 - g.clearance_m / g.pads[0].pad_clearance_m,
          "speed_rpm": op.speed_rpm, "load_N": float(np.hypot(*op.load_N)),
          "supply_temperature_C": case.physics.supply_temperature_C if thermal else op.temperature_C,
-         "thermal": thermal,
-         "lubricant": {"law": lub.law, "rho15": lub.density15_kg_m3, "alpha": lub.expansion_1_K,
-                       "A": lub.walther_A, "B": lub.walther_B, "mu0": lub.mu0_Pa_s,
-                       "beta": lub.beta_1_K, "T0": lub.T0_C}}
+         "thermal": thermal, "lubricant": Oil.from_lubricant(case.lubricant).to_dict()}
     if case.supply is not None:
         s = case.supply
         c["supply"] = {"n_sumps": g.n_pads, "orifice_CdA": s.orifice_CdA,
@@ -286,21 +266,6 @@ def _base_constants(space) -> dict:
                        "smoothing_Pa": s.smoothing_Pa}
         c["supply_pressure_Pa"] = s.supply_pressure_Pa
     return c
-
-
-def viscosity(lub: dict, T_C, ops=NP):
-    """Dynamic viscosity [Pa s] of ``fullmodel.lubricant.Lubricant`` (its three laws), as one
-    expression for numpy and casadi."""
-    rho = lub["rho15"] * (1.0 - lub["alpha"] * (T_C - 15.0))
-    if lub["law"] == "walther":
-        loglog = lub["A"] - lub["B"] * ops.log(T_C + KELVIN) / LN10
-        return (ops.exp(LN10 * ops.exp(LN10 * loglog)) - 0.7) * 1e-6 * rho
-    return lub["mu0"] * ops.exp(-lub["beta"] * (T_C - lub["T0"]))
-
-
-def specific_heat(lub: dict, T_C):
-    """Cragoe specific heat [J/(kg K)] as in ``fullmodel.lubricant``."""
-    return (1684.0 + 3.39 * T_C) / math.sqrt(lub["rho15"] / 1000.0)
 
 
 class BearingLaws:
@@ -319,19 +284,19 @@ class BearingLaws:
     def _values(self, X, ops=NP):
         """Physical quantities (SI) at the inputs X (list of arrays or SX, names_ order)."""
         c = self.constants_
-        v = {k: c[k] for k in OPERATING + ("n_pads", "preload") if k in c}
+        v = {k: c[k] for k in OPERATING + ("n_pads",) if k in c}
         v.update(dict(zip(self.names_, X)))
         R = c["R"]
         Cb = v.get("clearance_m", c["Cb"])
         L = v["L_over_D"] * 2 * R if "L_over_D" in v else c["L"]
         T = v["supply_temperature_C"]
-        mu = viscosity(c["lubricant"], T, ops)
-        lub = c["lubricant"]
-        rho = lub["rho15"] * (1.0 - lub["alpha"] * (T - 15.0))
+        oil = self.oil_
+        mu = oil.viscosity(T, ops)
         w = v["speed_rpm"] * math.pi / 30.0
         W = v["load_N"]
         S = mu * (w / (2 * math.pi)) * L * 2 * R / W * (R / Cb) ** 2
-        out = {"R": R, "Cb": Cb, "L": L, "T": T, "mu": mu, "rho": rho, "cp": specific_heat(lub, T),
+        out = {"R": R, "Cb": Cb, "L": L, "T": T, "mu": mu, "rho": oil.density(T),
+               "cp": oil.specific_heat(T),
                "w": w, "W": W, "S": S, "n_pads": v["n_pads"], "v": v}
         if "supply" in c:
             sup = c["supply"]
@@ -345,9 +310,9 @@ class BearingLaws:
                        Pi=p_pos * Cb**2 / (mu * w * R**2))
         return out
 
-    def _features(self, q, ops=NP):
+    def _features(self, q, ops=NP, features=None):
         """Feature list: ln S, then ln(speed), ln Pi, supply temperature and the geometry
-        parameters, each where the fit kept it (``features_``)."""
+        parameters, each where the fit kept it (``features_``, or the names given)."""
         v = q["v"]
         table = {"ln_S": lambda: ops.log(q["S"]), "ln_speed": lambda: ops.log(q["w"]),
                  "ln_Pi": lambda: ops.log(q["Pi"]),
@@ -355,7 +320,7 @@ class BearingLaws:
                  "ln_clearance_ratio": lambda: ops.log(q["Cb"] / q["R"])}
         for k in ("preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads"):
             table[k] = (lambda k=k: v[k])
-        return [table[f]() for f in self.features_]
+        return [table[f]() for f in (self.features_ if features is None else features)]
 
     def _scale(self, kind, q):
         """Dimensional value of a dimensionless output = scale * law (+ Ts for temperatures)."""
@@ -387,6 +352,7 @@ class BearingLaws:
         self.low_ = np.array([p.low for p in space.parameters])
         self.high_ = np.array([p.high for p in space.parameters])
         self.constants_ = _base_constants(space)
+        self.oil_ = Oil(**self.constants_["lubricant"])
         self.base_hash_ = space.base_hash()
         X = arr["inputs"]
         q = self._values(list(X.T))
@@ -424,9 +390,9 @@ class BearingLaws:
         return self
 
     def _choose_features(self, q) -> list[str]:
-        """ln S always; every other group that varies and is not (nearly) a function of the
-        features already kept (|correlation| > 0.999 with their span), so the polynomial
-        basis stays well posed."""
+        """ln S always; every other group that varies and is not (nearly) an affine function
+        of the features already kept (least-squares residual below 1e-3 of its spread), so
+        the polynomial basis stays well posed."""
         names = set(self.names_)
         cands = ["ln_S"]
         if "speed_rpm" in names:
@@ -440,9 +406,7 @@ class BearingLaws:
         cands += [k for k in ("preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads")
                   if k in names]
         keep, cols = [], []
-        self.features_ = cands
-        allz = self._features(q)
-        for f, z in zip(cands, allz):
+        for f, z in zip(cands, self._features(q, features=cands)):
             z = np.asarray(z, float)
             if np.ptp(z) <= 1e-12 * max(1.0, np.abs(z).max()):
                 continue
@@ -525,7 +489,7 @@ class BearingLaws:
         self._check()
         names = self._output_names(outputs)
         xs = [ca.SX.sym(k) for k in self.names_]
-        out = self._evaluate(xs, names, _Ops(casadi=True))
+        out = self._evaluate(xs, names, Ops(casadi=True))
         # cse: the laws share their groups and monomials; evaluate each once
         return ca.Function(name, xs, [ca.SX(out[k]) for k in names], self.names_, names,
                            {"cse": True})
@@ -547,6 +511,7 @@ class BearingLaws:
         law = cls(d["degree"], d["flow_degree"])
         law.names_, law.low_, law.high_ = d["names"], np.array(d["low"]), np.array(d["high"])
         law.constants_, law.features_ = d["constants"], d["features"]
+        law.oil_ = Oil(**law.constants_["lubricant"])
         law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
         law.laws_ = {k: GroupLaw.from_dict(v) for k, v in d["laws"].items()}
         law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}

@@ -13,9 +13,9 @@ from fullmodel.cli import main
 from fullmodel.errors import ConfigError
 from fullmodel.lubricant import Lubricant
 from fullmodel.validation import STEP1_CASE, default_data, read_rows
-from surrogates.laws import (BearingLaws, FlowLaw, GroupLaw, flow_ratio, load, monomials,
-                             viscosity)
+from surrogates.laws import BearingLaws, FlowLaw, GroupLaw, flow_ratio, load, monomials
 from surrogates.laws_report import held_out, measured
+from surrogates.oil import Oil
 from training.design import make_design
 from training.runner import run
 from training.space import make_space
@@ -114,11 +114,12 @@ def test_group_law_recovers_a_known_polynomial():
 
 @pytest.mark.parametrize("lub", [Lubricant.from_grade("ISO VG32"), Lubricant.from_grade("VG68"),
                                  Lubricant.exponential(0.03, 0.03, 40.0)])
-def test_law_viscosity_is_the_lubricant_law(lub):
-    d = {"law": lub.law, "rho15": lub.density15_kg_m3, "alpha": lub.expansion_1_K, "A": lub.walther_A,
-         "B": lub.walther_B, "mu0": lub.mu0_Pa_s, "beta": lub.beta_1_K, "T0": lub.T0_C}
+def test_law_oil_properties_are_the_lubricant_laws(lub):
+    oil = Oil.from_lubricant(lub)
     T = np.linspace(20.0, 120.0, 11)
-    np.testing.assert_allclose(viscosity(d, T), lub.viscosity(T), rtol=1e-12)
+    np.testing.assert_allclose(oil.viscosity(T), lub.viscosity(T), rtol=1e-12)
+    np.testing.assert_allclose(oil.density(T), lub.density(T), rtol=1e-12)
+    np.testing.assert_allclose(oil.specific_heat(T), lub.specific_heat(T), rtol=1e-12)
 
 
 # -- against the full model and the measurements ----------------------------------------------
