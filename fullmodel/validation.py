@@ -41,6 +41,7 @@ STEP1_CASE = {
     "rotor_fraction": {"mass_kg": 100.0, "polar_inertia_kg_m2": 4.0,
                        "transverse_inertia_kg_m2": 420.0},
 }
+STEP1_LOAD_N = float(np.hypot(*STEP1_CASE["operating"]["load_N"]))  # the rotor fraction's weight
 TABLE_7_2 = {"duct_diameter_m": 1.25 * 0.0254, "beta": 0.121, "A0_m2": 5.0265e-5, "Cd": 0.6689,
              "density_kg_m3": 880.0, "n_orifices": 4}
 
@@ -223,6 +224,18 @@ def format_report(v: dict) -> str:
     return "\n".join(lines)
 
 
+def temperature_groups(rows: list[dict]) -> list[tuple[list[dict], float, float]]:
+    """The rows at the design (~50 C) and the high (~65 C) supply temperature, as in seed
+    Figs 7.11-7.12: (rows, mean temperature [K], mean speed [rad/s]) per non-empty group."""
+    out = []
+    for hot in (False, True):
+        sel = [o for o in rows if (o["temperature_K"] >= 330.0) == hot]
+        if sel:
+            out.append((sel, float(np.mean([o["temperature_K"] for o in sel])),
+                        float(np.mean([o["speed_rad_s"] for o in sel]))))
+    return out
+
+
 def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
     """Flow vs supply pressure at the design (~50 C) and high (~65 C) temperature, like seed
     Figs 7.11-7.12: measured points, the full model along a pressure sweep, both formulas."""
@@ -231,14 +244,9 @@ def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = v["rows"]
-    temps = np.array([o["temperature_K"] for o in rows])
-    groups = [g for g in (temps < 330.0, temps >= 330.0) if g.any()]
+    groups = temperature_groups(v["rows"])
     fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-    for ax, g in zip(axes[0], groups):
-        sel = [o for o, k in zip(rows, g) if k]
-        T = float(np.mean([o["temperature_K"] for o in sel]))
-        w = float(np.mean([o["speed_rad_s"] for o in sel]))
+    for ax, (sel, T, w) in zip(axes[0], groups):
         p = np.linspace(0.1, 1.2, n_sweep)
         cal = v.get("calibration")
         supply = None if cal is None else {cal["parameter"]: cal["value"]}

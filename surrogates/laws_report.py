@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 
 from fullmodel.errors import ConfigError
+from fullmodel.validation import STEP1_LOAD_N, lumped_flows, temperature_groups, validate_flow_rates
 from rom.report import CROSS, summary
 
 from .laws import BearingLaws
 
 TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
                                        (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
-FLOW_ROW_LOAD_N = 981.0  # the 100 kg rotor fraction of the Step-1 rig (validation.STEP1_CASE)
 
 
 def _errors(name, pred, X, names, truth) -> np.ndarray:
@@ -59,15 +59,13 @@ def held_out(laws: BearingLaws, arrays: dict) -> dict:
 def measured(laws: BearingLaws, rows, validation: dict | None = None) -> dict:
     """Supply-flow law at the measured rows (load: the rig's 981 N) against the measurement,
     the full model (``fullmodel.validation.validate_flow_rates``) and the two lumped formulas."""
-    from fullmodel.validation import validate_flow_rates
-
     need = {"speed_rpm", "supply_pressure_Pa", "supply_temperature_C"}
     if laws.flow_ is None or not need <= set(laws.names_) | set(laws.constants_):
         raise ConfigError("laws report --measured: the laws need a flow law over speed, supply "
                           "pressure and supply temperature (a Step-1 store)")
     v = validation or validate_flow_rates(rows)
     pts = {"speed_rpm": np.array([r.speed_rad_s * 30.0 / np.pi for r in rows]),
-           "load_N": np.full(len(rows), FLOW_ROW_LOAD_N),
+           "load_N": np.full(len(rows), STEP1_LOAD_N),
            "supply_pressure_Pa": np.array([r.pressure_MPa * 1e6 for r in rows]),
            "supply_temperature_C": np.array([r.temperature_K - 273.15 for r in rows])}
     law = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
@@ -155,21 +153,15 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
         fig.savefig(files[-1], dpi=110)
         plt.close(fig)
     if m is not None:
-        rows = m["rows"]
-        temps = np.array([o["temperature_K"] for o in rows])
-        groups = [g for g in (temps < 330.0, temps >= 330.0) if g.any()]
+        groups = temperature_groups(m["rows"])
         fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-        for ax, g in zip(axes[0], groups):
-            sel = [o for o, k in zip(rows, g) if k]
-            T = float(np.mean([o["temperature_K"] for o in sel])) - 273.15
-            w = float(np.mean([o["speed_rad_s"] for o in sel]))
+        for ax, (sel, T_K, w) in zip(axes[0], groups):
+            T = T_K - 273.15
             lo, hi = laws.range_["parameters"].get("supply_pressure_Pa", (1e5, 1.2e6))
             p = np.linspace(lo, hi, 60)
             pts = {"speed_rpm": np.full_like(p, w * 30 / np.pi), "load_N": np.full_like(
-                p, FLOW_ROW_LOAD_N), "supply_pressure_Pa": p, "supply_temperature_C": np.full_like(p, T)}
+                p, STEP1_LOAD_N), "supply_pressure_Pa": p, "supply_temperature_C": np.full_like(p, T)}
             q = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
-            from fullmodel.validation import lumped_flows
-
             ideal, ge = lumped_flows(p)
             ax.plot(p / 1e6, q["supply_flow_m3_s"] * 6e4, "-", label="heuristic flow law")
             ax.plot([o["pressure_MPa"] for o in sel], [o["model_l_min"] for o in sel], "s",
@@ -180,7 +172,7 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
                     label="measured (Table 6.1)")
             ax.set_xlabel("supply pressure drop [MPa]")
             ax.set_ylabel("bearing flow [l/min]")
-            ax.set_title(f"T = {T:.1f} C, {w:.0f} rad/s, {FLOW_ROW_LOAD_N:.0f} N")
+            ax.set_title(f"T = {T:.1f} C, {w:.0f} rad/s, {STEP1_LOAD_N:.0f} N")
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=8)
         fig.tight_layout()
