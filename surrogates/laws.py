@@ -126,17 +126,27 @@ class GroupLaw:
         t = self._vandermonde(self._xi(_check_2d(Z, len(self.low_), "Z"))) @ self.coef_
         return np.exp(t) if self.transform == "log" else t
 
-    def expression(self, z, ops):
-        """The law as an expression of the feature list ``z`` (numpy arrays or casadi SX)."""
+    def monomial_values(self, z):
+        """The monomials of ``powers_`` at the feature list ``z`` (numpy arrays or casadi SX),
+        each built from a lower one by one product."""
         mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
         xi = [(zi - m) / (h if h > 0 else 1.0) for zi, m, h in zip(z, mid, half)]
+        done = {(0,) * len(xi): 1.0}
+        for p in self.powers_[1:]:  # sorted by total degree: p minus one power is done
+            j = next(i for i, k in enumerate(p) if k)
+            lower = list(p)
+            lower[j] -= 1
+            done[tuple(p)] = done[tuple(lower)] * xi[j]
+        return [done[tuple(p)] for p in self.powers_]
+
+    def expression(self, z, ops, monomials=None):
+        """The law as an expression of the feature list ``z`` (numpy arrays or casadi SX);
+        ``monomials``: ``monomial_values(z)`` when already at hand (laws fitted on the same
+        features and degree share them)."""
+        m = self.monomial_values(z) if monomials is None else monomials
         t = 0.0
-        for p, c in zip(self.powers_, self.coef_):
-            term = float(c)
-            for x, k in zip(xi, p):
-                for _ in range(k):
-                    term = term * x
-            t = t + term
+        for c, v in zip(self.coef_, m):
+            t = t + float(c) * v
         return ops.exp(t) if self.transform == "log" else t
 
     def to_dict(self) -> dict:
@@ -453,10 +463,13 @@ class BearingLaws:
             qr, x = self.flow_._model(kappa, Lam, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
+        shared = {}  # every response surface is fitted on the same features: per degree, one set
         for k in names:
             if k in self.laws_:
-                kind = self.kinds_[k]
-                v = self.laws_[k].expression(z, ops) * self._scale(kind, q)
+                kind, law = self.kinds_[k], self.laws_[k]
+                if law.degree not in shared:
+                    shared[law.degree] = law.monomial_values(z)
+                v = law.expression(z, ops, shared[law.degree]) * self._scale(kind, q)
                 out[k] = v + q["T"] if kind == "temperature" else v
         return out
 
