@@ -25,3 +25,20 @@ def case_dict(base=TEST_RIG, **sections):
 @pytest.fixture
 def rig():
     return case_dict()
+
+
+def train_test_stores(root, space: dict, n_train: int, n_test: int):
+    """A Sobol training store (seed 0) and an LHS test store (seed 3) of the space (a mapping
+    as a space TOML gives it), run on one worker under ``root``."""
+    from training.design import make_design
+    from training.runner import run
+    from training.space import make_space
+    from training.store import Store
+
+    sp = make_space(space)
+    out = []
+    for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 3)):
+        st = Store(root / name)
+        run(make_design(sp, n, method, seed=seed), st, workers=1, progress=False)
+        out.append(st)
+    return out

@@ -7,7 +7,7 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from conftest import TEST_RIG, case_dict
+from conftest import TEST_RIG, case_dict, train_test_stores
 
 from fullmodel.cli import main
 from fullmodel.errors import ConfigError
@@ -16,10 +16,6 @@ from fullmodel.validation import STEP1_CASE, default_data, read_rows
 from surrogates.laws import BearingLaws, FlowLaw, GroupLaw, flow_ratio, load, monomials
 from surrogates.laws_report import held_out, measured
 from surrogates.oil import Oil
-from training.design import make_design
-from training.runner import run
-from training.space import make_space
-from training.store import Store
 
 STEP1_SPACE = {"base": STEP1_CASE,
                "parameters": {"speed_rpm": {"low": 2000.0, "high": 6000.0},
@@ -33,20 +29,10 @@ RIG_SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
                             "L_over_D": {"low": 0.3, "high": 0.6}}}
 
 
-def _stores(root, space, n_train, n_test):
-    space = make_space(space)
-    out = []
-    for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 3)):
-        st = Store(root / name)
-        run(make_design(space, n, method, seed=seed), st, workers=1, progress=False)
-        out.append(st)
-    return out
-
-
 @pytest.fixture(scope="module")
 def step1(tmp_path_factory):
     """64 Sobol training and 16 LHS test runs of the Step-1 bearing on its sumps, and the laws."""
-    train, test = _stores(tmp_path_factory.mktemp("laws_step1"), STEP1_SPACE, 64, 16)
+    train, test = train_test_stores(tmp_path_factory.mktemp("laws_step1"), STEP1_SPACE, 64, 16)
     return BearingLaws(degree=3).fit(train), train, test
 
 
@@ -54,7 +40,7 @@ def step1(tmp_path_factory):
 def rig(tmp_path_factory):
     """A family of isothermal test-rig bearings (no sumps) over speed, load, preload and L/D:
     96 + 16 runs on a coarse mesh."""
-    train, test = _stores(tmp_path_factory.mktemp("laws_rig"), RIG_SPACE, 96, 16)
+    train, test = train_test_stores(tmp_path_factory.mktemp("laws_rig"), RIG_SPACE, 96, 16)
     return BearingLaws(degree=3).fit(train), train, test
 
 

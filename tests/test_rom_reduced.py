@@ -5,7 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
-from conftest import TEST_RIG, case_dict
+from conftest import TEST_RIG, case_dict, train_test_stores
 
 from fullmodel.cli import main
 from fullmodel.errors import ConfigError
@@ -24,14 +24,7 @@ SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
 @pytest.fixture(scope="module")
 def stores(tmp_path_factory):
     """40 Sobol training runs and 12 LHS test runs of the isothermal rig bearing."""
-    root = tmp_path_factory.mktemp("rom")
-    space = make_space(SPACE)
-    out = []
-    for name, n, method, seed in (("train", 40, "sobol", 0), ("test", 12, "lhs", 3)):
-        st = Store(root / name)
-        run(make_design(space, n, method, seed=seed), st, workers=1, progress=False)
-        out.append(st)
-    return out
+    return train_test_stores(tmp_path_factory.mktemp("rom"), SPACE, 40, 12)
 
 
 @pytest.fixture(scope="module")
