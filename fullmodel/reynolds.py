@@ -17,7 +17,10 @@ SuperLU for the periodic 360-degree film):
   clipped (a textbook reference, not a physical model).
 
 Pressures are gauge [Pa] relative to the environment; boundary values come from the sumps
-(leading and trailing edges) and the environment (sides). Inside the solver the unknowns are
+(leading and trailing edges) and the environment (sides). A drained sump feeds its pad's
+leading edge an oil fraction ``theta_in < 1`` at the cavitation pressure; each leading face
+then takes ``min(theta_in C0, C0 - K_w (p_1 - p_w))`` (the starved inflow, or a film full up
+to the wall that rejects the rest), one more complementarity switched in the same sweeps. Inside the solver the unknowns are
 scaled, ``p = p_cav + P0 pbar`` with ``P0 = 6 mu U R / Cb^2`` and fluxes by ``U Cb / 2``, so
 pressure and film-fraction columns are both of order one.
 
@@ -376,18 +379,19 @@ class PadFilm:
         if hv.min() <= 0:
             raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
                                    residual=float(hv.min()))
-        K, dK, mu_c, shear = self._transport(hf, hc)
+        K0, dK0, mu_c, shear = self._transport(hf, hc)
         hcw = hf / g.clearance * g.couette_width
-        th_wall = np.where(self._lead, edges[2], 1.0)  # Couette inflow carries the inlet oil
         hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
         st = self.storage_coef * hdot
-        flux0 = K * (np.where(g.fa < 0, ab, 0.0) - np.where(g.fb < 0, ab, 0.0)) + hcw * th_wall
-        R0 = g.incidence @ flux0 + st
+        wall_dp = np.where(g.fa < 0, ab, 0.0) - np.where(g.fb < 0, ab, 0.0)
         model = c.cavitation
         full = np.ones(g.n, bool) if (full0 is None or model == "half_sommerfeld") else full0.copy()
         jfo = model == "jfo"
+        starved = np.zeros(g.fa.size, bool)
         seen, damped, best = set(), False, None
         for sweep in range(1, self.max_sweeps + 1):
+            K, dK, th_wall = self._inlet(K0, dK0, starved, edges[2])
+            R0 = g.incidence @ (K * wall_dp + hcw * th_wall) + st
             cav = ~full
             # cavitated column: film-fraction storage (JFO) or the Swift-Stieber slack
             diag = np.where(cav, -st if jfo else -1.0, 0.0)
@@ -397,39 +401,79 @@ class PadFilm:
                 break
             tol = 1e-12 * max(1.0, np.abs(u).max())
             flip = u < -tol  # negative pressure in a full cell, theta > 1 in a cavitated one
-            if not flip.any():
+            wall_flip = self._starved_inlet(K0, hcw, pb, u, full, edges[2]) != starved
+            if not flip.any() and not wall_flip.any():
                 break
             # The JFO matrix is not an M-matrix, so the full active-set update can cycle. On
             # a repeated set only the worst cell switches; a set revisited even so is a
             # degenerate front cell (p = p_cav with theta = 1): the least-violating set is
             # accepted when its violation (scaled pressure, film fraction) is below
             # CYCLE_TOL, as an exact linear solve it still conserves mass.
-            violation = -u.min()
+            violation = max(-u.min(), 0.0)
+            state = (full, starved, u, lu, K, dK, th_wall)
             if best is None or violation < best[0]:
-                best = (violation, full, u, lu)
-            key = full.tobytes()
+                best = (violation, state)
+            key = full.tobytes() + starved.tobytes()
             if key in seen:
                 if damped and best[0] < CYCLE_TOL:
-                    _, full, u, lu = best
+                    full, starved, u, lu, K, dK, th_wall = best[1]
                     break
                 damped = True
             seen.add(key)
-            if damped:
+            if damped and flip.any():
                 flip = np.zeros_like(flip)
                 flip[np.argmin(u)] = True
             full = full ^ flip
+            starved = starved ^ wall_flip
         else:
             if best[0] >= CYCLE_TOL:
                 raise ConvergenceError(
                     f"cavitation active set not settled after {self.max_sweeps} sweeps "
                     f"(violation {best[0]:.2e})", residual=float(best[0]))
-            _, full, u, lu = best
+            full, starved, u, lu, K, dK, th_wall = best[1]
         if model == "half_sommerfeld":
             full = u > 0
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
         return self._post(hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-                          th_wall)
+                          th_wall, starved)
+
+    def _inlet(self, K, dK, starved, theta_in):
+        """Face conductances and Couette inflow fractions for a leading-edge state: a starved
+        face carries only the inlet oil (no wall Poiseuille), every other face its own."""
+        th_wall = np.where(starved, theta_in, 1.0)
+        if not starved.any():
+            return K, dK, th_wall
+        return np.where(starved, 0.0, K), np.where(starved, 0.0, dK), th_wall
+
+    def _inlet_fed(self, starved):
+        """Leading-edge faces whose flow follows the inlet oil fraction: the starved ones.
+
+        A pad that rejects oil at every face of a starved inlet (a drained sump whose pad is
+        full up to the wall) takes a flow independent of the oil fraction: that plateau of
+        the sump balance is no steady state, and its zero derivative leaves Newton without a
+        direction. There the starved-branch derivative (every leading face) is returned, which
+        moves the sump off the plateau; elsewhere the derivative is exact."""
+        return starved if starved.any() else self._lead
+
+    def _starved_inlet(self, K, hcw, pb, u, full, theta_in):
+        """Leading-edge faces that run starved at inlet oil fraction ``theta_in`` < 1.
+
+        A film full up to the wall takes ``C0 - K_w (p_1 - p_w)`` (Couette of a full film less
+        the pressure-driven backflow): it cannot take more than the sump offers, ``theta_in
+        C0``. So the wall flux is ``min(theta_in C0, C0 - K_w (p_1 - p_w))``: below the second
+        value the reformation front lies inside the first cell, the wall sees only the gas-oil
+        inflow and no wall pressure gradient. Subtracting the backflow from ``theta_in C0``
+        instead would count the starvation twice and, with the front snapped to the wall, put
+        a first-order mesh error on the pad load and stiffness.
+        """
+        if theta_in >= 1.0:
+            return np.zeros(K.size, bool)
+        g = self.grid
+        c1 = np.maximum(g.fb, 0)
+        p1 = np.where(full[c1], u[c1], 0.0)
+        film = hcw - K * (p1 - pb)
+        return self._lead & (theta_in * hcw < film)
 
     # -- post-processing ----------------------------------------------------------------
     def _face_flux(self, K, hcw, pbar, frac, pw, th_wall):
@@ -444,7 +488,7 @@ class PadFilm:
         return K * dp + hcw * th_up, dp, th_up
 
     def _post(self, hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-              th_wall):
+              th_wall, starved):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
@@ -482,7 +526,7 @@ class PadFilm:
             power_loss_W=torque * c.omega_rad_s, min_film_m=float(hv.min()),
             max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
             face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear,
-            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot))
+            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, starved))
 
     # -- linearisation ------------------------------------------------------------------
     def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
@@ -493,10 +537,12 @@ class PadFilm:
         6 rates, the two edge pressures [Pa] and the inlet oil fraction. The film unknowns
         follow from ``M du = -dR``, reusing the converged factorisation; the flows also depend
         on the inputs directly through the boundary-face fluxes. ``forces_only``: just the
-        6 x 6 force-coordinate block (what a static solve without sumps needs).
+        6 x 6 force-coordinate block (what a static solve without sumps needs). One column is
+        not the exact derivative: the inlet oil fraction's, for a starved inlet whose every
+        face rejects oil (see ``_inlet_fed``).
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, _, hdot = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, _, hdot, starved = sol._lin
         n, full = g.n, sol.full
         dflux_dh = dK * dp + g.couette_width * th_up / g.clearance
         dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
@@ -509,7 +555,8 @@ class PadFilm:
         dR[:, 6:12] = (self.storage_coef * frac)[:, None] * g.g_c
         dR[:, 12] = g.incidence @ np.where(self._lead, K * ab, 0.0)
         dR[:, 13] = g.incidence @ np.where(self._trail, -K * ab, 0.0)
-        dR[:, 14] = g.incidence @ np.where(self._lead, hcw, 0.0)
+        fed = self._inlet_fed(starved)
+        dR[:, 14] = g.incidence @ np.where(fed, hcw, 0.0)
         du = -lu.solve(dR)
 
         # outputs as functions of the unknowns u (pressure in full cells, 1 - theta in
@@ -532,7 +579,7 @@ class PadFilm:
             if kind in (1, 2):
                 direct[row, 11 + kind] = -np.sum(wk * ab[f])
             if kind == 1:
-                direct[row, 14] = w * np.sum(hcw[f])
+                direct[row, 14] = w * np.sum(hcw[f] * fed[f])
         dY_du[10] = -g.area * hdot * cav_jfo
         direct[10, 6:12] = (g.area * frac) @ g.g_c
         return direct + dY_du @ du
@@ -549,7 +596,7 @@ class PadFilm:
         JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, hc, _ = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, hc, _, _ = sol._lin
         dRdq = self._dR_dq(dK, dp, th_up)
         dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
         full = sol.full

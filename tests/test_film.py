@@ -64,6 +64,38 @@ def test_load_converges_at_second_order():
     assert 1.8 < order < 3.0
 
 
+def test_starved_inlet_load_converges_at_second_order_and_takes_no_more_than_offered():
+    """A starved leading edge (inlet oil fraction 0.8, the front within the first cell): the
+    load converges at second order like a flooded pad (it was first order while the wall
+    flux subtracted the backflow from the starved inflow), the pad never takes more oil than
+    the sump offers, and mass is conserved."""
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
+    F = []
+    for n in (1, 2, 4):
+        film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 15 * n, 6 * n),
+                       FilmConditions(0.02, 800.0))
+        s = film.solve(q, edges=(0.0, 0.0, 0.8))
+        offered = 0.8 * film.S * np.sum((s._lin[3])[film._lead])  # theta_in x Couette inflow
+        assert s.flow_in_m3_s <= offered * (1 + 1e-12)
+        assert abs(s.mass_imbalance_m3_s) < 1e-9 * s.flow_in_m3_s
+        F.append(s.generalized_force[1])
+    order = np.log2((F[0] - F[1]) / (F[1] - F[2]))
+    assert 1.8 < order < 3.0  # 2.14 measured (0.25 before)
+
+
+def test_inlet_flow_is_continuous_as_a_sump_drains():
+    """theta_in -> 1 at the cavitation pressure joins the flooded wall (Dirichlet) law."""
+    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+    film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12), FilmConditions(0.02, 800.0))
+    q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
+    flooded, nearly = film.solve(q), film.solve(q, edges=(0.0, 0.0, 1.0 - 1e-9))
+    assert abs(nearly.flow_in_m3_s / flooded.flow_in_m3_s - 1) < 1e-8
+    assert abs(nearly.generalized_force[1] / flooded.generalized_force[1] - 1) < 1e-8
+
+
 def _outputs(s):
     return np.r_[s.generalized_force, s.flow_in_m3_s, s.flow_out_m3_s, s.flow_left_m3_s,
                  s.flow_right_m3_s, s.storage_m3_s]

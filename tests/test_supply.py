@@ -177,9 +177,11 @@ def test_flooded_stiffness_and_the_flow_are_mesh_converged():
     assert abs(s0.supply_flow_m3_s / s1.supply_flow_m3_s - 1) < 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: K of a starved pad converges at first order "
-                   "in the mesh (the reformation front moves cell by cell): Kxx 5.73e7 at 30x12, "
-                   "6.46e7 at 60x24, 6.78e7 at 120x48 at 0.2 MPa; see the issue-7 note")
 def test_starved_stiffness_is_mesh_converged():
+    """The same bearing at 0.2 MPa, its sumps drained (oil fraction 0.75-0.78): K at the
+    default mesh within 5 % of a 4x finer mesh, the laws' accuracy target (measured 2.2 % on
+    Kxx and 4.6 % on Kyy; 18 % and 16 % before the starved-inlet wall law)."""
     coarse, fine = _step1_at(0.2, (30, 12)), _step1_at(0.2, (120, 48))
-    assert abs(coarse.stiffness_N_m[0][0] / fine.stiffness_N_m[0][0] - 1) < 0.05
+    assert max(coarse.sump_oil_fraction) < 0.8  # the sumps are drained
+    K0, K1 = np.array(coarse.stiffness_N_m), np.array(fine.stiffness_N_m)
+    assert abs(K0[0, 0] / K1[0, 0] - 1) < 0.05 and abs(K0[1, 1] / K1[1, 1] - 1) < 0.05
