@@ -45,6 +45,7 @@ from .turbulence import TurbulenceModel, reynolds_number
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
 CYCLE_TOL = 1e-4
+PLATEAU_WEIGHT = 1e-2  # see PadFilm._inlet_fed
 TANGENT_OUTPUTS = ("F_x", "F_y", "M_x", "M_y", "M_tilt", "M_pitch",
                    "Q_in", "Q_out", "Q_left", "Q_right", "storage")
 TANGENT_INPUTS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch", "dx", "dy", "dphi_x",
@@ -447,14 +448,18 @@ class PadFilm:
         return np.where(starved, 0.0, K), np.where(starved, 0.0, dK), th_wall
 
     def _inlet_fed(self, starved):
-        """Leading-edge faces whose flow follows the inlet oil fraction: the starved ones.
+        """Weight of each leading face's Couette inflow in the derivative by the inlet oil
+        fraction: 1 on the starved faces, 0 on the others (their flow does not follow it).
 
         A pad that rejects oil at every face of a starved inlet (a drained sump whose pad is
         full up to the wall) takes a flow independent of the oil fraction: that plateau of
         the sump balance is no steady state, and its zero derivative leaves Newton without a
-        direction. There the starved-branch derivative (every leading face) is returned, which
-        moves the sump off the plateau; elsewhere the derivative is exact."""
-        return starved if starved.any() else self._lead
+        direction. There every leading face gets the small weight PLATEAU_WEIGHT, so that
+        Newton's step in the oil fraction is long enough to leave the plateau (the line
+        search then cuts it back); elsewhere the derivative is exact."""
+        if starved.any():
+            return starved.astype(float)
+        return PLATEAU_WEIGHT * self._lead
 
     def _starved_inlet(self, K, hcw, pb, u, full, theta_in):
         """Leading-edge faces that run starved at inlet oil fraction ``theta_in`` < 1.
@@ -556,7 +561,7 @@ class PadFilm:
         dR[:, 12] = g.incidence @ np.where(self._lead, K * ab, 0.0)
         dR[:, 13] = g.incidence @ np.where(self._trail, -K * ab, 0.0)
         fed = self._inlet_fed(starved)
-        dR[:, 14] = g.incidence @ np.where(fed, hcw, 0.0)
+        dR[:, 14] = g.incidence @ (fed * hcw)
         du = -lu.solve(dR)
 
         # outputs as functions of the unknowns u (pressure in full cells, 1 - theta in
