@@ -1,7 +1,8 @@
 """Mesh convergence of a starved bearing: the Step-1 GEJB200M-05 on its sumps at 600 rad/s,
 600 N, 50 C, with drained sumps (0.2 MPa supply) and flooded ones (0.5 MPa), on 30 x 12,
 60 x 24 and 120 x 48 cells per pad; and one starved pad (inlet oil fraction 0.8, fixed
-position) on 15 x 6 to 120 x 48 cells with its observed order of convergence.
+position) on 15 x 6 to 120 x 48 cells with its observed order of convergence; and that pad's
+Kyy = dF_y/dy across the oil fraction at which the starved front reaches the leading edge.
 
     python benchmarks/starved_mesh.py
 
@@ -58,6 +59,19 @@ def main():
         print(f"  {15 * n:3d} x {6 * n:2d}: load {F[-1]:.2f} N, inflow {s.flow_in_m3_s * 6e4:.4f} l/min")
     print(f"  observed order {np.log2((F[0] - F[1]) / (F[1] - F[2])):.2f}, "
           f"{np.log2((F[1] - F[2]) / (F[2] - F[3])):.2f}")
+    print("The same pad: Kyy [N/m] (fraction of starved leading faces) as the front reaches the "
+          "leading edge")
+    films = [PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30 * n, 12 * n),
+                     FilmConditions(0.02, 800.0)) for n in (1, 2, 4)]
+    for th in (0.70, 0.72, 0.73, 0.735, 0.74, 0.745, 0.75, 0.78):
+        row = []
+        for film in films:
+            s = film.solve(q, edges=(0.0, 0.0, th))
+            lead = film.grid.kind == 1
+            row.append(f"{film.tangent(s, forces_only=True)[1, 1]:.4g} "
+                       f"({s._lin[-1][lead].mean():.2f})")
+        print(f"  theta_in {th:.3f}: " + "  ".join(
+            f"{30 * n} x {12 * n}: {r}" for n, r in zip((1, 2, 4), row)))
 
 
 if __name__ == "__main__":
