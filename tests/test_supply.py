@@ -69,6 +69,24 @@ def test_drained_sump_has_no_leakage_and_starves_its_pad():
     np.testing.assert_allclose(np.array(r.sump_orifice_flow_m3_s)[starved], q_full, rtol=1e-5)
 
 
+def test_drained_sump_whose_pad_rejects_oil_converges_and_balances():
+    """Two Step-1 points where a drained sump feeds a pad full up to its leading edge (the
+    sump balance has a plateau there; both once stopped with 'no descent step'): the
+    equilibrium is found, every sump balances, and no pad takes more oil than its sump
+    offers (theta_in times its Couette inflow)."""
+    for speed, load, p_s, T in ((4943.7, 1540.3, 2.9622e5, 58.05), (4853.7, 411.2, 2.1753e5, 62.74)):
+        c = step1(supply={"supply_pressure_Pa": p_s},
+                  operating={"speed_rpm": speed, "load_N": [0.0, -load], "temperature_C": T})
+        r = solve_static(c)
+        assert r.residual < 1e-6
+        assert np.abs(r.equilibrium.sump_flows.net).max() < 1e-9 * r.supply_flow_m3_s
+        theta = np.array(r.sump_oil_fraction)
+        assert (theta < 1).any()
+        for th, sol, film in zip(theta, r.equilibrium.films, r.bearing.films):
+            offered = th * film.S * np.sum(sol._lin[3][film._lead])
+            assert sol.flow_in_m3_s <= offered * (1 + 1e-9)
+
+
 def test_model_jacobian_matches_finite_differences():
     c = step1(solver=COARSE)
     b = build_bearing(c)
