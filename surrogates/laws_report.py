@@ -44,16 +44,32 @@ def held_out(laws: BearingLaws, arrays: dict) -> dict:
     X = arrays["inputs"]
     truth = {k: np.asarray(v, float) for k, v in arrays["outputs"].items()}
     pred = laws.predict(X)
-    rows, checks = {}, []
+    drained = _drained(truth)
+    rows, checks, regimes = {}, [], {}
     for k, v in pred.items():
         if k not in truth:
             continue
-        rows[k] = summary(_errors(k, v, X, names, truth))
+        err = _errors(k, v, X, names, truth)
+        rows[k] = summary(err)
         if k in TARGETS:
             checks.append({"output": k, "bound": TARGETS[k], "max": rows[k]["max"],
                            "met": rows[k]["max"] <= TARGETS[k]})
-    return {"n_test": int(len(X)), "outputs": rows, "targets": checks,
-            "predictions": {k: v.tolist() for k, v in pred.items()}}
+            if drained is not None and drained.any() and not drained.all():
+                regimes[k] = {"pressurised": float(err[~drained].max()),
+                              "drained": float(err[drained].max())}
+    out = {"n_test": int(len(X)), "outputs": rows, "targets": checks,
+           "predictions": {k: v.tolist() for k, v in pred.items()}}
+    if regimes:
+        out["by_sump_state"] = {"n_drained": int(drained.sum()), "max": regimes}
+    return out
+
+
+def _drained(truth) -> np.ndarray | None:
+    """Runs with at least one sump drained to the cavitation (environment) pressure, where its
+    pad runs starved and K, C change steeply with the operating point; None without sumps."""
+    if "sump_pressure_Pa" not in truth:
+        return None
+    return np.any(np.asarray(truth["sump_pressure_Pa"], float) <= 0.0, axis=1)
 
 
 def measured(laws: BearingLaws, rows, validation: dict | None = None) -> dict:
@@ -98,6 +114,13 @@ def format_report(h: dict | None, m: dict | None) -> str:
                 "met" if c["met"] else "NOT MET")
             lines.append(f"  {k:24s} {100 * r['median']:8.3f}% {100 * r['p95']:8.3f}% "
                          f"{100 * r['max']:8.3f}%{t}")
+        if "by_sump_state" in h:
+            b = h["by_sump_state"]
+            n = b["n_drained"]
+            lines += [f"  max error by sump state: every sump pressurised ({h['n_test'] - n} runs)"
+                      f" / a sump drained, its pad starved ({n} runs)"]
+            lines += [f"  {k:24s} {100 * v['pressurised']:8.3f}% / {100 * v['drained']:8.3f}%"
+                      for k, v in b["max"].items()]
     if m is not None:
         lines += ["", "Supply flow against the measured rows (Table 6.1), l/min",
                   "  row  dp[MPa]  T[K]    measured   law (err)         full model (err)  "

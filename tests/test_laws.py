@@ -114,6 +114,11 @@ def test_flow_law_is_within_2_percent_of_held_out_full_model_runs(step1):
     rep = held_out(laws, test.to_arrays())
     assert rep["outputs"]["supply_flow_m3_s"]["max"] < 0.02
     assert rep["outputs"]["sump_pressure_Pa"]["max"] < 0.02  # of the supply pressure
+    # the closed form holds on both sides of the starvation clip: runs with a drained sump
+    # (held at the environment pressure) and runs with every sump pressurised
+    split = rep["by_sump_state"]
+    assert 0 < split["n_drained"] < rep["n_test"]
+    assert max(split["max"]["supply_flow_m3_s"].values()) < 0.02
 
 
 def test_flow_law_against_measured_rows_matches_the_full_model_and_beats_the_orifice(step1):
