@@ -10,6 +10,15 @@ from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
 from fullmodel.turbulence import TurbulenceModel
 
 
+RIG_PAD = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
+                         pad_arc=np.radians(56.3), pad_thickness=0.019).pads[0]
+
+
+def rig_grid(n_theta, n_z):
+    """The first pad of the 5-pad test-rig bearing (R 70 mm, L 56 mm, Cb 70 um)."""
+    return PadGrid(RIG_PAD, 0.07, 0.056, 7e-5, n_theta, n_z)
+
+
 def test_jfo_conserves_mass_per_pad_and_swift_stieber_does_not():
     lobed = {"kind": "fixed_pad", "n_pads": 3, "pad_arc_deg": 100.0, "preload": 0.5,
              "load_on": "between"}
@@ -50,46 +59,29 @@ def test_default_mesh_within_half_percent_of_refined_load(kind):
     assert abs(W / Wref - 1) < 0.005
 
 
-def test_load_converges_at_second_order():
-    """Halving the cells cuts the load error at least about four times (observed order)."""
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
+@pytest.mark.parametrize("theta_in", [1.0, 0.8])
+def test_load_converges_at_second_order(theta_in):
+    """Halving the cells cuts the load error at least about four times (observed order), for
+    a flooded pad and for a starved leading edge (inlet oil fraction 0.8, the front within
+    the first cell: 2.14 measured, 0.25 while the wall flux subtracted the backflow from the
+    starved inflow). The starved pad never takes more oil than the sump offers, and mass is
+    conserved."""
     q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
     F = []
     for n in (1, 2, 4):
-        film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 15 * n, 6 * n),
-                       FilmConditions(0.02, 800.0))
-        F.append(film.solve(q).generalized_force[1])
-    order = np.log2((F[0] - F[1]) / (F[1] - F[2]))
-    assert 1.8 < order < 3.0
-
-
-def test_starved_inlet_load_converges_at_second_order_and_takes_no_more_than_offered():
-    """A starved leading edge (inlet oil fraction 0.8, the front within the first cell): the
-    load converges at second order like a flooded pad (it was first order while the wall
-    flux subtracted the backflow from the starved inflow), the pad never takes more oil than
-    the sump offers, and mass is conserved."""
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
-    q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
-    F = []
-    for n in (1, 2, 4):
-        film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 15 * n, 6 * n),
-                       FilmConditions(0.02, 800.0))
-        s = film.solve(q, edges=(0.0, 0.0, 0.8))
-        offered = 0.8 * film.S * np.sum((s._lin[3])[film._lead])  # theta_in x Couette inflow
+        film = PadFilm(rig_grid(15 * n, 6 * n), FilmConditions(0.02, 800.0))
+        s = film.solve(q, edges=(0.0, 0.0, theta_in))
+        offered = theta_in * film.S * np.sum((s._lin[3])[film._lead])  # x Couette inflow
         assert s.flow_in_m3_s <= offered * (1 + 1e-12)
         assert abs(s.mass_imbalance_m3_s) < 1e-9 * s.flow_in_m3_s
         F.append(s.generalized_force[1])
     order = np.log2((F[0] - F[1]) / (F[1] - F[2]))
-    assert 1.8 < order < 3.0  # 2.14 measured (0.25 before)
+    assert 1.8 < order < 3.0
 
 
 def test_inlet_flow_is_continuous_as_a_sump_drains():
     """theta_in -> 1 at the cavitation pressure joins the flooded wall (Dirichlet) law."""
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
-    film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12), FilmConditions(0.02, 800.0))
+    film = PadFilm(rig_grid(30, 12), FilmConditions(0.02, 800.0))
     q = np.array([0.0, -3e-5, 0, 0, 4e-4, 0])
     flooded, nearly = film.solve(q), film.solve(q, edges=(0.0, 0.0, 1.0 - 1e-9))
     assert abs(nearly.flow_in_m3_s / flooded.flow_in_m3_s - 1) < 1e-8
@@ -105,9 +97,7 @@ def _outputs(s):
 def test_film_tangent_matches_finite_differences(cavitation):
     """Forces and edge flows vs coordinates, their rates, the sump (edge) pressures and the
     inlet oil fraction of a starved leading edge."""
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
-    film = PadFilm(PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12),
+    film = PadFilm(rig_grid(30, 12),
                    FilmConditions(0.02, 800.0, cavitation=cavitation))
     x = np.r_[1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4, 1e-3, -2e-3, 1e-2, 0.0, 5e-3, 1e-2, 4e4, 2e4, 0.9]
     s = film.solve(x[:6], x[6:12], edges=x[12:])
@@ -129,11 +119,9 @@ def test_film_tangent_matches_finite_differences(cavitation):
 def test_film_tangent_exact_with_a_viscosity_field_and_turbulence():
     """The Newton tangent stays exact when the viscosity varies cell by cell (a thermal
     solve) and the Poiseuille factors depend on the local Reynolds number (in the blend)."""
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
-    grid = PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12)
+    grid = rig_grid(30, 12)
     turb = TurbulenceModel("ng_pan", re_lo=200.0, re_hi=2000.0)
-    mu = 0.004 * np.exp(-0.5 * (grid.theta_c - grid.theta_c.min()) / geo.pads[0].arc_rad
+    mu = 0.004 * np.exp(-0.5 * (grid.theta_c - grid.theta_c.min()) / RIG_PAD.arc_rad
                         + 20 * grid.z_c**2)
     film = PadFilm(grid, FilmConditions(0.004, 2000.0, density_kg_m3=860.0, turbulence=turb),
                    viscosity=mu)
@@ -153,9 +141,7 @@ def test_film_tangent_exact_with_a_viscosity_field_and_turbulence():
 
 
 def test_turbulent_film_carries_more_load_and_laminar_below_transition_is_unchanged():
-    geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,
-                         pad_arc=np.radians(56.3), pad_thickness=0.019)
-    grid = PadGrid(geo.pads[0], 0.07, 0.056, 7e-5, 30, 12)
+    grid = rig_grid(30, 12)
     x = np.r_[0.0, -3e-5, 0, 0, 1e-4, 0]
     lam = PadFilm(grid, FilmConditions(0.004, 2000.0)).solve(x)
     below = PadFilm(grid, FilmConditions(0.004, 2000.0, turbulence=TurbulenceModel(
