@@ -69,7 +69,7 @@ def main():
             s = film.solve(q, edges=(0.0, 0.0, th))
             lead = film.grid.kind == 1
             row.append(f"{film.tangent(s, forces_only=True)[1, 1]:.4g} "
-                       f"({s._lin[-1][lead].mean():.2f})")
+                       f"({s.starved_faces[lead].mean():.2f})")
         print(f"  theta_in {th:.3f}: " + "  ".join(
             f"{30 * n} x {12 * n}: {r}" for n, r in zip((1, 2, 4), row)))
 

@@ -260,6 +260,7 @@ class PadSolution:
     face_flow_m3_s: np.ndarray = field(repr=False, default=None)  # per grid face, a -> b
     dissipation_W: np.ndarray = field(repr=False, default=None)  # viscous heat per cell
     shear_factor: np.ndarray | float = 1.0  # turbulent Couette factor C_f per cell (1: laminar)
+    starved_faces: np.ndarray = field(repr=False, default=None)  # per grid face: a starved inlet
     _lin: tuple = field(repr=False, default=())
 
     @property
@@ -437,7 +438,7 @@ class PadFilm:
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
         return self._post(hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-                          th_wall, starved)
+                          th_wall, (starved, edges[2]))
 
     def _inlet(self, K, dK, starved, theta_in):
         """Face conductances and Couette inflow fractions for a leading-edge state: a starved
@@ -447,9 +448,11 @@ class PadFilm:
             return K, dK, th_wall
         return np.where(starved, 0.0, K), np.where(starved, 0.0, dK), th_wall
 
-    def _inlet_fed(self, starved):
+    def _inlet_fed(self, starved, theta_in):
         """Weight of each leading face's Couette inflow in the derivative by the inlet oil
-        fraction: 1 on the starved faces, 0 on the others (their flow does not follow it).
+        fraction: 1 on the starved faces, 0 on the others (their flow does not follow it); a
+        flooded inlet (``theta_in`` = 1) keeps 1 on every face, its derivative from below as
+        if starved, as before the starved-inlet law.
 
         A pad that rejects oil at every face of a starved inlet (a drained sump whose pad is
         full up to the wall) takes a flow independent of the oil fraction: that plateau of
@@ -459,7 +462,7 @@ class PadFilm:
         search then cuts it back); elsewhere the derivative is exact."""
         if starved.any():
             return starved.astype(float)
-        return PLATEAU_WEIGHT * self._lead
+        return (1.0 if theta_in >= 1.0 else PLATEAU_WEIGHT) * self._lead
 
     def _starved_inlet(self, K, hcw, pb, u, full, theta_in):
         """Leading-edge faces that run starved at inlet oil fraction ``theta_in`` < 1.
@@ -493,7 +496,7 @@ class PadFilm:
         return K * dp + hcw * th_up, dp, th_up
 
     def _post(self, hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-              th_wall, starved):
+              th_wall, inlet):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
@@ -530,8 +533,8 @@ class PadFilm:
             flow_right_m3_s=q_right, storage_m3_s=storage, friction_torque_Nm=torque,
             power_loss_W=torque * c.omega_rad_s, min_film_m=float(hv.min()),
             max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
-            face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear,
-            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, starved))
+            face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear, starved_faces=inlet[0],
+            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, inlet))
 
     # -- linearisation ------------------------------------------------------------------
     def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
@@ -547,7 +550,7 @@ class PadFilm:
         face rejects oil (see ``_inlet_fed``).
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, _, hdot, starved = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, _, hdot, (starved, theta_in) = sol._lin
         n, full = g.n, sol.full
         dflux_dh = dK * dp + g.couette_width * th_up / g.clearance
         dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
@@ -560,7 +563,7 @@ class PadFilm:
         dR[:, 6:12] = (self.storage_coef * frac)[:, None] * g.g_c
         dR[:, 12] = g.incidence @ np.where(self._lead, K * ab, 0.0)
         dR[:, 13] = g.incidence @ np.where(self._trail, -K * ab, 0.0)
-        fed = self._inlet_fed(starved)
+        fed = self._inlet_fed(starved, theta_in)
         dR[:, 14] = g.incidence @ (fed * hcw)
         du = -lu.solve(dR)
 
