@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import sys
 import time
 import traceback
@@ -190,7 +191,10 @@ def _run_local(workers, space_json, samples, todo, record, summary):
         for i in todo:
             record(evaluate(space_json, i, samples[i]))
         return
-    ex = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    # Ctrl-C is the coordinator's to handle: a worker that took it mid-sample could leave the
+    # pool waiting on it at exit. Workers ignore it once started; on an interrupt the
+    # coordinator terminates them (one still starting up is caught there too).
+    ex = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
     try:
         # keep a bounded window in flight: flat memory for any design size
         queue, running = list(reversed(todo)), set()
@@ -204,8 +208,17 @@ def _run_local(workers, space_json, samples, todo, record, summary):
     except BrokenProcessPool:
         summary["stopped"] = ("a worker process died (killed or out of memory): finished samples "
                               "are kept; run again to compute the rest")
+    except KeyboardInterrupt:
+        # stop now, not after the samples in flight: they are abandoned (rerun resumes them)
+        for proc in list((getattr(ex, "_processes", None) or {}).values()):
+            proc.terminate()
+        raise
     finally:
         ex.shutdown(wait=False, cancel_futures=True)
+
+
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def connect(address: str):
