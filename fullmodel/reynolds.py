@@ -390,10 +390,12 @@ class PadFilm:
         full = np.ones(g.n, bool) if (full0 is None or model == "half_sommerfeld") else full0.copy()
         jfo = model == "jfo"
         starved = np.zeros(g.fa.size, bool)
+        wall_flip = starved
         seen, damped, best = set(), False, None
         for sweep in range(1, self.max_sweeps + 1):
-            K, dK, th_wall = self._inlet(K0, dK0, starved, edges[2])
-            R0 = g.incidence @ (K * wall_dp + hcw * th_wall) + st
+            if sweep == 1 or wall_flip.any():  # the right-hand side follows the inlet state only
+                K, dK, th_wall = self._inlet(K0, dK0, starved, edges[2])
+                R0 = g.incidence @ (K * wall_dp + hcw * th_wall) + st
             cav = ~full
             # cavitated column: film-fraction storage (JFO) or the Swift-Stieber slack
             diag = np.where(cav, -st if jfo else -1.0, 0.0)
