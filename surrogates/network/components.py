@@ -237,8 +237,21 @@ class Filter(Element):
         return [(s.dp - s.par["clogging"] * R * s.mu / mu_r * s.q[0]) / P_SCALE]
 
 
+class _OpeningValve(Element):
+    """A valve whose open fraction ``_opening(s)`` sets its area (a closed valve keeps
+    ``leak_fraction`` of it); orifice law through that area."""
+
+    def residuals(self, s):
+        opening = self._opening(s)
+        A = circle_area(self.diameter_m) * (self.leak_fraction + (1 - self.leak_fraction) * opening)
+        return [(s.q[0] - orifice_flow(self.Cd * A, s.dp, s.rho)) / Q_SCALE]
+
+    def outputs(self, s):
+        return {"opening": self._opening(s)}
+
+
 @dataclass
-class CheckValve(Element):
+class CheckValve(_OpeningValve):
     """Check valve: its area opens smoothly from the cracking pressure over ``opening_band_Pa``
     (a closed valve keeps ``leak_fraction`` of its area); orifice law through that area."""
 
@@ -258,21 +271,9 @@ class CheckValve(Element):
     def _opening(self, s):
         return clamp01((s.dp - self.cracking_pressure_Pa) / self.opening_band_Pa)
 
-    def residuals(self, s):
-        return [_valve_residual(self, s, self._opening(s))]
-
-    def outputs(self, s):
-        return {"opening": self._opening(s)}
-
-
-def _valve_residual(v, s, opening):
-    """Orifice law through a valve's open area (a closed valve keeps ``leak_fraction``)."""
-    A = circle_area(v.diameter_m) * (v.leak_fraction + (1 - v.leak_fraction) * opening)
-    return (s.q[0] - orifice_flow(v.Cd * A, s.dp, s.rho)) / Q_SCALE
-
 
 @dataclass
-class ReliefValve(Element):
+class ReliefValve(_OpeningValve):
     """Relief valve: opens proportionally from ``set_pressure_Pa`` (driving pressure) to full
     opening ``opening_band_Pa`` above it; orifice law through the open area."""
 
@@ -295,11 +296,6 @@ class ReliefValve(Element):
     def _opening(self, s):
         return clamp01((s.dp - s.par["set_pressure_Pa"]) / self.opening_band_Pa)
 
-    def residuals(self, s):
-        return [_valve_residual(self, s, self._opening(s))]
-
-    def outputs(self, s):
-        return {"opening": self._opening(s)}
 
 
 @dataclass
