@@ -20,6 +20,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
+from bench_rom import best  # noqa: E402  (the benchmarks folder is the script's path)
 from fullmodel.errors import read_toml  # noqa: E402
 from surrogates.network import make_network  # noqa: E402
 from surrogates.network.components import Q_SCALE  # noqa: E402
@@ -46,15 +47,6 @@ def fit_rom(out: Path) -> Path:
     store = Store(out / "store")
     run(make_design(space, 24, "sobol", seed=0), store, workers=1, progress=False)
     return ReducedBearing(method="rbf", fields=False).fit(store).save(out / "gejb200m05.pkl")
-
-
-def best(f, repeat):
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        t.append(time.perf_counter() - t0)
-    return min(t)
 
 
 def main():
