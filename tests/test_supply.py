@@ -178,11 +178,9 @@ def test_sump_pressure_step_follows_the_linearised_analytic_response():
 
 
 def _step1_at(p_MPa, mesh):
-    d = copy.deepcopy(STEP1_CASE)
-    d["operating"].update(speed_rpm=600.0 * 30.0 / np.pi, load_N=[0.0, -600.0], temperature_C=50.0)
-    d["supply"]["supply_pressure_Pa"] = p_MPa * 1e6
-    d["solver"] = {"n_theta": mesh[0], "n_z": mesh[1]}
-    return solve_static(make_case(d))
+    return solve_static(step1(
+        operating={"speed_rpm": 600.0 * 30.0 / np.pi, "load_N": [0.0, -600.0], "temperature_C": 50.0},
+        supply={"supply_pressure_Pa": p_MPa * 1e6}, solver={"n_theta": mesh[0], "n_z": mesh[1]}))
 
 
 def test_flooded_stiffness_and_the_flow_are_mesh_converged():
