@@ -49,7 +49,7 @@ from fullmodel.errors import ConfigError
 
 from .oil import NP, Oil, Ops
 
-FORMAT = "tpjb-laws-2"
+FORMAT = "tpjb-laws-3"
 # Q0 floor [m3/s] in lambda = d / sqrt(Q0^2 + eps^2): finite derivatives at zero supply pressure
 FLOW_EPS_M3_S = 1e-12
 OPERATING = ("speed_rpm", "load_N", "supply_pressure_Pa", "supply_temperature_C")
@@ -233,6 +233,89 @@ class FlowLaw:
         return law
 
 
+class SumpLaw:
+    """Each sump's pressure from its own balance (see ``FlowLaw``):
+    ``sqrt(1 - s_i^2) = s_i / (e kappa) + lambda_i``, ``p_sump_i = s_i^2 p_s``, with e the flow
+    law's leakage factor and the sump's net draw ``lambda_i = Lambda P_i(xi)``: what its pad
+    takes less what the upstream pad carries over, over Q0, so it may be negative (P_i a
+    ``GroupLaw`` polynomial, ``"linear"``). A sump whose net draw reaches the orifice's delivery
+    drains (s_i = 0); the clip holds the censored runs, so the fit needs no special case.
+
+    ``fit(X, S, e)``: X as ``FlowLaw``'s, S (n, n_sumps) = sqrt(p_sump_i / p_s). Fitted:
+    ``e_`` and ``draws_`` (one ``GroupLaw`` per sump).
+    """
+
+    # net draws of the Step-1 and rig sumps lie in -0.2 .. 1; the floor keeps the closed form
+    # (a root for lambda > -1) defined where an optimiser extrapolates
+    DRAW_FLOOR = -0.5
+
+    def __init__(self, degree: int = 3):
+        self.degree = degree
+
+    def _s(self, kappa, Lam, z, draw, ops=NP):
+        return flow_ratio(kappa, ops.fmax(Lam * draw.expression(z, ops), self.DRAW_FLOOR),
+                          self.e_, ops)[1]
+
+    def fit(self, X, S, e) -> "SumpLaw":
+        from scipy.optimize import least_squares
+
+        X, S = _check_2d(X, None, "X"), _check_2d(S, None, "S")
+        kappa, Lam, Z = X[:, 0], X[:, 1], X[:, 2:]
+        self.e_, self.draws_ = float(e), []
+        zs = list(Z.T)
+        for si in S.T:
+            draw = GroupLaw(self.degree, "linear").fit(Z, np.zeros(len(Z)))  # range, monomials
+            V = draw._vandermonde(draw._xi(Z))
+            wet = si > 0
+            if wet.sum() < V.shape[1]:
+                raise ConfigError(f"SumpLaw.fit: a sump holds pressure in {int(wet.sum())} runs, "
+                                  f"fewer than the {V.shape[1]} coefficients of degree "
+                                  f"{self.degree}")
+            lam = np.sqrt(1.0 - si**2) - si / (self.e_ * kappa)  # the balance, where it holds
+            c0 = np.linalg.lstsq(V[wet], lam[wet] / Lam[wet], rcond=None)[0]
+
+            def res(c, draw=draw, si=si):
+                draw.coef_ = c
+                return self._s(kappa, Lam, zs, draw) - si
+
+            draw.coef_ = least_squares(res, c0, method="lm", max_nfev=200 * len(c0)).x
+            self.draws_.append(draw)
+        return self
+
+    def expressions(self, kappa, Lam, z, ops=NP):
+        """s_i = sqrt(p_sump_i / p_s), one per sump."""
+        return [self._s(kappa, Lam, z, d, ops) for d in self.draws_]
+
+    def predict(self, X) -> np.ndarray:
+        """(n, n_sumps): p_sump_i / p_s."""
+        if not hasattr(self, "draws_"):
+            raise ConfigError("SumpLaw: not fitted")
+        X = _check_2d(X, 2 + len(self.draws_[0].low_), "X")
+        return np.column_stack(self.expressions(X[:, 0], X[:, 1], list(X[:, 2:].T))) ** 2
+
+    def to_dict(self) -> dict:
+        return {"degree": self.degree, "e": self.e_, "draws": [d.to_dict() for d in self.draws_]}
+
+    @classmethod
+    def from_dict(cls, d) -> "SumpLaw":
+        law = cls(d["degree"])
+        law.e_, law.draws_ = d["e"], [GroupLaw.from_dict(g) for g in d["draws"]]
+        return law
+
+
+def _affordable_degree(n_runs, n_features, degree, what) -> int:
+    """The highest degree <= ``degree`` with at least two runs per coefficient (fewer overfit:
+    Step 1: 35 coefficients on 51 runs miss held-out K by up to 18 %), said when lowered."""
+    d = degree
+    while d > 1 and n_runs < 2 * len(monomials(n_features, d)):
+        d -= 1
+    if d < degree:
+        warnings.warn(f"laws.fit: {n_runs} runs to fit {what} on, for the "
+                      f"{len(monomials(n_features, degree))} coefficients of degree {degree}: "
+                      f"they take degree {d}", stacklevel=3)
+    return d
+
+
 def _check_2d(A, cols, name):
     A = np.atleast_2d(np.asarray(A, float))
     if A.ndim != 2 or (cols is not None and A.shape[1] != cols) or not np.all(np.isfinite(A)):
@@ -339,6 +422,13 @@ class BearingLaws:
                                                                            * q["Cb"]**2),
                 "stiffness": q["W"] / q["Cb"], "damping": q["W"] / (q["Cb"] * q["w"])}[kind]
 
+    @staticmethod
+    def _sump_over_load(q, x):
+        """Mean sump pressure (x p_s, x from the flow law) over the mean projected pad pressure
+        W / (L D): the sumps push on the pads' leading edges, and at light load that pressure
+        is a fair share of what carries the journal."""
+        return x * q["p"] * q["L"] * 2.0 * q["R"] / q["W"]
+
     def _flow_groups(self, q, ops=NP):
         """kappa and Lambda (the Couette draw over a Q0 kept off zero)."""
         return [q["kappa"], q["couette"] / ops.sqrt(q["Q0"] ** 2 + FLOW_EPS_M3_S**2)]
@@ -369,12 +459,28 @@ class BearingLaws:
         self.features_ = self._choose_features(q)
         Z = np.column_stack(self._features(q))
         out = arr["outputs"]
-        self.flow_ = None
+        self.flow_ = self.sumps_ = None
+        self.surface_features_ = list(self.features_)
+        fed = np.ones(n, bool)
         if "supply" in self.constants_ and "supply_flow_m3_s" in out:
             G = np.column_stack(np.broadcast_arrays(*self._flow_groups(q), *Z.T))
-            x = np.mean(np.asarray(out["sump_pressure_Pa"], float), axis=1) / q["p"]
+            ps = np.maximum(np.asarray(out["sump_pressure_Pa"], float).reshape(n, -1), 0.0)
+            x = ps.mean(axis=1) / q["p"]
             Y = np.column_stack([np.asarray(out["supply_flow_m3_s"]) / q["Q0"], x])
             self.flow_ = FlowLaw(self.flow_degree).fit(G, Y)
+            n_wet = int((ps > 0).sum(axis=0).min())
+            self.sumps_ = SumpLaw(_affordable_degree(n_wet, Z.shape[1], self.degree,
+                                                     "the sump laws")).fit(
+                G, np.sqrt(ps / q["p"][:, None]), self.flow_.e_)
+            # the response surfaces: on the runs whose sumps all hold pressure, with the flow
+            # law's sump pressure as one more group (README "Where the laws miss": a drained
+            # sump starves its pad, and K, C then step with the operating point)
+            x_law = self.flow_.predict(G)[:, 1]
+            Z = np.column_stack([Z, self._sump_over_load(q, x_law)])
+            self.surface_features_.append("sump_over_load")
+            fed = np.all(ps > 0.0, axis=1)
+        self.n_fed_ = int(fed.sum())
+        degree = _affordable_degree(self.n_fed_, Z.shape[1], self.degree, "the response surfaces")
         self.laws_, self.kinds_ = {}, {}
         for name, (kind, transform) in DIMENSIONLESS.items():
             if name not in out:
@@ -383,14 +489,16 @@ class BearingLaws:
             if y.ndim != 1 or not np.all(np.isfinite(y)):  # per-pad vectors have no law here
                 continue
             t = (y - q["T"]) if kind == "temperature" else y
-            t = t / self._scale(kind, q)
+            t = (t / self._scale(kind, q))[fed]
             tr = transform or ("log" if np.all(t > 0) else "linear")
-            self.laws_[name] = GroupLaw(self.degree, tr).fit(Z, t)
+            self.laws_[name] = GroupLaw(degree, tr).fit(Z[fed], t)
             self.kinds_[name] = kind
         self.range_ = {"parameters": {k: [float(a), float(b)] for k, a, b in
                                       zip(self.names_, self.low_, self.high_)},
                        "features": {f: [float(Z[:, i].min()), float(Z[:, i].max())]
-                                    for i, f in enumerate(self.features_)}}
+                                    for i, f in enumerate(self.features_)},
+                       "surface_features": {f: [float(Z[fed, i].min()), float(Z[fed, i].max())]
+                                            for i, f in enumerate(self.surface_features_)}}
         recs = list(store.headers().values())
         self.provenance_ = {"store": str(store.path), "n_samples": int(n),
                             "config_hash": recs[0].get("config_hash") if recs else None,
@@ -436,7 +544,9 @@ class BearingLaws:
 
     @property
     def outputs_(self) -> list[str]:
-        flow = ["supply_flow_m3_s", "sump_pressure_Pa"] if self.flow_ is not None else []
+        flow = [] if self.flow_ is None else (
+            ["supply_flow_m3_s", "sump_pressure_Pa"]
+            + [f"sump{i + 1}_pressure_Pa" for i in range(len(self.sumps_.draws_))])
         return flow + list(self.laws_)
 
     def inputs(self, points) -> np.ndarray:
@@ -458,11 +568,14 @@ class BearingLaws:
         q = self._values(X, ops)
         out = {}
         z = self._features(q, ops)
-        if self.flow_ is not None and ({"supply_flow_m3_s", "sump_pressure_Pa"} & set(names)):
+        if self.flow_ is not None:
             kappa, Lam = self._flow_groups(q, ops)
             qr, x = self.flow_._model(kappa, Lam, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
+            for i, s in enumerate(self.sumps_.expressions(kappa, Lam, z, ops)):
+                out[f"sump{i + 1}_pressure_Pa"] = s * s * q["p"]
+            z = z + [self._sump_over_load(q, x)]
         shared = {}  # every response surface is fitted on the same features: per degree, one set
         for k in names:
             if k in self.laws_:
@@ -484,6 +597,14 @@ class BearingLaws:
                           stacklevel=2)
         names = self._output_names(outputs)
         out = self._evaluate(list(X.T), names, NP)
+        if self.sumps_ is not None and set(names) & set(self.laws_):
+            drained = np.any(np.column_stack(np.broadcast_arrays(*[
+                out[f"sump{i + 1}_pressure_Pa"] for i in range(len(self.sumps_.draws_))])) <= 0.0,
+                axis=1)
+            if drained.any():
+                warnings.warn(f"laws.predict: at {int(drained.sum())} of {len(X)} points the sump "
+                              "laws drain a sump; the response surfaces (K, C, ...) hold where "
+                              "every sump is pressurised and extrapolate there", stacklevel=2)
         return {k: np.broadcast_to(np.asarray(out[k], float), (len(X),)).copy() for k in names}
 
     def _output_names(self, outputs):
@@ -515,6 +636,8 @@ class BearingLaws:
                 "low": self.low_.tolist(), "high": self.high_.tolist(),
                 "constants": self.constants_, "features": self.features_,
                 "flow": None if self.flow_ is None else self.flow_.to_dict(),
+                "sumps": None if self.sumps_ is None else self.sumps_.to_dict(),
+                "surface_features": self.surface_features_, "n_fed": self.n_fed_,
                 "laws": {k: {"kind": self.kinds_[k], **law.to_dict()}
                          for k, law in self.laws_.items()},
                 "range": self.range_, "provenance": self.provenance_, "base_hash": self.base_hash_}
@@ -526,6 +649,8 @@ class BearingLaws:
         law.constants_, law.features_ = d["constants"], d["features"]
         law.oil_ = Oil(**law.constants_["lubricant"])
         law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
+        law.sumps_ = None if d["sumps"] is None else SumpLaw.from_dict(d["sumps"])
+        law.surface_features_, law.n_fed_ = d["surface_features"], d["n_fed"]
         law.laws_ = {k: GroupLaw.from_dict(v) for k, v in d["laws"].items()}
         law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}
         law.range_, law.provenance_, law.base_hash_ = d["range"], d["provenance"], d["base_hash"]
@@ -551,11 +676,10 @@ class BearingLaws:
                   self.range_["parameters"].items()]
         lines.append(f"Constants: R = {c['R']:g} m, Cb = {c['Cb']:g} m, L = {c['L']:g} m, "
                      f"{c['n_pads']} pads (where not a parameter)")
-        feats = self.range_["features"]
         lines += ["", "Features, each mapped to xi_i = (z_i - mid_i) / half_i in [-1, 1] over the "
-                      "fitted range:"]
+                      "range of the runs a law is fitted on:"]
         for i, f in enumerate(self.features_):
-            lo, hi = feats[f]
+            lo, hi = self.range_["features"][f]
             lines.append(f"  z{i + 1} = {f:22s} range {lo:.6g} .. {hi:.6g}")
         if self.flow_ is not None:
             s = c["supply"]
@@ -578,7 +702,23 @@ class BearingLaws:
                 "lambda >= 1 starves the sumps (Q = Q0, p_sump = 0)",
                 f"  D(xi)  [{len(fl.draw_.coef_)} coefficients]"]
             lines += self._terms(fl.draw_)
+            lines += ["", "Each sump's pressure (the same balance per sump, its own net draw: what "
+                      "its pad takes less", "what the upstream pad carries over, over Q0):",
+                      f"  lambda_i = Lambda P_i(xi), floored at {SumpLaw.DRAW_FLOOR:g}; s_i as s "
+                      "above with lambda_i;  p_sump_i = s_i^2 p_s"]
+            for i, d in enumerate(self.sumps_.draws_):
+                lines.append(f"  P_{i + 1}(xi)  [{len(d.coef_)} coefficients]")
+                lines += self._terms(d)
         lines += ["", "Response-surface laws: y = exp(P(xi)) (log) or P(xi) (linear):"]
+        if self.sumps_ is not None:
+            n, j = self.provenance_["n_samples"], len(self.features_) + 1
+            lo, hi = self.range_["surface_features"]["sump_over_load"]
+            lines += [f"  fitted on the {self.n_fed_} of {n} runs whose sumps all hold pressure, "
+                      "and valid there (a drained sump", "  starves its pad and K, C step); "
+                      f"features z1 .. z{j - 1} over those runs' ranges and",
+                      f"  z{j} = sump_over_load = p_sump L D / W, p_sump of the flow law"]
+            lines += [f"  z{i + 1} range {a:.6g} .. {b:.6g}" for i, (a, b) in
+                      enumerate(self.range_["surface_features"].values())]
         for k, law in self.laws_.items():
             sym = SYMBOLS[self.kinds_[k]].format(name=k)
             lines.append(f"  {sym}  [{law.transform}, degree {law.degree}, "

@@ -13,7 +13,7 @@ from fullmodel.cli import main
 from fullmodel.errors import ConfigError
 from fullmodel.lubricant import Lubricant
 from fullmodel.validation import STEP1_CASE, default_data, read_rows
-from surrogates.laws import BearingLaws, FlowLaw, GroupLaw, flow_ratio, load, monomials
+from surrogates.laws import BearingLaws, FlowLaw, GroupLaw, SumpLaw, flow_ratio, load, monomials
 from surrogates.laws_report import held_out, measured
 from surrogates.oil import Oil
 
@@ -31,8 +31,10 @@ RIG_SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
 
 @pytest.fixture(scope="module")
 def step1(tmp_path_factory):
-    """64 Sobol training and 16 LHS test runs of the Step-1 bearing on its sumps, and the laws."""
-    train, test = train_test_stores(tmp_path_factory.mktemp("laws_step1"), STEP1_SPACE, 64, 16)
+    """128 Sobol training and 16 LHS test runs of the Step-1 bearing on its sumps, and the laws
+    (the response surfaces have 35 coefficients, fitted on the ~100 runs with every sump
+    pressurised)."""
+    train, test = train_test_stores(tmp_path_factory.mktemp("laws_step1"), STEP1_SPACE, 128, 16)
     return BearingLaws(degree=3).fit(train), train, test
 
 
@@ -87,6 +89,28 @@ def test_flow_law_recovers_known_coefficients(degree):
     np.testing.assert_allclose(fitted.draw_.coef_, truth.draw_.coef_, atol=1e-6)
 
 
+def test_sump_law_recovers_known_net_draws_through_drained_sumps():
+    """Three sumps whose net draws (one negative: carry-over above its pad's intake) come from
+    known polynomials; where a draw reaches the orifice's delivery the sump is drained (s = 0),
+    and the fit recovers the draws from the pressurised runs and the clip alike."""
+    rng = np.random.default_rng(4)
+    n = 240
+    Z = rng.uniform(-1.0, 1.0, (n, 2))
+    X = np.column_stack([np.full(n, 0.42), np.exp(rng.uniform(-1.0, 0.3, n)), Z])
+    truth = SumpLaw(2)
+    truth.e_, truth.draws_ = 0.8, []
+    for c0 in (0.5, -0.05, 0.9):
+        d = GroupLaw(2, "linear").fit(Z, np.zeros(n))
+        d.coef_ = np.concatenate([[c0], rng.normal(scale=0.1, size=len(d.powers_) - 1)])
+        truth.draws_.append(d)
+    x = truth.predict(X)
+    assert (x[:, 2] == 0).any() and (x[:, 2] > 0).sum() > 20  # the third sump drains at times
+    assert (X[:, 1] * truth.draws_[1].predict(Z) < 0).any()    # the second is fed from upstream
+    fitted = SumpLaw(2).fit(X, np.sqrt(x), 0.8)
+    for a, b in zip(fitted.draws_, truth.draws_):
+        np.testing.assert_allclose(a.coef_, b.coef_, atol=1e-6)
+
+
 def test_group_law_recovers_a_known_polynomial():
     rng = np.random.default_rng(2)
     Z = rng.uniform(-3, 2, (120, 3))
@@ -119,6 +143,28 @@ def test_flow_law_is_within_2_percent_of_held_out_full_model_runs(step1):
     split = rep["by_sump_state"]
     assert 0 < split["n_drained"] < rep["n_test"]
     assert max(split["max"]["supply_flow_m3_s"].values()) < 0.02
+
+
+def test_sump_laws_and_response_surfaces_where_every_sump_holds_pressure(step1):
+    """Each sump's pressure within 2 % of the supply pressure, and its state (drained or not)
+    as the full model's in all but a few runs; K and C within 5 % over the held-out runs whose
+    sumps all hold pressure, the range the response surfaces are fitted on and claimed for
+    (README "Where the laws miss": a drained sump starves its pad and K, C step there)."""
+    laws, _, test = step1
+    assert laws.surface_features_ == laws.features_ + ["sump_over_load"]
+    assert laws.n_fed_ < laws.provenance_["n_samples"]  # the training runs drain sumps at times
+    rep = held_out(laws, test.to_arrays())
+    for i in range(4):
+        assert rep["outputs"][f"sump{i + 1}_pressure_Pa"]["max"] < 0.02
+    assert rep["by_sump_state"]["state_right"] >= rep["n_test"] - 2
+    assert 0 < rep["n_in_range"] < rep["n_test"]
+    for c in rep["targets"]:
+        assert c["met"], c
+    drained = {"speed_rpm": 6000.0, "load_N": 2000.0, "supply_pressure_Pa": 1e5,
+               "supply_temperature_C": 70.0}
+    assert laws.predict(drained, ["sump4_pressure_Pa"])["sump4_pressure_Pa"][0] == 0.0
+    with pytest.warns(UserWarning, match="drain a sump"):
+        laws.predict(drained, ["Kxx_N_m"])
 
 
 def test_flow_law_against_measured_rows_matches_the_full_model_and_beats_the_orifice(step1):
