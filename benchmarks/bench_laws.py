@@ -4,14 +4,16 @@ Prints, for a fitted laws file: numpy evaluation per operating point in a vector
 10,000 points, for the flow law alone and for every law together (target <= 5 us); the
 CasADi function of the flow law and of every law, one call from Python with named scalar
 arguments and packed as one input and one output vector (target <= 50 us); and one call of
-the packed function's Jacobian with respect to the inputs (target <= 100 us). Medians and
-minima over repeated calls.
+the packed function's Jacobian with respect to the inputs (target <= 100 us); and, for
+scale, the named call of a function with the same inputs and outputs that computes nothing
+(the cost of CasADi's Python call itself). Medians and minima over repeated calls.
 Run: python benchmarks/bench_laws.py LAWS.json
 """
 
 import argparse
 import os
 import time
+import warnings
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -36,6 +38,8 @@ def main():
     ap.add_argument("laws")
     args = ap.parse_args()
     laws = load(args.laws)
+    # random points of the box: some drain a sump, which predict warns about; speed only here
+    warnings.filterwarnings("ignore", "laws.predict: at .* drain a sump")
     rng = np.random.default_rng(0)
     X = laws.low_ + (laws.high_ - laws.low_) * rng.random((10_000, len(laws.names_)))
     print(f"laws {args.laws}: {len(laws.outputs_)} outputs over {', '.join(laws.names_)}")
@@ -61,13 +65,19 @@ def main():
         np.testing.assert_allclose(np.array(packed(xd)).ravel(),
                                    [float(v) for v in f(*x0)] if len(outs) > 1 else [float(f(*x0))],
                                    rtol=1e-14)
-        for name, g, a in (("named call", lambda: f(*x0), None),
-                           ("packed call", lambda: packed(xd), None),
-                           (f"Jacobian {len(outs)}x{len(x0)}", lambda: jac(xd), None)):
+        # the same inputs and outputs around no expression: what CasADi's Python call itself
+        # costs (one conversion per scalar argument and per output)
+        ys = [ca.SX.sym(k) for k in laws.names_]
+        trivial = ca.Function("trivial", ys, [ys[i % len(ys)] for i in range(len(outs))])
+        for name, g in (("named call", lambda: f(*x0)),
+                        ("packed call", lambda: packed(xd)),
+                        (f"Jacobian {len(outs)}x{len(x0)}", lambda: jac(xd)),
+                        ("named call of a function computing nothing", lambda: trivial(*x0))):
             med, mn = timings(g, 3000)
-            target = 100 if name.startswith("Jacobian") else 50
+            target = ("" if "nothing" in name else
+                      f" (target <= {100 if name.startswith('Jacobian') else 50} us)")
             print(f"  casadi, {label:9s} {name:15s} {med * 1e6:6.1f} us median, {mn * 1e6:6.1f} "
-                  f"min (target <= {target} us)")
+                  f"min{target}")
 
 
 if __name__ == "__main__":

@@ -92,6 +92,7 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     (out / "laws_report.txt").write_text(format_report(h, m) + "\n")
     plot(laws, h, m, test_arrays, out)
     summary["laws"] = {"held_out_max": {k: v["max"] for k, v in h["outputs"].items()},
+                       "n_test": h["n_test"], "n_in_range": h["n_in_range"],
                        "measured": {k: m[k] for k in ("law", "model", "ideal_orifice",
                                                       "ge_formula")}}
 
@@ -131,7 +132,9 @@ def format_summary(s: dict, out) -> str:
                  f"{k} {100 * v:.2f} %" for k, v in s["rom"].items()),
              "  heuristic laws, max held-out error: " + ", ".join(
                  f"{k} {100 * v:.2f} %" for k, v in laws["held_out_max"].items()
-                 if k in ("supply_flow_m3_s", "power_loss_W", "Kxx_N_m", "Cxx_N_s_m")),
+                 if k in ("supply_flow_m3_s", "power_loss_W", "Kxx_N_m", "Cxx_N_s_m"))
+             + f" (power, K, C over the {laws['n_in_range']} of {laws['n_test']} runs with "
+               "every sump pressurised)",
              "  supply flow vs measured (Table 6.1), mean |rel err|: " + ", ".join(
                  f"{k} {100 * v['mean_abs_rel_error']:.2f} %" for k, v in laws["measured"].items())]
     for case, v in plant["steady"].items():

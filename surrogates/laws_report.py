@@ -176,7 +176,7 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
     files = []
     if h is not None:
         truth = arrays["outputs"]
-        keys = [k for k in h["predictions"] if k in truth]
+        keys = [k for k in h["predictions"] if k in h["outputs"]]
         ncol = 4
         nrow = -(-len(keys) // ncol)
         fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.1 * nrow), squeeze=False)
@@ -184,8 +184,11 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
         out_of_range = (np.zeros(h["n_test"], bool) if h["n_in_range"] == h["n_test"]
                         else drained)
         for ax, k in zip(axes.flat, keys):
-            t = np.asarray(truth[k], float)
-            t = t.mean(axis=1) if t.ndim > 1 else t
+            if k.startswith("sump") and k != "sump_pressure_Pa":  # one sump of the vector
+                t = np.asarray(truth["sump_pressure_Pa"], float)[:, int(k[4:-12]) - 1]
+            else:
+                t = np.asarray(truth[k], float)
+                t = t.mean(axis=1) if t.ndim > 1 else t
             p = np.asarray(h["predictions"][k])
             off = out_of_range if k in laws.laws_ else np.zeros_like(out_of_range)
             ax.plot(t[~off], p[~off], ".", ms=4)
