@@ -57,8 +57,11 @@ def _fit(args) -> int:
             raise ConfigError(f"{name}: must be an integer in [1, 6], got {v}")
     laws = BearingLaws(degree=args.degree, flow_degree=args.flow_degree).fit(args.store)
     path = laws.save(args.out)
-    print(f"fitted {len(laws.outputs_)} laws on {laws.provenance_['n_samples']} samples over "
-          f"{', '.join(laws.names_)} (groups {', '.join(laws.features_)}) -> {path}")
+    n = laws.provenance_["n_samples"]
+    fed = "" if laws.n_fed_ == n else (f"; response surfaces on the {laws.n_fed_} with every sump "
+                                       f"pressurised, groups {', '.join(laws.surface_features_)}")
+    print(f"fitted {len(laws.outputs_)} laws on {n} samples over {', '.join(laws.names_)} "
+          f"(groups {', '.join(laws.features_)}{fed}) -> {path}")
     return 0
 
 
