@@ -245,8 +245,9 @@ class SumpLaw:
     ``e_`` and ``draws_`` (one ``GroupLaw`` per sump).
     """
 
-    # net draws of the Step-1 and rig sumps lie in -0.2 .. 1; the floor keeps the closed form
-    # (a root for lambda > -1) defined where an optimiser extrapolates
+    # the net draws of pressurised sumps lie in -0.11 .. 0.97 (Step 1) and 0.07 .. 0.99 (TEHD
+    # rig); the floor keeps the closed form (a root for lambda > -1) defined where an optimiser
+    # extrapolates
     DRAW_FLOOR = -0.5
 
     def __init__(self, degree: int = 3):
@@ -425,8 +426,8 @@ class BearingLaws:
     @staticmethod
     def _sump_over_load(q, x):
         """Mean sump pressure (x p_s, x from the flow law) over the mean projected pad pressure
-        W / (L D): the sumps push on the pads' leading edges, and at light load that pressure
-        is a fair share of what carries the journal."""
+        W / (L D): a sump's pressure is the film's at its pad's leading edge, and at light load
+        it is a fair share of what carries the journal."""
         return x * q["p"] * q["L"] * 2.0 * q["R"] / q["W"]
 
     def _flow_groups(self, q, ops=NP):
@@ -480,6 +481,11 @@ class BearingLaws:
             self.surface_features_.append("sump_over_load")
             fed = np.all(ps > 0.0, axis=1)
         self.n_fed_ = int(fed.sum())
+        if self.n_fed_ < 2 * len(monomials(Z.shape[1], 1)):
+            raise ConfigError(f"laws.fit: {self.n_fed_} of {n} runs have every sump pressurised, "
+                              f"too few for the response surfaces (at least "
+                              f"{2 * len(monomials(Z.shape[1], 1))}); raise the supply pressures "
+                              "of the space or add runs")
         degree = _affordable_degree(self.n_fed_, Z.shape[1], self.degree, "the response surfaces")
         self.laws_, self.kinds_ = {}, {}
         for name, (kind, transform) in DIMENSIONLESS.items():
