@@ -70,11 +70,11 @@ def held_out(laws: BearingLaws, arrays: dict) -> dict:
     out = {"n_test": int(len(X)), "n_in_range": int(fed.sum()), "outputs": rows,
            "targets": checks, "predictions": {k: v.tolist() for k, v in pred.items()}}
     if regimes:
-        n_sumps = len(laws.sumps_.draws_)
-        law_drained = np.any(np.column_stack([pred[f"sump{i + 1}_pressure_Pa"]
-                                              for i in range(n_sumps)]) <= 0.0, axis=1)
+        law = np.column_stack([pred[f"sump{i + 1}_pressure_Pa"]
+                               for i in range(len(laws.sumps_.draws_))]) <= 0.0
+        full = np.asarray(truth["sump_pressure_Pa"], float).reshape(law.shape) <= 0.0
         out["by_sump_state"] = {"n_drained": int(drained.sum()), "max": regimes,
-                                "state_right": int(np.sum(law_drained == drained))}
+                                "state_right": int(np.all(law == full, axis=1).sum())}
     return out
 
 
@@ -139,8 +139,8 @@ def format_report(h: dict | None, m: dict | None) -> str:
             lines += [f"  max error by sump state: every sump pressurised ({h['n_test'] - n} runs)"
                       f" / a sump drained, its pad starved ({n} runs, outside the response "
                       "surfaces' range)",
-                      f"  (the sump laws call the state right in {b['state_right']} of "
-                      f"{h['n_test']} runs)"]
+                      f"  (the sump laws say which sumps drain, every one right, in "
+                      f"{b['state_right']} of {h['n_test']} runs)"]
             lines += [f"  {k:24s} {100 * v['pressurised']:8.3f}% / {100 * v['drained']:8.3f}%"
                       for k, v in b["max"].items()]
     if m is not None:
