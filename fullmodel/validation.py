@@ -236,6 +236,21 @@ def temperature_groups(rows: list[dict]) -> list[tuple[list[dict], float, float]
     return out
 
 
+def flow_axes(ax, p_MPa, rows, title: str, fontsize=None):
+    """Finish a flow-vs-supply-pressure plot: both lumped formulas along ``p_MPa``, the measured
+    ``rows`` (dicts with pressure_MPa and measured_l_min), labels, grid and legend."""
+    ideal, ge = lumped_flows(np.asarray(p_MPa) * 1e6)
+    ax.plot(p_MPa, ideal * 6e4, "--", label="ideal orifice")
+    ax.plot(p_MPa, ge * 6e4, ":", label="GE formula")
+    ax.plot([o["pressure_MPa"] for o in rows], [o["measured_l_min"] for o in rows], "ko",
+            label="measured (Table 6.1)")
+    ax.set_xlabel("supply pressure drop [MPa]")
+    ax.set_ylabel("bearing flow [l/min]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=fontsize)
+
+
 def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
     """Flow vs supply pressure at the design (~50 C) and high (~65 C) temperature, like seed
     Figs 7.11-7.12: measured points, the full model along a pressure sweep, both formulas."""
@@ -251,18 +266,9 @@ def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
         cal = v.get("calibration")
         supply = None if cal is None else {cal["parameter"]: cal["value"]}
         model = [model_flow_l_min(FlowRow("", x, w, T, 1.0), supply) for x in p]
-        ideal, ge = lumped_flows(p * 1e6)
         ax.plot(p, model, "-", label="full model (sumps)" + ("" if cal is None else
                                                                f", {cal['parameter']} calibrated"))
-        ax.plot(p, ideal * 6e4, "--", label="ideal orifice")
-        ax.plot(p, ge * 6e4, ":", label="GE formula")
-        ax.plot([o["pressure_MPa"] for o in sel], [o["measured_l_min"] for o in sel], "ko",
-                label="measured (Table 6.1)")
-        ax.set_xlabel("supply pressure drop [MPa]")
-        ax.set_ylabel("bearing flow [l/min]")
-        ax.set_title(f"T = {T - 273.15:.1f} C, {w:.0f} rad/s")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
+        flow_axes(ax, p, sel, f"T = {T - 273.15:.1f} C, {w:.0f} rad/s")
     fig.tight_layout()
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)

@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 from fullmodel.errors import ConfigError
-from fullmodel.validation import STEP1_LOAD_N, lumped_flows, temperature_groups, validate_flow_rates
+from fullmodel.validation import STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates
 from rom.report import CROSS, summary
 
 from .laws import BearingLaws
@@ -218,19 +218,11 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
             pts = {"speed_rpm": np.full_like(p, w * 30 / np.pi), "load_N": np.full_like(
                 p, STEP1_LOAD_N), "supply_pressure_Pa": p, "supply_temperature_C": np.full_like(p, T)}
             q = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
-            ideal, ge = lumped_flows(p)
             ax.plot(p / 1e6, q["supply_flow_m3_s"] * 6e4, "-", label="heuristic flow law")
             ax.plot([o["pressure_MPa"] for o in sel], [o["model_l_min"] for o in sel], "s",
                     mfc="none", label="full model (at the rows)")
-            ax.plot(p / 1e6, ideal * 6e4, "--", label="ideal orifice")
-            ax.plot(p / 1e6, ge * 6e4, ":", label="GE formula")
-            ax.plot([o["pressure_MPa"] for o in sel], [o["measured_l_min"] for o in sel], "ko",
-                    label="measured (Table 6.1)")
-            ax.set_xlabel("supply pressure drop [MPa]")
-            ax.set_ylabel("bearing flow [l/min]")
-            ax.set_title(f"T = {T:.1f} C, {w:.0f} rad/s, {STEP1_LOAD_N:.0f} N")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8)
+            flow_axes(ax, p / 1e6, sel, f"T = {T:.1f} C, {w:.0f} rad/s, {STEP1_LOAD_N:.0f} N",
+                      fontsize=8)
         fig.tight_layout()
         files.append(out / "laws_flow_measured.png")
         fig.savefig(files[-1], dpi=120)
