@@ -550,10 +550,12 @@ class BearingLaws:
 
     @property
     def outputs_(self) -> list[str]:
-        flow = [] if self.flow_ is None else (
-            ["supply_flow_m3_s", "sump_pressure_Pa"]
-            + [f"sump{i + 1}_pressure_Pa" for i in range(len(self.sumps_.draws_))])
-        return flow + list(self.laws_)
+        flow = [] if self.flow_ is None else ["supply_flow_m3_s", "sump_pressure_Pa"]
+        return flow + self._sump_names() + list(self.laws_)
+
+    def _sump_names(self) -> list[str]:
+        return [] if self.sumps_ is None else [f"sump{i + 1}_pressure_Pa"
+                                               for i in range(len(self.sumps_.draws_))]
 
     def inputs(self, points) -> np.ndarray:
         from training.space import points_array
@@ -579,8 +581,10 @@ class BearingLaws:
             qr, x = self.flow_._model(kappa, Lam, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
-            for i, s in enumerate(self.sumps_.expressions(kappa, Lam, z, ops)):
-                out[f"sump{i + 1}_pressure_Pa"] = s * s * q["p"]
+            sumps = self._sump_names()
+            if set(sumps) & set(names):  # four more polynomials: only when asked for
+                for k, s in zip(sumps, self.sumps_.expressions(kappa, Lam, z, ops)):
+                    out[k] = s * s * q["p"]
             z = z + [self._sump_over_load(q, x)]
         shared = {}  # every response surface is fitted on the same features: per degree, one set
         for k in names:
@@ -602,11 +606,11 @@ class BearingLaws:
                           f"fitted range {self.range_['parameters']}; extrapolated",
                           stacklevel=2)
         names = self._output_names(outputs)
-        out = self._evaluate(list(X.T), names, NP)
-        if self.sumps_ is not None and set(names) & set(self.laws_):
+        check = self.sumps_ is not None and bool(set(names) & set(self.laws_))
+        out = self._evaluate(list(X.T), names + self._sump_names() if check else names, NP)
+        if check:
             drained = np.any(np.column_stack(np.broadcast_arrays(*[
-                out[f"sump{i + 1}_pressure_Pa"] for i in range(len(self.sumps_.draws_))])) <= 0.0,
-                axis=1)
+                out[k] for k in self._sump_names()])) <= 0.0, axis=1)
             if drained.any():
                 warnings.warn(f"laws.predict: at {int(drained.sum())} of {len(X)} points the sump "
                               "laws drain a sump; the response surfaces (K, C, ...) hold where "
