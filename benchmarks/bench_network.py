@@ -21,20 +21,20 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from pathlib import Path  # noqa: E402
 
 from bench_rom import best  # noqa: E402  (the benchmarks folder is the script's path)
-from fullmodel.errors import read_toml  # noqa: E402
-from surrogates.network import make_network  # noqa: E402
-from surrogates.network.components import Q_SCALE  # noqa: E402
-from surrogates.network.optimise import optimise  # noqa: E402
+from tpjb.fullmodel.errors import read_toml  # noqa: E402
+from tpjb.surrogates.network import make_network  # noqa: E402
+from tpjb.surrogates.network.components import Q_SCALE  # noqa: E402
+from tpjb.surrogates.network.optimise import optimise  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def fit_rom(out: Path) -> Path:
-    from rom.reduced import ReducedBearing
-    from training.design import make_design
-    from training.runner import run
-    from training.space import make_space
-    from training.store import Store
+    from tpjb.rom.reduced import ReducedBearing
+    from tpjb.training.design import make_design
+    from tpjb.training.runner import run
+    from tpjb.training.space import make_space
+    from tpjb.training.store import Store
 
     base = read_toml(ROOT / "examples" / "gejb200m05_step1.toml", "case")
     for k in ("transient", "rotor_fraction"):

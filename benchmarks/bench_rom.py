@@ -16,8 +16,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from rom.reduced import load  # noqa: E402
-from training.store import Store  # noqa: E402
+from tpjb.rom.reduced import load  # noqa: E402
+from tpjb.training.store import Store  # noqa: E402
 
 
 def best(f, repeat=5):

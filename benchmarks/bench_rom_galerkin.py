@@ -20,9 +20,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 
-from fullmodel.geometry import build_geometry
-from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
-from rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
+from tpjb.fullmodel.geometry import build_geometry
+from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
 
 CB = 1.24e-4
 MODES = (5, 10, 20)

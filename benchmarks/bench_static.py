@@ -14,7 +14,7 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel import load_case, solve_static  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "test_rig_5pad_lop.toml"
 

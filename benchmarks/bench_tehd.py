@@ -22,7 +22,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from dataclasses import replace  # noqa: E402
 
-from fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel import load_case, solve_static  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "test_rig_tehd.toml"
 

@@ -23,10 +23,10 @@ for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(v, "1")
 
 
-from training.design import make_design  # noqa: E402
-from training.runner import run  # noqa: E402
-from training.space import load_space, make_space  # noqa: E402
-from training.store import Store  # noqa: E402
+from tpjb.training.design import make_design  # noqa: E402
+from tpjb.training.runner import run  # noqa: E402
+from tpjb.training.space import load_space, make_space  # noqa: E402
+from tpjb.training.store import Store  # noqa: E402
 
 SPACE = Path(__file__).resolve().parents[1] / "examples" / "test_rig_space.toml"
 

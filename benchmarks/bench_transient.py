@@ -19,8 +19,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from fullmodel import load_case, solve_static  # noqa: E402
-from fullmodel.transient import simulate_case  # noqa: E402
+from tpjb.fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel.transient import simulate_case  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "gejb200m05_step1.toml"
 

@@ -30,15 +30,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from fullmodel.rotor_config import load_rotor  # noqa: E402
-from rom.reduced import ReducedBearing  # noqa: E402
-from surrogates.laws import BearingLaws  # noqa: E402
-from surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
+from tpjb.fullmodel.rotor_config import load_rotor  # noqa: E402
+from tpjb.rom.reduced import ReducedBearing  # noqa: E402
+from tpjb.surrogates.laws import BearingLaws  # noqa: E402
+from tpjb.surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
                                   verify)
-from training.design import make_design  # noqa: E402
-from training.runner import run  # noqa: E402
-from training.space import load_space  # noqa: E402
-from training.store import Store  # noqa: E402
+from tpjb.training.design import make_design  # noqa: E402
+from tpjb.training.runner import run  # noqa: E402
+from tpjb.training.space import load_space  # noqa: E402
+from tpjb.training.store import Store  # noqa: E402
 
 SEED = {"clearance_m": 7.0e-5, "preload": 0.44, "L_over_D": 0.4, "pivot_offset": 0.5}  # Table 6.2
 UNITS = {"clearance_m": ("um", 1e6), "preload": ("-", 1.0), "L_over_D": ("-", 1.0),

@@ -18,10 +18,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from fullmodel import make_case, solve_static  # noqa: E402
-from fullmodel.geometry import build_geometry  # noqa: E402
-from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid  # noqa: E402
-from fullmodel.validation import STEP1_CASE  # noqa: E402
+from tpjb.fullmodel import make_case, solve_static  # noqa: E402
+from tpjb.fullmodel.geometry import build_geometry  # noqa: E402
+from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid  # noqa: E402
+from tpjb.fullmodel.validation import STEP1_CASE  # noqa: E402
 
 MESHES = ((30, 12), (60, 24), (120, 48))
 

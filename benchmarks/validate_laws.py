@@ -28,13 +28,13 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from fullmodel.validation import default_data, read_rows  # noqa: E402
-from surrogates.laws import BearingLaws  # noqa: E402
-from surrogates.laws_report import format_report, held_out, measured, plot  # noqa: E402
-from training.design import make_design  # noqa: E402
-from training.runner import run  # noqa: E402
-from training.space import load_space  # noqa: E402
-from training.store import Store  # noqa: E402
+from tpjb.fullmodel.validation import default_data, read_rows  # noqa: E402
+from tpjb.surrogates.laws import BearingLaws  # noqa: E402
+from tpjb.surrogates.laws_report import format_report, held_out, measured, plot  # noqa: E402
+from tpjb.training.design import make_design  # noqa: E402
+from tpjb.training.runner import run  # noqa: E402
+from tpjb.training.space import load_space  # noqa: E402
+from tpjb.training.store import Store  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SPACES = {"step1": ("gejb200m05_space.toml", 256, 64, True),

@@ -1,19 +1,11 @@
-"""Command line of the full model.
+"""The full model's commands (``tpjb solve``, ``tpjb transient``, ``tpjb validate``).
 
-    tpjb solve CONFIG.toml [--json] [--plot DIR] [--morton AMPLITUDE_M]
-    tpjb transient CONFIG.toml [--t-end S] [--csv FILE] [--json] [--plot DIR]
-    tpjb validate flow-rates [--data FILE] [--json] [--plot DIR] [--calibrate P --rows R,..]
-    tpjb train design|extend|run|status ...   (see training.cli)
-    tpjb rotor CONFIG.toml [--campbell] [--unbalance] [--json] [--plot DIR]
-    tpjb rom fit|report|predict ...   (see rom.cli)
-
-Exit codes: 0 success, 2 bad input (one line naming the field), 3 numerical failure (no
-equilibrium or no convergence, with the last residual).
+Each ``register_*`` fills the command's parser; ``tpjb.cli`` creates it and imports this
+module only when one of these commands runs.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
@@ -146,6 +138,8 @@ def _transient(args) -> int:
 
     from .transient import plot_transient, simulate_case, write_csv
 
+    if args.t_end is not None and not args.t_end > 0:
+        raise ConfigError("--t-end: must be > 0 s")
     case = load_case(args.config)
     t_end = args.t_end or (case.transient.t_end_s if case.transient else 1.0)
     last = [0.0]
@@ -202,10 +196,7 @@ def _validate(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="tpjb", description="Tilting-pad journal bearing toolkit")
-    sub = parser.add_subparsers(dest="command", required=True)
-    ps = sub.add_parser("solve", help="static equilibrium, performance and K, C of a bearing case")
+def register_solve(ps) -> None:
     ps.add_argument("config", help="case file (TOML)")
     ps.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     ps.add_argument("--plot", metavar="DIR", help="write field plots (PNG) into DIR")
@@ -213,14 +204,18 @@ def main(argv=None) -> int:
                     help="journal hot spot and thermal bow on a synchronous circular orbit of "
                          "this amplitude [m] (model.physics thd or tehd)")
     ps.set_defaults(run=_solve)
-    pt = sub.add_parser("transient", help="time integration of journal, pads and sumps")
+
+
+def register_transient(pt) -> None:
     pt.add_argument("config", help="case file (TOML) with [transient] (and [rotor_fraction])")
     pt.add_argument("--t-end", type=float, metavar="S", help="override transient.t_end_s [s]")
     pt.add_argument("--csv", metavar="FILE", help="write the time series (SI) as CSV")
     pt.add_argument("--json", action="store_true", help="print the time series as JSON")
     pt.add_argument("--plot", metavar="DIR", help="write time-series plots (PNG) into DIR")
     pt.set_defaults(run=_transient)
-    pv = sub.add_parser("validate", help="validation against the seed's measured data")
+
+
+def register_validate(pv) -> None:
     pv.add_argument("what", choices=["flow-rates"], help="flow-rates: seed Step 1, Table 6.1")
     pv.add_argument("--data", metavar="FILE", help="CSV with the columns of Table 6.1 "
                     "(row, pressure_MPa, speed_rad_s, temperature_K, flow_l_min)")
@@ -230,35 +225,3 @@ def main(argv=None) -> int:
                     "(orifice_Cd or leakage_Cd; reported as calibrated, off by default)")
     pv.add_argument("--rows", metavar="R1,R2,..", help="rows to calibrate on (with --calibrate)")
     pv.set_defaults(run=_validate)
-    from training.cli import register  # the training commands live with the training package
-
-    from rom.cli import register as register_rom
-
-    from surrogates.cli import register as register_laws
-    from surrogates.cli import register_demo
-    from surrogates.network.cli import register as register_network
-
-    from .rotor_cli import register as register_rotor
-
-    register(sub)
-    register_rotor(sub)
-    register_rom(sub)
-    register_laws(sub)
-    register_network(sub)
-    register_demo(sub)
-    args = parser.parse_args(argv)
-    if getattr(args, "t_end", None) is not None and args.t_end <= 0:
-        print("tpjb: error: --t-end: must be > 0 s", file=sys.stderr)
-        return 2
-    try:
-        return args.run(args)
-    except ConfigError as e:
-        print(f"tpjb: error: {e}", file=sys.stderr)
-        return 2
-    except ConvergenceError as e:
-        print(f"tpjb: no solution: {e}", file=sys.stderr)
-        return 3
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import BDF
 
 from .bearing import Bearing
 from .equilibrium import initial_tilts
@@ -240,6 +239,8 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
     scale = np.array([c if k < 2 else c / bearing.geometry.length_m for k in model.dyn])
     atol = np.concatenate([1e-6 * scale, 1e-6 * scale * bearing.omega, np.ones(model.n_s)])
     t0 = time.perf_counter()
+    from scipy.integrate import BDF  # here: a static solve never loads scipy.integrate
+
     solver = BDF(model.rhs, 0.0, y0, t_end, jac=model.jac, rtol=rtol, atol=atol, max_step=max_step)
     ts, ys, status = step_through(solver, progress)
     wall = time.perf_counter() - t0

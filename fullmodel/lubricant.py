@@ -39,8 +39,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from fullmodel.errors import ConfigError
-from fullmodel.errors import check_number as _real
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import check_number as _real
 
 ALPHA_MINERAL_1_K = 6.4e-4
 _KELVIN = 273.15

@@ -69,8 +69,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
-from skfem import Basis, BilinearForm, ElementHex1, ElementHex2, MeshHex1, MeshHex2
-from skfem.helpers import dot, grad
 
 from .errors import ConfigError, check_number
 
@@ -316,6 +314,9 @@ class PadFEM:
 
     # ----------------------------------------------------------------------------- build
     def _build_mesh(self):
+        # skfem is imported where a pad model is built, so isothermal runs never load it
+        from skfem import Basis, ElementHex1, ElementHex2, MeshHex1, MeshHex2
+
         p = self._p
         polar = MeshHex1.init_tensor(self._vr, self._vphi, self._vz)
         if p == 2:
@@ -357,6 +358,9 @@ class PadFEM:
 
     def _assemble(self):
         """Conduction + convection, elastic stiffness, thermal-stress coupling; convective area."""
+        from skfem import BilinearForm
+        from skfem.helpers import dot, grad
+
         b, m = self.basis, self.material
         k, h = m.conductivity_W_mK, m.back_h_W_m2K
         KT = BilinearForm(lambda u, v, w: k * dot(grad(u), grad(v))).assemble(b)

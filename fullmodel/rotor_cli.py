@@ -17,8 +17,7 @@ from .rotordynamics import amplification_factor, campbell, major_semi_axis, unba
 RPM = 30 / math.pi
 
 
-def register(sub) -> None:
-    p = sub.add_parser("rotor", help="rotordynamics of a rotor on its bearings (Campbell, unbalance)")
+def register(p) -> None:
     p.add_argument("config", help="rotor system (TOML, see fullmodel/rotor_config.py)")
     p.add_argument("--campbell", action="store_true", help="damped modes vs speed, critical speeds")
     p.add_argument("--unbalance", action="store_true", help="unbalance response, API 617 figures")

@@ -76,7 +76,7 @@ class FlowRow:
 
 
 def default_data() -> Path:
-    return Path(str(resources.files("fullmodel") / "data" / "table61_flow_rates.csv"))
+    return Path(str(resources.files("tpjb.fullmodel") / "data" / "table61_flow_rates.csv"))
 
 
 def read_rows(path) -> list[FlowRow]:

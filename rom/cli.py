@@ -13,8 +13,7 @@ import json
 import sys
 
 
-def register(sub) -> None:
-    pr = sub.add_parser("rom", help="reduced bearing models: fit, validate, predict")
+def register(pr) -> None:
     rs = pr.add_subparsers(dest="rom_command", required=True)
     f = rs.add_parser("fit", help="fit a reduced model on a training store")
     f.add_argument("store")
@@ -39,7 +38,7 @@ def register(sub) -> None:
 
 
 def _fit(args) -> int:
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     from .reduced import ReducedBearing
 
@@ -56,12 +55,12 @@ def _fit(args) -> int:
 
 
 def _report(args) -> int:
-    from training.store import Store
+    from tpjb.training.store import Store
 
     from .reduced import load
     from .report import format_report, held_out, plot_report
 
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     model = load(args.model)
     test = Store(args.test)
@@ -79,7 +78,7 @@ def _report(args) -> int:
 
 
 def _predict(args) -> int:
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     from .reduced import load
 

@@ -44,8 +44,8 @@ from itertools import combinations_with_replacement
 import numpy as np
 from scipy.stats import qmc
 
-from fullmodel.errors import ConfigError
-from fullmodel.reynolds import PadFilm
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.reynolds import PadFilm
 
 COORDS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch")
 CAVITATION = ("active_set", "clip")

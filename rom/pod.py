@@ -24,7 +24,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 RANK_RTOL = 1e-12  # singular values below RANK_RTOL * s_max are treated as exact zeros
 

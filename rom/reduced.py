@@ -40,8 +40,8 @@ import numpy as np
 
 from scipy.spatial import cKDTree
 
-from fullmodel.config import make_case
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.config import make_case
+from tpjb.fullmodel.errors import ConfigError
 
 from .pod import POD
 from .regression import MLP, GaussianProcess, RBFInterpolant
@@ -85,7 +85,7 @@ class ReducedBearing:
 
     # -- fitting -------------------------------------------------------------------------
     def fit(self, store) -> "ReducedBearing":
-        from training.store import Store
+        from tpjb.training.store import Store
 
         t0 = time.perf_counter()
         store = store if isinstance(store, Store) else Store(store)
@@ -132,7 +132,7 @@ class ReducedBearing:
                     METHODS[self.method](**self.method_options).fit(
                         Z, pod.transform(F.reshape(len(F), -1)))
         recs = list(store.headers().values())
-        self.provenance_ = {"store": str(store.path), "n_samples": int(len(X)),
+        self.provenance_ = {"store": store.path.name, "n_samples": int(len(X)),
                             "config_hash": recs[0].get("config_hash") if recs else None,
                             "data_provenance": recs[0].get("provenance") if recs else None,
                             "method": self.method, "energy": self.energy,
@@ -207,7 +207,7 @@ class ReducedBearing:
 
     def inputs(self, points) -> np.ndarray:
         """(n, d) inputs in the order of ``names_`` from an array or a dict of arrays."""
-        from training.space import points_array
+        from tpjb.training.space import points_array
 
         self._check()
         return points_array(points, self.names_, "rom.predict")
@@ -334,9 +334,3 @@ def load(path) -> ReducedBearing:
     if not isinstance(data, dict) or data.get("format") != "tpjb-rom-1":
         raise ConfigError(f"rom: {path} is not a tpjb reduced model")
     return data["model"]
-
-
-def relative_errors(pred: np.ndarray, true: np.ndarray, floor: float = 0.0) -> np.ndarray:
-    """|pred - true| / max(|true|, floor) per entry (floor guards outputs that cross zero)."""
-    return np.abs(pred - true) / np.maximum(np.abs(true), floor)
-

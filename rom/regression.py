@@ -35,7 +35,7 @@ from scipy.special import expit
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 # sqrt(r2 + R2_TINY) keeps the CasADi derivative of a distance finite at a training point
 # (sqrt'(0) = inf times a zero chain factor is NaN); the shift is far below rounding otherwise.

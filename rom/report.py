@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 from .reduced import ReducedBearing
 

@@ -15,9 +15,7 @@ import json
 import sys
 
 
-def register(sub) -> None:
-    pl = sub.add_parser("laws", help="heuristic flow / stiffness / damping laws: fit, show, "
-                                     "validate, export to CasADi")
+def register(pl) -> None:
     ls = pl.add_subparsers(dest="laws_command", required=True)
     f = ls.add_parser("fit", help="fit every law the store supports")
     f.add_argument("store")
@@ -48,7 +46,7 @@ def register(sub) -> None:
 
 
 def _fit(args) -> int:
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     from .laws import BearingLaws
 
@@ -74,9 +72,9 @@ def _show(args) -> int:
 
 
 def _report(args) -> int:
-    from fullmodel.errors import ConfigError
-    from fullmodel.validation import default_data, read_rows
-    from training.store import Store
+    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.validation import default_data, read_rows
+    from tpjb.training.store import Store
 
     from .laws import load
     from .laws_report import format_report, held_out, measured, plot
@@ -119,10 +117,7 @@ def _export(args) -> int:
     return 0
 
 
-def register_demo(sub) -> None:
-    d = sub.add_parser("demo", help="end to end on the bundled Step-1 bearing and test plant: "
-                                    "full-model sweep, POD + laws, CasADi plant solved and "
-                                    "optimised (a few minutes)")
+def register_demo(d) -> None:
     d.add_argument("--out", default="tpjb_demo", help="folder for every result (default "
                                                       "tpjb_demo; a rerun resumes its stores)")
     d.add_argument("--samples", type=int, default=128, help="training runs (default 128)")

@@ -22,10 +22,9 @@ import sys
 import time
 from pathlib import Path
 
-from fullmodel.errors import ConfigError
-from fullmodel.errors import read_toml
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+from tpjb.examples import path as example
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import read_toml
 
 
 def _say(msg: str) -> None:
@@ -34,14 +33,14 @@ def _say(msg: str) -> None:
 
 def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = None,
              progress: bool = True) -> dict:
-    from fullmodel.validation import default_data, read_rows
-    from rom.reduced import ReducedBearing
-    from rom.report import format_report as format_rom
-    from rom.report import held_out as rom_held_out
-    from training.design import make_design
-    from training.runner import run
-    from training.space import load_space
-    from training.store import Store
+    from tpjb.fullmodel.validation import default_data, read_rows
+    from tpjb.rom.reduced import ReducedBearing
+    from tpjb.rom.report import format_report as format_rom
+    from tpjb.rom.report import held_out as rom_held_out
+    from tpjb.training.design import make_design
+    from tpjb.training.runner import run
+    from tpjb.training.space import load_space
+    from tpjb.training.store import Store
 
     from .laws import BearingLaws
     from .laws_report import format_report, held_out, measured, plot
@@ -53,17 +52,13 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     if n_train < 16 or n_test < 4:
         raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "
                           f">= 4 (got {n_test})")
-    for f in ("gejb200m05_space.toml", "network_test_plant_laws.toml"):
-        if not (EXAMPLES / f).exists():
-            raise ConfigError(f"demo: needs the repository's examples/{f} (not found in "
-                              f"{EXAMPLES}); run it from a source checkout")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary = {}
 
     _say(f"[1/4] full-model sweep: {n_train} training + {n_test} test runs of the GEJB200M-05")
-    space = load_space(EXAMPLES / "gejb200m05_space.toml")
+    space = load_space(example("gejb200m05_space.toml"))
     stores = []
     for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 7)):
         st = Store(out / f"store_{name}")
@@ -97,10 +92,10 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
                                                       "ge_formula")}}
 
     _say("[4/4] plant: the seed's test plant with the fitted laws as its bearings")
-    data = read_toml(EXAMPLES / "network_test_plant_laws.toml", "network")
+    data = read_toml(example("network_test_plant_laws.toml"), "network")
     for b in data["bearing"]:
         b["file"] = str((out / "laws.json").resolve())
-    net = make_network(data, EXAMPLES)
+    net = make_network(data, example("network_test_plant_laws.toml").parent)
     cases = [net.solve(c.name) for c in net.cases]
     (out / "network_steady.json").write_text(json.dumps([r.to_dict() for r in cases], indent=1))
     sim = simulate(net)

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 from .oil import NP, Oil, Ops
 
@@ -344,7 +344,7 @@ SYMBOLS = {"one": "{name}", "clearance": "{name} / Cb", "power": "{name} Cb / (m
 
 def _base_constants(space) -> dict:
     """What the groups need of the base case that the parameters do not vary."""
-    from fullmodel.config import make_case
+    from tpjb.fullmodel.config import make_case
 
     case = make_case(space.case_dict({}))
     g, op = case.geometry, case.operating
@@ -436,8 +436,8 @@ class BearingLaws:
 
     # -- fitting -------------------------------------------------------------------------
     def fit(self, store) -> "BearingLaws":
-        from training.provenance import provenance
-        from training.store import Store
+        from tpjb.training.provenance import provenance
+        from tpjb.training.store import Store
 
         store = store if isinstance(store, Store) else Store(store)
         arr = store.to_arrays()
@@ -506,7 +506,7 @@ class BearingLaws:
                        "surface_features": {f: [float(Z[fed, i].min()), float(Z[fed, i].max())]
                                             for i, f in enumerate(self.surface_features_)}}
         recs = list(store.headers().values())
-        self.provenance_ = {"store": str(store.path), "n_samples": int(n),
+        self.provenance_ = {"store": store.path.name, "n_samples": int(n),
                             "config_hash": recs[0].get("config_hash") if recs else None,
                             "data_provenance": recs[0].get("provenance") if recs else None,
                             "fitted_with": provenance(), "degree": self.degree,
@@ -558,7 +558,7 @@ class BearingLaws:
                                                for i in range(len(self.sumps_.draws_))]
 
     def inputs(self, points) -> np.ndarray:
-        from training.space import points_array
+        from tpjb.training.space import points_array
 
         self._check()
         X = points_array(points, self.names_, "laws.predict")

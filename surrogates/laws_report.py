@@ -16,9 +16,9 @@ import warnings
 
 import numpy as np
 
-from fullmodel.errors import ConfigError
-from fullmodel.validation import STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates
-from rom.report import CROSS, summary
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.validation import STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates
+from tpjb.rom.report import CROSS, summary
 
 from .laws import BearingLaws
 

@@ -44,10 +44,10 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
-from fullmodel.config import make_case
-from fullmodel.errors import ConfigError, ConvergenceError
-from fullmodel.rotor import NODE_DOF, Rotor
-from fullmodel.rotordynamics import damped_modes, full_model_bearing, major_semi_axis, unbalance_response
+from tpjb.fullmodel.config import make_case
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+from tpjb.fullmodel.rotor import NODE_DOF, Rotor
+from tpjb.fullmodel.rotordynamics import damped_modes, full_model_bearing, major_semi_axis, unbalance_response
 
 # surrogate outputs, in the order of the 8 coefficients each bearing passes to EigenCallback
 COEFFICIENTS = ("Kxx_N_m", "Kxy_N_m", "Kyx_N_m", "Kyy_N_m",
@@ -521,7 +521,7 @@ def verify(model: RotorBearingModel, design: dict, bearing_cases: list[dict]) ->
     case mappings (``RotorSystem.bearing_cases``, loads at the static reactions); the design
     and each bearing's fixed inputs are applied with the training vocabulary
     (``training.space.apply_parameter``), so the full model sees what the surrogate learned."""
-    from training.space import apply_parameter
+    from tpjb.training.space import apply_parameter
 
     if len(bearing_cases) != len(model.bearings) or any(c is None for c in bearing_cases):
         raise ConfigError("rotor_opt.verify: needs one full-model case per bearing")

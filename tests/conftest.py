@@ -30,10 +30,10 @@ def rig():
 def train_test_stores(root, space: dict, n_train: int, n_test: int):
     """A Sobol training store (seed 0) and an LHS test store (seed 3) of the space (a mapping
     as a space TOML gives it), run on one worker under ``root``."""
-    from training.design import make_design
-    from training.runner import run
-    from training.space import make_space
-    from training.store import Store
+    from tpjb.training.design import make_design
+    from tpjb.training.runner import run
+    from tpjb.training.space import make_space
+    from tpjb.training.store import Store
 
     sp = make_space(space)
     out = []

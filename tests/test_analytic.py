@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from fullmodel.analytic import (
+from tpjb.fullmodel.analytic import (
     long_bearing_force,
     short_bearing_coefficients,
     short_bearing_eccentricity,

@@ -6,8 +6,8 @@ import sys
 import pytest
 from conftest import case_dict
 
-from fullmodel import ConfigError, make_case
-from fullmodel.cli import main
+from tpjb.fullmodel import ConfigError, make_case
+from tpjb.cli import main
 
 BAD = [
     ({"bearing": {"bearing_clearance_m": 0.0}}, "bearing.bearing_clearance_m"),
@@ -71,7 +71,7 @@ def test_cli_exit_2_one_line_nothing_written(tmp_path, upd, field):
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(_apply(case_dict(), upd)))
     out = tmp_path / "plots"
-    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg), "--plot", str(out)],
+    p = subprocess.run([sys.executable, "-m", "tpjb", "solve", str(cfg), "--plot", str(out)],
                        capture_output=True, text=True)
     assert p.returncode == 2
     assert p.stdout == "" and len(p.stderr.strip().splitlines()) == 1 and field in p.stderr
@@ -99,7 +99,7 @@ def test_cli_json_has_the_contract_keys(tmp_path, capsys):
 def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(case_dict(operating={"load_N": [0.0, -1.0e8]})))
-    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg)],
+    p = subprocess.run([sys.executable, "-m", "tpjb", "solve", str(cfg)],
                        capture_output=True, text=True)
     assert p.returncode == 3 and "Traceback" not in p.stderr
     assert "min_film_m" in p.stderr or "residual" in p.stderr
@@ -199,7 +199,7 @@ def test_cli_reports_thermal_runaway_with_exit_3(tmp_path):
     faster than the film can cool: no steady TEHD state, reported as such."""
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(_thermal_case()))
-    p = subprocess.run([sys.executable, "-m", "fullmodel.cli", "solve", str(cfg)],
+    p = subprocess.run([sys.executable, "-m", "tpjb", "solve", str(cfg)],
                        capture_output=True, text=True)
     assert p.returncode == 3 and "Traceback" not in p.stderr
     assert "no steady tehd state" in p.stderr and "runaway" in p.stderr

@@ -3,7 +3,7 @@ the physics each stage promises."""
 
 import json
 
-from fullmodel.cli import main
+from tpjb.cli import main
 
 
 def test_demo_end_to_end(tmp_path, capsys):

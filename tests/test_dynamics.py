@@ -3,8 +3,8 @@
 import numpy as np
 from conftest import case_dict
 
-from fullmodel import make_case, solve_static
-from fullmodel.dynamics import RotorFraction, orbit, simulate
+from tpjb.fullmodel import make_case, solve_static
+from tpjb.fullmodel.dynamics import RotorFraction, orbit, simulate
 
 
 def test_small_orbit_force_matches_stiffness_and_damping():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from conftest import case_dict
 
-from fullmodel import EquilibriumError, make_case, solve_at_position, solve_static
+from tpjb.fullmodel import EquilibriumError, make_case, solve_at_position, solve_static
 
 
 def _sommerfeld_load(d, S):

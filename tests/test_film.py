@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from conftest import case_dict
 
-from fullmodel import make_case, solve_at_position, solve_static
-from fullmodel.geometry import build_geometry
-from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
-from fullmodel.turbulence import TurbulenceModel
+from tpjb.fullmodel import make_case, solve_at_position, solve_static
+from tpjb.fullmodel.geometry import build_geometry
+from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.turbulence import TurbulenceModel
 
 
 RIG_PAD = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=7e-5 / 0.56,

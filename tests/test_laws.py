@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from conftest import TEST_RIG, case_dict, train_test_stores
 
-from fullmodel.cli import main
-from fullmodel.errors import ConfigError
-from fullmodel.lubricant import Lubricant
-from fullmodel.validation import STEP1_CASE, default_data, read_rows
-from surrogates.laws import BearingLaws, FlowLaw, GroupLaw, SumpLaw, flow_ratio, load, monomials
-from surrogates.laws_report import held_out, measured
-from surrogates.oil import Oil
+from tpjb.cli import main
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.lubricant import Lubricant
+from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows
+from tpjb.surrogates.laws import BearingLaws, FlowLaw, GroupLaw, SumpLaw, flow_ratio, load, monomials
+from tpjb.surrogates.laws_report import held_out, measured
+from tpjb.surrogates.oil import Oil
 
 STEP1_SPACE = {"base": STEP1_CASE,
                "parameters": {"speed_rpm": {"low": 2000.0, "high": 6000.0},
@@ -289,7 +289,7 @@ def test_laws_as_bearings_of_the_lube_oil_network():
     pump delivers at least what the bearings take (the relief valve takes the rest)."""
     from pathlib import Path
 
-    from surrogates.network.network import load_network
+    from tpjb.surrogates.network.network import load_network
 
     root = Path(__file__).resolve().parents[1] / "examples"
     laws = load(root / "gejb200m05_laws.json")

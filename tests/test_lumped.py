@@ -10,12 +10,12 @@ The GE numbers are for the turbulent coefficient only (laminar term off, see GE_
 
 import csv
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fullmodel import lumped
+from tpjb.fullmodel import lumped
+from tpjb.fullmodel.validation import default_data
 
 # Seed Table 6.1, the 12 rows of data/table61_flow_rates.csv: (pressure drop [MPa], flow [l/min]).
 TABLE61 = [(0.50, 62.81), (0.52, 63.14), (0.51, 63.13), (0.51, 63.02), (0.51, 65.79), (0.20, 45.77),
@@ -24,7 +24,6 @@ DP = np.array([r[0] for r in TABLE61]) * 1e6
 Q_MEAS = np.array([r[1] for r in TABLE61]) / 6.0e4  # m3/s
 CD, A0, RHO = 0.6689, 5.0265e-5, 880.0  # seed Table 7.2
 D_IN, BETA, N_HOLES = 1.25, 0.121, 4
-CSV = Path("/work/shared/data/table61_flow_rates.csv")
 
 
 def rel_err(q):
@@ -32,9 +31,9 @@ def rel_err(q):
 
 
 def test_embedded_rows_match_the_csv():
-    if not CSV.exists():
-        pytest.skip("shared data folder not present")
-    rows = list(csv.DictReader(line for line in CSV.open() if not line.startswith("#")))
+    """The hand-typed rows equal the bundled copy of the seed's data (fullmodel/data)."""
+    with default_data().open() as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     assert [(float(r["pressure_MPa"]), float(r["flow_l_min"])) for r in rows] == TABLE61
 
 

@@ -1,7 +1,6 @@
 """The lube-oil network (surrogates.network): physics against closed forms and the solvers'
 own consistency (mass balance, implicit gradients, optimum re-solved, DAE vs hand solution)."""
 
-import argparse
 import copy
 import json
 import math
@@ -11,13 +10,13 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from fullmodel.errors import ConfigError, ConvergenceError, read_toml
-from surrogates.network import load_network, make_network
-from surrogates.network.cli import register
-from surrogates.network.components import G, Q_SCALE, Pipe, sroot
-from surrogates.network.dynamics import Event, simulate
-from surrogates.network.oil import Oil
-from surrogates.network.optimise import optimise
+from tpjb.cli import main
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.surrogates.network import load_network, make_network
+from tpjb.surrogates.network.components import G, Q_SCALE, Pipe, sroot
+from tpjb.surrogates.network.dynamics import Event, simulate
+from tpjb.surrogates.network.oil import Oil
+from tpjb.surrogates.network.optimise import optimise
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant.toml"
@@ -32,11 +31,11 @@ def plant():
 @pytest.fixture(scope="session")
 def rom(tmp_path_factory):
     """24 isothermal runs of the seed's GEJB200M-05 bearing (coarse grid) and an RBF ROM."""
-    from rom.reduced import ReducedBearing
-    from training.design import make_design
-    from training.runner import run
-    from training.space import make_space
-    from training.store import Store
+    from tpjb.rom.reduced import ReducedBearing
+    from tpjb.training.design import make_design
+    from tpjb.training.runner import run
+    from tpjb.training.space import make_space
+    from tpjb.training.store import Store
 
     base = read_toml(ROOT / "examples" / "gejb200m05_step1.toml", "case")
     for k in ("transient", "rotor_fraction"):
@@ -123,7 +122,7 @@ def test_pipe_law_is_hagen_poiseuille_laminar_and_blasius_turbulent_and_smooth_a
 
 
 def test_oil_properties_are_the_lubricant_module_s():
-    from fullmodel.lubricant import Lubricant
+    from tpjb.fullmodel.lubricant import Lubricant
 
     lub = Lubricant.from_grade("ISO VG46")
     oil = Oil.from_lubricant(lub)
@@ -291,9 +290,6 @@ def test_non_convergence_names_the_worst_equation():
 
 
 def test_cli_solve_json(capsys):
-    parser = argparse.ArgumentParser()
-    register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["network", "solve", str(PLANT), "--case", "design", "--json"])
-    assert args.run(args) == 0
+    assert main(["network", "solve", str(PLANT), "--case", "design", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out[0]["case"] == "design" and out[0]["values"]["bearing_NDE.flow_l_min"] > 40.0

@@ -7,10 +7,10 @@ from skfem import BilinearForm, ElementVector, condense, solve
 from skfem.helpers import div, dot, grad
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-from fullmodel.errors import ConfigError
-from fullmodel.geometry import build_geometry
-from fullmodel.pad_fem import PadFEM, PadMaterial, PadMesh
-from fullmodel.reynolds import PadGrid
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.geometry import build_geometry
+from tpjb.fullmodel.pad_fem import PadFEM, PadMaterial, PadMesh
+from tpjb.fullmodel.reynolds import PadGrid
 
 R, L, CB, CP, T_PAD = 0.07, 0.056, 7e-5, 1.24e-4, 0.019
 GEO = build_geometry("tilting_pad", R, L, CB, n_pads=5, pad_clearance=CP,

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from fullmodel.errors import ConfigError
-from fullmodel.pivot import Pivot, make_pivot
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.pivot import Pivot, make_pivot
 
 BALL = dict(kind="hertz", pad_radius_m=0.025)  # steel ball of 25 mm radius, flat steel seat
 

@@ -4,11 +4,11 @@ the full JFO solve at held-out points, and input checks."""
 import numpy as np
 import pytest
 
-from fullmodel.errors import ConfigError
-from fullmodel.geometry import build_geometry
-from fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
-from fullmodel.turbulence import TurbulenceModel
-from rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.geometry import build_geometry
+from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.turbulence import TurbulenceModel
+from tpjb.rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
 
 CB = 1.24e-4
 OMEGA = 8000 * np.pi / 30

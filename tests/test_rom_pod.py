@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
 
-from fullmodel.errors import ConfigError
-from rom.pod import POD
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.rom.pod import POD
 
 K, N, P = 3, 50, 200
 

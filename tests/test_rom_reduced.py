@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 from conftest import TEST_RIG, case_dict, train_test_stores
 
-from fullmodel.cli import main
-from fullmodel.errors import ConfigError
-from rom.reduced import ReducedBearing, load
-from rom.report import held_out
-from training.design import make_design
-from training.runner import run
-from training.space import make_space
-from training.store import Store
+from tpjb.cli import main
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.rom.reduced import ReducedBearing, load
+from tpjb.rom.report import held_out
+from tpjb.training.design import make_design
+from tpjb.training.runner import run
+from tpjb.training.space import make_space
+from tpjb.training.store import Store
 
 SPACE = {"base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4}),
          "parameters": {"speed_rpm": {"low": 6000.0, "high": 16000.0, "scale": "log"},

@@ -16,8 +16,8 @@ from scipy.interpolate import RBFInterpolator
 from scipy.stats import qmc
 from sklearn.exceptions import NotFittedError
 
-from fullmodel.errors import ConfigError
-from rom.regression import MLP, GaussianProcess, RBFInterpolant
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 
 LOW = np.array([-1.0, -1.0, 0.0, 100.0])
 HIGH = np.array([1.0, 1.0, 2.0, 200.0])

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from fullmodel.rotor import (NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance,
+from tpjb.fullmodel.rotor import (NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance,
                              uniform_rotor)
-from fullmodel.rotordynamics import (amplification_factor, campbell, constant_bearing,
+from tpjb.fullmodel.rotordynamics import (amplification_factor, campbell, constant_bearing,
                                      damped_modes, major_semi_axis, undamped_frequencies,
                                      unbalance_response)
 
@@ -107,7 +107,7 @@ def test_static_sag_on_two_supports_matches_the_beam_formula():
     uniformly loaded simply supported beam, 5 w L^4 / (384 E I), plus the journal line."""
     from types import SimpleNamespace
 
-    from fullmodel.rotor_transient import static_state
+    from tpjb.fullmodel.rotor_transient import static_state
 
     r = uniform_rotor(L, D, N_EL, STEEL, shear=False)
     bearings = [SimpleNamespace(node=0, static_coords=np.zeros(6)),
@@ -124,7 +124,7 @@ def test_static_sag_on_two_supports_matches_the_beam_formula():
 def test_rotor_cli_json_and_bad_input(tmp_path, capsys):
     import json
 
-    from fullmodel.cli import main
+    from tpjb.cli import main
 
     cfg = tmp_path / "r.toml"
     text = "\n".join([

@@ -9,16 +9,16 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from fullmodel.errors import ConfigError, ConvergenceError
-from fullmodel.rotor_config import load_rotor
-from fullmodel.rotordynamics import LinearBearing, damped_modes, unbalance_response
-from rom.reduced import ReducedBearing
-from surrogates.rotor_opt import (COEFFICIENTS, EigenCallback, optimise, system_model,
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+from tpjb.fullmodel.rotor_config import load_rotor
+from tpjb.fullmodel.rotordynamics import LinearBearing, damped_modes, unbalance_response
+from tpjb.rom.reduced import ReducedBearing
+from tpjb.surrogates.rotor_opt import (COEFFICIENTS, EigenCallback, optimise, system_model,
                                   training_box, verify)
-from training.design import make_design
-from training.runner import run
-from training.space import load_space
-from training.store import Store
+from tpjb.training.design import make_design
+from tpjb.training.runner import run
+from tpjb.training.space import load_space
+from tpjb.training.store import Store
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SEED = {"clearance_m": 7.0e-5, "preload": 0.44, "L_over_D": 0.4, "pivot_offset": 0.5}

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from fullmodel import make_case, solve_static
-from fullmodel.dynamics import RotorFraction, _Model, simulate
-from fullmodel.static import build_bearing
-from fullmodel.supply import SumpNetwork, leakage_flow, orifice_flow
-from fullmodel.validation import STEP1_CASE
+from tpjb.fullmodel import make_case, solve_static
+from tpjb.fullmodel.dynamics import RotorFraction, _Model, simulate
+from tpjb.fullmodel.static import build_bearing
+from tpjb.fullmodel.supply import SumpNetwork, leakage_flow, orifice_flow
+from tpjb.fullmodel.validation import STEP1_CASE
 
 COARSE = {"n_theta": 16, "n_z": 6}
 

@@ -13,11 +13,11 @@ import pytest
 from conftest import TEST_RIG, case_dict
 from scipy.stats import qmc
 
-from fullmodel.cli import main
-from training.design import design_from_csv, extend, load_design, make_design
-from training.runner import run
-from training.space import make_space
-from training.store import Store
+from tpjb.cli import main
+from tpjb.training.design import design_from_csv, extend, load_design, make_design
+from tpjb.training.runner import run
+from tpjb.training.space import make_space
+from tpjb.training.store import Store
 
 BASE = case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4})
 SPACE = {"base": BASE,
@@ -102,7 +102,7 @@ def _run_in_background(tmp_path, seed):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     # SIGINT at its default disposition, as on a terminal: a shell starting the test suite in
     # the background (`cmd &`) passes SIGINT on as ignored, and Python then never sees Ctrl-C
-    proc = subprocess.Popen([sys.executable, "-m", "fullmodel.cli", "train", "run", str(path),
+    proc = subprocess.Popen([sys.executable, "-m", "tpjb", "train", "run", str(path),
                              "--out", str(store.path), "--workers", "2"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
@@ -206,7 +206,7 @@ def test_sommerfeld_number_as_a_design_parameter_sets_the_load():
     sp["parameters"]["sommerfeld_number"] = {"low": 0.1, "high": 2.0, "scale": "log"}
     space = make_space(sp)
     d = make_design(space, 4, "sobol", seed=0)
-    from training.runner import evaluate
+    from tpjb.training.runner import evaluate
 
     for i, values in enumerate(d.samples()):
         rec = evaluate(json.dumps(space.to_dict(), sort_keys=True), i, values)

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from fullmodel.errors import ConfigError
-from fullmodel.turbulence import (MODELS, TurbulenceModel, make_turbulence, reynolds_number,
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.turbulence import (MODELS, TurbulenceModel, make_turbulence, reynolds_number,
                                   taylor_critical_reynolds)
 
 TURBULENT = ("ng_pan", "constantinescu")

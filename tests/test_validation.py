@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fullmodel.cli import main
-from fullmodel.validation import STEP1_CASE, default_data, read_rows, validate_flow_rates
+from tpjb.cli import main
+from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows, validate_flow_rates
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gejb200m05_step1.toml"
 
@@ -109,7 +109,7 @@ def test_transient_command_writes_series_and_rejects_bad_input(tmp_path, capsys)
 
 
 def test_calibration_recovers_a_known_coefficient_and_is_reported(tmp_path, capsys):
-    from fullmodel.validation import FlowRow, calibrate, model_flow_l_min
+    from tpjb.fullmodel.validation import FlowRow, calibrate, model_flow_l_min
 
     rows = [FlowRow(k, p, 397.0, 330.0, 1.0) for k, p in (("a", 0.3), ("b", 0.9))]
     rows = [FlowRow(r.row, r.pressure_MPa, r.speed_rad_s, r.temperature_K,

@@ -16,8 +16,7 @@ from __future__ import annotations
 import json
 
 
-def register(sub) -> None:
-    pt = sub.add_parser("train", help="training data: designs of experiments, runs, status")
+def register(pt) -> None:
     tsub = pt.add_subparsers(dest="train_command", required=True)
     d = tsub.add_parser("design", help="a design of experiments over a parameter space")
     d.add_argument("space", help="parameter space (TOML)")
@@ -63,7 +62,7 @@ def _design(args) -> int:
 
 
 def _extend(args) -> int:
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     from .design import extend, load_design
 
@@ -76,7 +75,7 @@ def _extend(args) -> int:
 
 
 def _run(args) -> int:
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     from .design import load_design
     from .runner import run

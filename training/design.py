@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 from .provenance import provenance
 from .space import Space, make_space

@@ -20,12 +20,12 @@ from functools import lru_cache
 
 import numpy as np
 
+from tpjb.threads import THREAD_VARS
+
 from .design import Design
 from .provenance import provenance
 from .space import make_space
 from .store import Store
-
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 @lru_cache(maxsize=4)
@@ -37,8 +37,8 @@ def _space(space_json: str):
 
 def evaluate(space_json: str, index: int, values: dict) -> dict:
     """One sample: static solve of the space's case at ``values`` (never raises)."""
-    from fullmodel.config import make_case
-    from fullmodel.static import solve_static
+    from tpjb.fullmodel.config import make_case
+    from tpjb.fullmodel.static import solve_static
 
     t0 = time.perf_counter()
     space = _space(space_json)
@@ -225,7 +225,7 @@ def connect(address: str):
     """A Dask client for the scheduler at ``address`` (ConfigError if unreachable)."""
     from distributed import Client
 
-    from fullmodel.errors import ConfigError
+    from tpjb.fullmodel.errors import ConfigError
 
     try:
         return Client(address, timeout="10s")

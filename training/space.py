@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fullmodel.config import make_case
-from fullmodel.errors import ConfigError, read_toml
+from tpjb.fullmodel.config import make_case
+from tpjb.fullmodel.errors import ConfigError, read_toml
 
 
 @dataclass(frozen=True)

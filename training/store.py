@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError
 
 from .design import Design, load_design
 

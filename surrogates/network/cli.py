@@ -14,8 +14,7 @@ import json
 import sys
 
 
-def register(sub) -> None:
-    pn = sub.add_parser("network", help="lube-oil supply network: solve, simulate, optimise")
+def register(pn) -> None:
     ns = pn.add_subparsers(dest="network_command", required=True)
     s = ns.add_parser("solve", help="steady state of every operating case")
     s.add_argument("network", help="network file (TOML)")

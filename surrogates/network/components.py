@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from fullmodel.errors import ConfigError, check_number
+from tpjb.fullmodel.errors import ConfigError, check_number
 
 from .oil import Oil
 
@@ -698,17 +698,14 @@ def load_bearing_function(path, where: str):
         except RuntimeError as e:
             raise ConfigError(f"{where}: {path} is not a casadi Function ({str(e).splitlines()[0]})") from None
     elif suffix == ".pkl":
-        from rom.reduced import load
+        from tpjb.rom.reduced import load
 
         m = load(path)
         f = m.to_casadi()
         bounds = {k: (lo, hi) for k, lo, hi in zip(m.names_, m.low_, m.high_)}
     elif suffix == ".json":
-        try:
-            from surrogates.laws import load as load_law
-        except ImportError:
-            raise ConfigError(f"{where}: .json bearing laws need surrogates.laws, which is not "
-                              "installed in this version") from None
+        from tpjb.surrogates.laws import load as load_law
+
         f = load_law(path).to_casadi()
     else:
         raise ConfigError(f"{where}: must end in .casadi, .pkl or .json, got {path.name!r}")

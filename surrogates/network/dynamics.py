@@ -35,7 +35,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from fullmodel.errors import ConfigError, ConvergenceError
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 
 from .components import Q_SCALE, Table
 

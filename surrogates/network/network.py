@@ -30,7 +30,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
 
 from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
                          Pump, SurrogateBearing, Table, TemperatureControlValve, smax0)

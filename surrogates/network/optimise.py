@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from fullmodel.errors import ConfigError, ConvergenceError, check_number
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError, check_number
 
 from .components import Q_SCALE, Table
 

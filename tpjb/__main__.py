@@ -1,0 +1,7 @@
+"""``python -m tpjb``: the same as the ``tpjb`` command."""
+
+import sys
+
+from tpjb.cli import main
+
+sys.exit(main())

@@ -1,0 +1,75 @@
+"""The ``tpjb`` command line.
+
+Every command's module is imported only when that command runs (``tpjb --help`` imports
+none), so the CLI costs no more than the layer it uses and no layer imports upward. Each
+command module fills its own parser through the function named in ``COMMANDS``.
+
+Exit codes: 0 success, 2 bad input (one line naming the field and its admissible range),
+3 numerical failure (no equilibrium or no convergence, with the last residual).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from importlib import import_module
+
+# name: (module, function that fills the command's parser, one-line help)
+COMMANDS = {
+    "solve": ("tpjb.fullmodel.cli", "register_solve",
+              "static equilibrium, performance and K, C of a bearing case"),
+    "transient": ("tpjb.fullmodel.cli", "register_transient",
+                  "time integration of journal, pads and sumps"),
+    "validate": ("tpjb.fullmodel.cli", "register_validate",
+                 "validation against the seed's measured data"),
+    "rotor": ("tpjb.fullmodel.rotor_cli", "register",
+              "rotordynamics of a rotor on its bearings (Campbell, unbalance)"),
+    "train": ("tpjb.training.cli", "register",
+              "training data: designs of experiments, runs, status"),
+    "rom": ("tpjb.rom.cli", "register", "reduced bearing models: fit, validate, predict"),
+    "laws": ("tpjb.surrogates.cli", "register",
+             "heuristic flow / stiffness / damping laws: fit, show, validate, export to CasADi"),
+    "network": ("tpjb.surrogates.network.cli", "register",
+                "lube-oil supply network: solve, simulate, optimise"),
+    "demo": ("tpjb.surrogates.cli", "register_demo",
+             "end to end on the bundled Step-1 bearing and test plant: full-model sweep, "
+             "POD + laws, CasADi plant solved and optimised"),
+}
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser, with ``command``'s arguments filled in (the others are listed only)."""
+    from tpjb import __version__
+
+    parser = argparse.ArgumentParser(prog="tpjb", description="Tilting-pad journal bearing "
+                                     "toolkit: full TEHD model, reduced models, laws, plants")
+    parser.add_argument("--version", action="version", version=f"tpjb {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module, register, help_) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_, description=help_)
+        if name == command:
+            getattr(import_module(module), register)(p)
+    return parser
+
+
+def main(argv=None) -> int:
+    from tpjb.threads import pin_environment
+
+    pin_environment()  # before numpy loads: see tpjb.threads
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+
+    try:
+        return args.run(args)
+    except ConfigError as e:
+        print(f"tpjb: error: {e}", file=sys.stderr)
+        return 2
+    except ConvergenceError as e:
+        print(f"tpjb: no solution: {e}", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())
