@@ -4,6 +4,10 @@ import copy
 
 import pytest
 
+from tpjb.threads import pin_environment
+
+pin_environment()  # one BLAS thread, as the CLI runs, set before any test imports numpy
+
 TEST_RIG = {
     "bearing": {"kind": "tilting_pad", "n_pads": 5, "journal_radius_m": 0.070, "length_m": 0.056,
                 "bearing_clearance_m": 7.0e-5, "preload": 0.44, "pad_arc_deg": 56.3,
