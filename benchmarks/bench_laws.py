@@ -1,4 +1,4 @@
-"""Speed of the heuristic laws (issue 7 targets, one thread).
+"""Speed of the heuristic laws against their targets (one thread).
 
 Prints, for a fitted laws file: numpy evaluation per operating point in a vectorised batch of
 10,000 points, for the flow law alone and for every law together (target <= 5 us); the

@@ -1,4 +1,4 @@
-"""Heuristic laws (issue 7) on the bundled spaces: fit, held-out errors, measured flows.
+"""Heuristic laws on the bundled spaces: fit, held-out errors, measured flows.
 
 For each space: a Sobol training design and an LHS test design (fixed seeds) are run into
 stores under --work (resumed if present), the laws are fitted on the training store and

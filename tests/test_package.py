@@ -1,0 +1,65 @@
+"""The package's shape: one ``tpjb`` import package, layers that never import upward, a CLI
+whose help loads no numerical library, and the version written once."""
+
+import ast
+import subprocess
+import sys
+import tomllib
+from importlib import metadata
+from pathlib import Path
+
+import pytest
+
+import tpjb
+
+ROOT = Path(__file__).resolve().parents[1]
+# each layer may import itself and the layers before it
+LAYERS = ["fullmodel", "training", "rom", "surrogates"]
+
+
+def _imported(path: Path):
+    tree = ast.parse(path.read_text(), filename=str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.module
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_no_layer_imports_upward(layer):
+    above = {f"tpjb.{name}" for name in LAYERS[LAYERS.index(layer) + 1:]} | {"tpjb.cli"}
+    bad = [f"{p.relative_to(ROOT)} imports {m}" for p in sorted((ROOT / layer).rglob("*.py"))
+           for m in _imported(p) if any(m == a or m.startswith(a + ".") for a in above)]
+    bad += [f"{p.relative_to(ROOT)} imports {m} (not through tpjb)"
+            for p in sorted((ROOT / layer).rglob("*.py")) for m in _imported(p)
+            if m.split(".")[0] in LAYERS]
+    assert not bad, bad
+
+
+def _modules_after(code: str) -> set:
+    out = subprocess.run([sys.executable, "-c", code + "; import sys; print(' '.join(sys.modules))"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    return set(out.split())
+
+
+def test_import_and_help_load_no_numerical_library():
+    heavy = {"numpy", "scipy", "casadi", "torch", "skfem", "matplotlib", "sklearn"}
+    assert not heavy & _modules_after("import tpjb")
+    assert not heavy & _modules_after(
+        "import contextlib, io, tpjb.cli\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    tpjb.cli.main(['--help'])")
+
+
+def test_an_isothermal_solve_loads_no_plant_or_fem_library():
+    mods = _modules_after("import tpjb; tpjb.solve(tpjb.load_case(tpjb.examples.path("
+                          "'test_rig_5pad_lop.toml')))")
+    assert "numpy" in mods
+    assert not {"casadi", "torch", "skfem", "matplotlib", "sklearn", "scipy.integrate"} & mods
+
+
+def test_version_is_written_once():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert "version" not in project and "version" in project["dynamic"]
+    assert metadata.version("tpjb") == tpjb.__version__
