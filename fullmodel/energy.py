@@ -86,6 +86,9 @@ class PadEnergy:
         self.cell = np.where(g.fa >= 0, g.fa, g.fb)  # the interior cell of a boundary face
         # conduction conductance per unit k h: width / distance (grid.geo carries a factor R)
         self.cond_geo = np.where(self.inner, g.geo / g.radius, 0.0)
+        # The operator couples face neighbours only: block tridiagonal over the theta columns
+        # of cells (cell = i_theta n_z + i_z), unless the film wraps around.
+        self.blocked = not g.pad.periodic
 
     def assemble(self, sol: PadSolution, oil: OilHeat) -> PadEnergySystem:
         g, n = self.grid, self.grid.n
@@ -128,6 +131,74 @@ class PadEnergy:
         return PadEnergySystem(A, B, G, outflow, inflow)
 
 
+class BlockTridiagonalLU:
+    """Block LU of block-tridiagonal matrices, a stack of them solved together.
+
+    ``diagonal`` (..., nb, m, m); ``lower[..., k]`` / ``upper[..., k]`` the blocks at
+    (k + 1, k) / (k, k + 1). No pivoting between blocks: the film energy operator plus the
+    wall conductances is column diagonally dominant (upwind convection of balanced face
+    flows, conduction, and ``G > 0`` on the diagonal), which elimination preserves, so every
+    block it inverts is well conditioned. A solve is a few small matrix products per block
+    whatever the number of right-hand sides (banded LAPACK works through them one at a
+    time), and a stack of pads shares the per-block overhead.
+    """
+
+    def __init__(self, diagonal, lower, upper):
+        nb = diagonal.shape[-3]
+        self.inv = np.empty_like(diagonal)
+        self.mult = np.empty_like(lower)  # lower[k] @ inv[k]
+        self.upper = upper
+        self.inv[..., 0, :, :] = np.linalg.inv(diagonal[..., 0, :, :])
+        for k in range(1, nb):
+            self.mult[..., k - 1, :, :] = lower[..., k - 1, :, :] @ self.inv[..., k - 1, :, :]
+            self.inv[..., k, :, :] = np.linalg.inv(
+                diagonal[..., k, :, :] - self.mult[..., k - 1, :, :] @ upper[..., k - 1, :, :])
+
+    def solve(self, b, overwrite_b=False):
+        """``b`` (..., nb m, n_rhs) -> the solutions, same shape (in ``b`` if overwritten)."""
+        b = np.array(b, float, copy=not overwrite_b)
+        nb, m = self.inv.shape[-3:-1]
+        x = b.reshape(*b.shape[:-2], nb, m, b.shape[-1])  # a view: solved in place
+        for k in range(1, nb):
+            x[..., k, :, :] -= self.mult[..., k - 1, :, :] @ x[..., k - 1, :, :]
+        x[..., -1, :, :] = self.inv[..., -1, :, :] @ x[..., -1, :, :]
+        for k in range(nb - 2, -1, -1):
+            x[..., k, :, :] = self.inv[..., k, :, :] @ (
+                x[..., k, :, :] - self.upper[..., k, :, :] @ x[..., k + 1, :, :])
+        return b
+
+
+class _OneSuperLU:
+    """SuperLU of one periodic film behind the stacked ``solve`` of ``BlockTridiagonalLU``."""
+
+    def __init__(self, M):
+        self.lu = splu(M.tocsc())
+
+    def solve(self, b, overwrite_b=False):
+        return self.lu.solve(b[0])[None]
+
+
+def _factor(energies, systems, diag):
+    """LU of ``A + diag(diag)`` for a group of pads: block tridiagonal over the theta columns
+    of cells (cell = i_theta n_z + i_z; a pad response solves some two hundred right-hand
+    sides, 10x faster than SuperLU and 4x faster than banded LAPACK there), SuperLU for a
+    periodic film (a group of one)."""
+    if not energies[0].blocked:
+        return _OneSuperLU(systems[0].A + sp.diags(diag[0]))
+    g = energies[0].grid
+    nb, m = g.n_theta, g.n_z
+    # blocks[:, 0, k] couples column k + 1 to column k, blocks[:, 2, k] column k to k + 1
+    blocks = np.zeros((len(systems), 3, nb, m, m))
+    for b, sy in zip(blocks, systems):
+        A = sy.A.tocoo()
+        A.sum_duplicates()
+        br, bc = A.row // m, A.col // m
+        b[bc - br + 1, np.minimum(br, bc), A.row % m, A.col % m] = A.data
+    i = np.arange(g.n)
+    blocks[:, 1, i // m, i % m, i % m] += diag
+    return BlockTridiagonalLU(blocks[:, 1], blocks[:, 0, :-1], blocks[:, 2, :-1])
+
+
 @dataclass
 class PadTemperatures:
     """Affine responses of one pad's temperatures to ``theta`` (see ``PadEnergySystem``):
@@ -152,46 +223,75 @@ def thermal_factors(influence: np.ndarray, rtol: float = 1e-12):
     return V[:, keep], w[keep]
 
 
-def pad_responses(system: PadEnergySystem, pad_factors=None) -> PadTemperatures:
-    """Solve one pad's energy equation for each parameter column.
+def pad_responses(energies: list[PadEnergy], systems: list[PadEnergySystem],
+                  pad_factors: list) -> list[PadTemperatures]:
+    """Solve each pad's energy equation (``energies[i].assemble``'s ``systems[i]``) for each
+    parameter column.
 
-    ``pad_factors`` (U, s): the pad's thermal influence ``Z = U diag(s) U^T`` [K/W]
+    ``pad_factors[i]`` (U, s): the pad's thermal influence ``Z = U diag(s) U^T`` [K/W]
     (``thermal_factors``), the face temperature rise above supply per W into the pad through
     each cell; None for an adiabatic pad face.
 
     With the pad, ``T_p = T_supply + U y`` and ``y = diag(s) U^T w_pad``. The film equations
     are sparse in T, so y (one entry per FE face mode) is eliminated by a Schur complement:
-    a sparse LU of the film operator and one small dense solve.
+    a block LU of the film operator and one small dense solve. Pads with the same grid shape
+    and factors (those of one bearing) are solved as one stack.
     """
-    A, B, G = system.A, system.B, system.G
+    groups: dict = {}
+    for i, (e, f) in enumerate(zip(energies, pad_factors)):
+        key = (e.grid.n_theta, e.grid.n_z, id(f)) if e.blocked else i
+        groups.setdefault(key, []).append(i)
+    out = [None] * len(systems)
+    for idx in groups.values():
+        group = _responses([energies[i] for i in idx], [systems[i] for i in idx],
+                           pad_factors[idx[0]])
+        for i, film, pad in zip(idx, *group):
+            out[i] = PadTemperatures(film, pad, systems[i])
+    return out
+
+
+def _responses(energies, systems, pad_factors):
+    """Film and pad-face responses, stacked (n_pads, n, N_PARAMS), of pads sharing factors."""
+    B = np.stack([sy.B for sy in systems])
+    G = np.stack([sy.G for sy in systems])
     if pad_factors is None:
         # w_pad = 0 fixes T_p = (6 T - 2 T_j) / 4, and then w_journal = 3 G (T - T_j)
         rhs = B.copy()
-        rhs[:, 3] += 3 * G
-        film = splu((A + sp.diags(3 * G)).tocsc()).solve(rhs)
+        rhs[:, :, 3] += 3 * G
+        film = _factor(energies, systems, 3 * G).solve(rhs)
         pad = 1.5 * film
-        pad[:, 3] -= 0.5
-        return PadTemperatures(film, pad, system)
+        pad[:, :, 3] -= 0.5
+        return film, pad
     U, s = pad_factors
     # film: (A + 12 G) T - 6 G U y = B theta + 6 G (T_j + T_s)
     # pad:  (1/s + 4 U^T G U) y - 6 U^T G T = -U^T G 1 (2 T_j + 4 T_s)
-    GU = G[:, None] * U
-    lu = splu((A + sp.diags(12 * G)).tocsc())
-    rhs = B.copy()
-    rhs[:, 3] += 6 * G
-    rhs[:, 4] += 6 * G
-    T0 = lu.solve(rhs)
-    X = lu.solve(6 * GU)
-    r2 = np.zeros((s.size, N_PARAMS))
-    g1 = GU.sum(axis=0)
-    r2[:, 3] = -2 * g1
-    r2[:, 4] = -4 * g1
-    S = np.diag(1 / s) + 4 * U.T @ GU - 6 * GU.T @ X
-    y = np.linalg.solve(S, r2 + 6 * GU.T @ T0)
-    film = T0 + X @ y
+    k, n, r = len(systems), G.shape[1], s.size
+    rhs = np.empty((k, n, N_PARAMS + r))
+    rhs[:, :, :N_PARAMS] = B
+    rhs[:, :, 3] += 6 * G
+    rhs[:, :, 4] += 6 * G
+    GU6 = rhs[:, :, N_PARAMS:]
+    np.multiply((6 * G)[:, :, None], U, out=GU6)
+    GU6 = GU6.copy()
+    # [T0 | X], solved in place: these arrays are ~100 x the film size, and at that size
+    # every temporary costs about as much as a matrix product
+    sol = _factor(energies, systems, 12 * G).solve(rhs, overwrite_b=True)
+    T0, X = sol[:, :, :N_PARAMS], sol[:, :, N_PARAMS:]
+    X -= (2 / 3) * U
+    # S = 1/s + 4 U^T G U - 6 (GU)^T X = 1/s - (6 GU)^T (X - 2/3 U), and the right side
+    # (6 GU)^T T0, in one product
+    M = GU6.transpose(0, 2, 1) @ sol
+    S = -M[:, :, N_PARAMS:]
+    S[:, np.arange(r), np.arange(r)] += 1 / s
+    r2 = np.zeros((k, r, N_PARAMS))
+    g1 = GU6.sum(axis=1) / 6
+    r2[:, :, 3] = -2 * g1
+    r2[:, :, 4] = -4 * g1
+    y = np.linalg.solve(S, r2 + M[:, :, :N_PARAMS])
     pad = U @ y
-    pad[:, 4] += 1.0
-    return PadTemperatures(film, pad, system)
+    film = T0 + X @ y + (2 / 3) * pad
+    pad[:, :, 4] += 1.0
+    return film, pad
 
 
 def wall_heat(G, film, pad, journal) -> tuple[np.ndarray, np.ndarray]:

@@ -48,12 +48,14 @@ cell is ``area Rf / R``): the heat entering the pad is ``sum(heat_W)`` exactly a
 cell c is ``p_c`` times its face area, along the mean of e_r over the cell.
 
 Condensation: the conduction and elastic matrices are factored once (SuperLU). The heat of
-each film cell gives a nodal temperature column; the elastic problem then yields the face X,
+each film cell gives a nodal temperature column (solved for a unit heat at each face node,
+fewer than the cells, and combined); the elastic problem then yields the face X,
 Y displacement components for [pressure per Pa of each cell | thermal stress of each heat
 column | a uniform 1 K], solved directly or, when there are fewer face components than
 loads (the default meshes), through the adjoint (unit loads on the face components).
 Dense operators from film pressure, film heat and the uniform rise to the face displacement
-at the film grid's cells, faces and vertices remain; nothing is assembled after construction.
+at the film grid's cells, faces and vertices remain (``CondensedPad``, which ``pad_cache``
+keeps on disk); nothing is assembled after construction.
 The cell-averaged face temperature is the transpose of the cell heat load (an exact average
 over each cell's patch), so ``thermal_influence`` is symmetric.
 
@@ -200,6 +202,48 @@ def _mass_1d(vertices, p, weight):
     return (S.T @ sp.diags(ws) @ S).tocsr()
 
 
+@dataclass(frozen=True, eq=False)
+class CondensedPad:
+    """The condensed operators of one pad, all the coupled solve needs (see ``PadFEM``).
+
+    Plain arrays, so that they can be stored and reloaded without the FE model
+    (``pad_cache``). Shapes: ``thermal_influence`` (n_cells, n_cells) [K/W];
+    ``temperature`` (n_nodes, n_cells) [K/W], nodal rise per W into each cell;
+    ``deflection_pressure`` [m/Pa] and ``deflection_heat`` [m/W] (n_points, n_cells) and
+    ``deflection_uniform`` (n_points,) [m/K], the outward face displacement at the film grid's
+    cells, faces and vertices stacked (``split`` their boundaries); ``node_rpz`` (3, n_nodes)
+    the pad-frame polar node coordinates [m, rad, m].
+    """
+
+    thermal_influence: np.ndarray
+    temperature: np.ndarray
+    deflection_pressure: np.ndarray
+    deflection_heat: np.ndarray
+    deflection_uniform: np.ndarray
+    node_rpz: np.ndarray
+    split: np.ndarray
+
+    def face_temperature_rise(self, heat_W) -> np.ndarray:
+        """Cell-averaged film-face temperature above supply [K] for heat into the pad [W]."""
+        return self.thermal_influence @ np.asarray(heat_W, float)
+
+    def deflection(self, pressure_Pa, heat_W, uniform_rise_K):
+        """Outward radial film-face displacement [m] at the grid's (cells, faces, vertices)."""
+        u = self.deflection_pressure @ np.asarray(pressure_Pa, float) \
+            + self.deflection_heat @ np.asarray(heat_W, float) \
+            + self.deflection_uniform * float(uniform_rise_K)
+        return tuple(np.split(u, self.split))
+
+    def temperature_field(self, heat_W, T_supply_C) -> np.ndarray:
+        """Nodal temperatures [C] of the pad."""
+        return float(T_supply_C) + self.temperature @ np.asarray(heat_W, float)
+
+    def node_coordinates(self, index=None):
+        """Pad-frame polar coordinates (r, phi, z) of the temperature nodes (or of one)."""
+        r, phi, z = self.node_rpz if index is None else self.node_rpz[:, index]
+        return r, phi, z
+
+
 class PadFEM:
     """Condensed thermo-elastic model of one pad, shared by all pads of a bearing.
 
@@ -220,6 +264,7 @@ class PadFEM:
         oil is ``h * ones @ convection_matrix @ (T - T_supply)``
     convective_area_m2 : area that convects to the supply oil (the pivot patch excluded)
     face_radius_m, back_radius_m, thickness_m, phi_range_rad, pivot_contact_radius_m
+    condensed : the ``CondensedPad`` operators, which the public methods below evaluate
     """
 
     def __init__(self, grid, thickness_m, material: PadMaterial = PadMaterial(),
@@ -253,9 +298,12 @@ class PadFEM:
         self.heat_load, self.pressure_load = self._film_loads(grid)
         KT, K, C, self.convective_area_m2 = self._assemble()
 
-        # thermal: film heat -> nodal rise, and its cell average on the face
-        theta = splu(KT.tocsc()).solve(self.heat_load.toarray())
-        self._theta = theta
+        # thermal: film heat -> nodal rise, and its cell average on the face. The heat enters
+        # at the face nodes only, fewer than the film cells: solve for a unit heat at each.
+        face = self._node[0].ravel()
+        unit = np.zeros((KT.shape[0], face.size))
+        unit[face, np.arange(face.size)] = 1.0
+        theta = splu(KT.tocsc()).solve(unit) @ self.heat_load[face].toarray()
         self.thermal_influence = self.heat_load.T @ theta
 
         # elastic: the face X, Y components Y = S K^-1 R for the loads
@@ -279,33 +327,31 @@ class PadFEM:
         sets = [(grid.theta_c - pad.pivot_rad, grid.z_c), (phi_f, grid.f_z),
                 (grid.v_theta - pad.pivot_rad, grid.v_z)]
         P = sp.vstack([self._face_eval(ph, z) for ph, z in sets]).tocsr()
-        self._split = np.cumsum([s[0].size for s in sets])[:-1]
-        self._D_p = P @ face_p
-        self._D_W = P @ face_W
-        self._d_1 = P @ face_1
+        self.condensed = CondensedPad(
+            thermal_influence=self.thermal_influence, temperature=theta,
+            deflection_pressure=P @ face_p, deflection_heat=P @ face_W,
+            deflection_uniform=P @ face_1, node_rpz=self._rpz,
+            split=np.cumsum([s[0].size for s in sets])[:-1])
 
     # ----------------------------------------------------------------------------- public
     def face_temperature_rise(self, heat_W) -> np.ndarray:
         """Cell-averaged film-face temperature above supply [K] for heat into the pad [W]."""
-        return self.thermal_influence @ np.asarray(heat_W, float)
+        return self.condensed.face_temperature_rise(heat_W)
 
     def deflection(self, pressure_Pa, heat_W, uniform_rise_K):
         """Outward radial film-face displacement [m] at the grid's (cells, faces, vertices).
 
         ``pressure_Pa`` and ``heat_W`` per film cell; ``uniform_rise_K = T_supply - T_ref``.
         """
-        u = self._D_p @ np.asarray(pressure_Pa, float) + self._D_W @ np.asarray(heat_W, float) \
-            + self._d_1 * float(uniform_rise_K)
-        return tuple(np.split(u, self._split))
+        return self.condensed.deflection(pressure_Pa, heat_W, uniform_rise_K)
 
     def temperature_field(self, heat_W, T_supply_C) -> np.ndarray:
         """Nodal temperatures [C] of the pad (ordered as ``basis`` dofs)."""
-        return float(T_supply_C) + self._theta @ np.asarray(heat_W, float)
+        return self.condensed.temperature_field(heat_W, T_supply_C)
 
     def node_coordinates(self, index=None):
         """Pad-frame polar coordinates (r, phi, z) of the temperature nodes (or of one)."""
-        r, phi, z = self._rpz if index is None else self._rpz[:, index]
-        return r, phi, z
+        return self.condensed.node_coordinates(index)
 
     def face_probe(self, phi, z) -> sp.csr_matrix:
         """Sparse map from a full displacement vector to u . e_r at film-face points (phi, z)."""

@@ -37,7 +37,8 @@ from .bearing import Bearing
 from .energy import OilHeat, PadEnergy, thermal_factors
 from .equilibrium import Equilibrium, solve_equilibrium
 from .errors import ConvergenceError
-from .pad_fem import PadFEM, PadMaterial
+from .pad_cache import condensed_pad
+from .pad_fem import CondensedPad, PadMaterial
 from .pivot import Pivot
 from .supply import SumpNetwork
 from .thermal import BearingHeat, solve_heat
@@ -95,9 +96,10 @@ class CoupledState:
 _PAD_MODELS: dict = {}
 
 
-def pad_model(bearing: Bearing, material: PadMaterial) -> PadFEM | None:
-    """The condensed FE model shared by all pads (identical in their own frame), cached per
-    geometry, film mesh and material; None for pads without thickness."""
+def pad_model(bearing: Bearing, material: PadMaterial) -> CondensedPad | None:
+    """The condensed FE operators shared by all pads (identical in their own frame), kept
+    per geometry, film mesh and material in memory and on disk (``pad_cache``); None for pads
+    without thickness."""
     g = bearing.geometry
     if g.pad_thickness_m <= 0 or g.kind == "plain":
         return None
@@ -108,12 +110,12 @@ def pad_model(bearing: Bearing, material: PadMaterial) -> PadFEM | None:
     if key not in _PAD_MODELS:
         if len(_PAD_MODELS) >= 8:
             _PAD_MODELS.pop(next(iter(_PAD_MODELS)))
-        _PAD_MODELS[key] = PadFEM(grid, g.pad_thickness_m, material)
+        _PAD_MODELS[key] = condensed_pad(grid, g.pad_thickness_m, material)
     return _PAD_MODELS[key]
 
 
 @functools.lru_cache(maxsize=8)
-def pad_factors(fem: PadFEM):
+def pad_factors(fem: CondensedPad):
     """Low-rank factors of the pad's thermal influence (``energy.thermal_factors``), cached
     with the pad model."""
     return thermal_factors(fem.thermal_influence)
@@ -388,7 +390,7 @@ def effective_clearance(grids, deformation) -> tuple[np.ndarray, np.ndarray]:
     return np.array(cb), np.array(cp)
 
 
-def max_pad_temperature(fem: PadFEM | None, grids, heat: BearingHeat, supply_C: float):
+def max_pad_temperature(fem: CondensedPad | None, grids, heat: BearingHeat, supply_C: float):
     """Hottest point of the pads [C] and where: (T, pad index, theta [deg], z [m])."""
     best = (-math.inf, 0, 0.0, 0.0)
     for i, (g, p) in enumerate(zip(grids, heat.pads)):

@@ -76,7 +76,7 @@ def solve_heat(energies: list[PadEnergy], sols: list[PadSolution], oil: OilHeat,
     pads = pads or [None] * n
     periodic = any(e.grid.pad.periodic for e in energies)
     systems = [e.assemble(s, oil) for e, s in zip(energies, sols)]
-    resp = [pad_responses(sy, f) for sy, f in zip(systems, pads)]
+    resp = pad_responses(energies, systems, pads)
     up = upstream_pads(geometry)
     down = np.empty(n, int)
     down[up] = np.arange(n)  # sump at each pad's trailing edge

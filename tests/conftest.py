@@ -1,12 +1,21 @@
 """Shared case builders: plain dictionaries as a TOML file would give them."""
 
+import atexit
 import copy
+import os
+import shutil
+import tempfile
 
 import pytest
 
 from tpjb.threads import pin_environment
 
 pin_environment()  # one BLAS thread, as the CLI runs, set before any test imports numpy
+# the pad-operator cache of this run (and of the CLI processes it starts) in a folder of its
+# own, not the user's ~/.cache/tpjb
+if "TPJB_CACHE_DIR" not in os.environ:
+    os.environ["TPJB_CACHE_DIR"] = tempfile.mkdtemp(prefix="tpjb-test-cache-")
+    atexit.register(shutil.rmtree, os.environ["TPJB_CACHE_DIR"], ignore_errors=True)
 
 TEST_RIG = {
     "bearing": {"kind": "tilting_pad", "n_pads": 5, "journal_radius_m": 0.070, "length_m": 0.056,
