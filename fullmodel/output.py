@@ -54,6 +54,19 @@ def write_text(path, text: str, what: str = "output") -> Path:
     return Path(path)
 
 
+def save_figure(fig, path, what: str = "plot", **savefig) -> Path:
+    """A matplotlib figure as PNG into ``path`` through ``atomic_output``; the figure is
+    closed either way."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with atomic_output(path, what) as tmp:
+            fig.savefig(tmp, format="png", **savefig)
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
 def check_output_dir(path, what: str) -> Path:
     """``path`` as a folder to write into: created if missing (with its parents), else an
     existing writable folder. A file there, or an unwritable place, is a ConfigError."""

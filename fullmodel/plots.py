@@ -8,16 +8,30 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import check_output_dir, save_figure
+
 
 def plot_fields(result, out_dir: str | Path) -> list[Path]:
-    """Write pressure.png, film_thickness.png and film_fraction.png into ``out_dir``."""
+    """Write pressure.png, film_thickness.png and film_fraction.png (and the thermal ones)
+    into ``out_dir``."""
+    out = check_output_dir(out_dir, "plot")
+    paths = [save_figure(fig, out / f"{name}.png", "plot", dpi=120)
+             for name, fig, _ in field_figures(result)]
+    if result.coupled is not None and result.coupled.heat is not None:
+        paths.append(save_figure(_midlines(result), out / "midlines.png", "plot", dpi=120))
+    return paths
+
+
+def field_figures(result):
+    """(name, figure, one mesh per pad) of every field plot. All pads of a field share one
+    colour scale, so equal values have equal colours on every pad; the film fraction's is
+    fixed at [0, 1]."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     films, grids = result.equilibrium.films, [f.grid for f in result.bearing.films]
     specs = [("pressure", "pressure [MPa]", [s.pressure_Pa / 1e6 for s in films], "viridis"),
              ("film_thickness", "film thickness [um]", [s.film_thickness_m * 1e6 for s in films],
@@ -33,29 +47,31 @@ def plot_fields(result, out_dir: str | Path) -> list[Path]:
         specs.append(("deformation", "film thickness change [um]",
                       [d.reshape(g.n_theta, g.n_z) * 1e6
                        for d, g in zip(result.coupled.deformation_m, grids)], "coolwarm"))
-    paths = []
     for name, label, vals, cmap in specs:
+        lo, hi = (0.0, 1.0) if name == "film_fraction" else (
+            min(v.min() for v in vals), max(v.max() for v in vals))
+        if hi - lo <= 1e-12 * max(abs(lo), abs(hi)):
+            # a uniform field: a narrow band around it (a zero-width scale has no colours)
+            d = 1e-3 * max(abs(lo), 1.0)
+            lo, hi = lo - d, hi + d
+        norm = Normalize(lo, hi)
         fig, ax = plt.subplots(figsize=(10, 3.2), constrained_layout=True)
-        lo, hi = min(v.min() for v in vals), max(v.max() for v in vals)
-        for g, v in zip(grids, vals):
-            th = np.degrees(np.unwrap(g.theta_faces))
-            mesh = ax.pcolormesh(th, g.z_faces * 1e3, v.T, cmap=cmap, vmin=lo, vmax=hi, shading="flat")
-        fig.colorbar(mesh, ax=ax, label=label)
+        meshes = [ax.pcolormesh(np.degrees(np.unwrap(g.theta_faces)), g.z_faces * 1e3, v.T,
+                                cmap=cmap, norm=norm, shading="flat")
+                  for g, v in zip(grids, vals)]
+        fig.colorbar(meshes[-1], ax=ax, label=label)
         ax.set_xlabel("theta from +x, counter-clockwise = rotation [deg]")
         ax.set_ylabel("z [mm]")
         ax.set_title(f"{label.split(' [')[0]}: {result.speed_rpm:g} rpm, load "
                      f"{np.hypot(*result.load_N):.0f} N, eps = {result.eccentricity_ratio:.3f}")
-        path = out / f"{name}.png"
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
-    if heat is not None:
-        paths.append(_midlines(result, grids, heat, out, plt))
-    return paths
+        yield name, fig, meshes
 
 
-def _midlines(result, grids, heat, out, plt) -> Path:
+def _midlines(result):
     """Film thickness, pressure and temperatures along the pad mid-lines (seed Figs 7.30-7.32)."""
+    import matplotlib.pyplot as plt
+
+    grids, heat = [f.grid for f in result.bearing.films], result.coupled.heat
     fig, axes = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True, constrained_layout=True)
     for i, (g, s, p) in enumerate(zip(grids, result.equilibrium.films, heat.pads)):
         j = g.n_z // 2  # the cell row next to the mid-plane (average of the two when even)
@@ -74,7 +90,4 @@ def _midlines(result, grids, heat, out, plt) -> Path:
     axes[0].legend(ncol=5, fontsize=8)
     axes[0].set_title(f"mid-plane profiles ({result.physics}): {result.speed_rpm:g} rpm, "
                       f"max pad temperature {result.max_pad_temperature_C:.1f} C")
-    path = out / "midlines.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return fig

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import check_output_dir, save_figure
 from .rotor_config import load_rotor
 from .rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
 
@@ -18,7 +19,7 @@ RPM = 30 / math.pi
 
 
 def register(p) -> None:
-    p.add_argument("config", help="rotor system (TOML, see fullmodel/rotor_config.py)")
+    p.add_argument("config", metavar="CONFIG.toml", help="rotor system (TOML, see docs/rotor.md)")
     p.add_argument("--campbell", action="store_true", help="damped modes vs speed, critical speeds")
     p.add_argument("--unbalance", action="store_true", help="unbalance response, API 617 figures")
     p.add_argument("--runup", action="store_true", help="nonlinear run-up transient (full-model "
@@ -26,7 +27,7 @@ def register(p) -> None:
     p.add_argument("--runup-time", type=float, metavar="S", help="override analysis.runup_time_s")
     p.add_argument("--static", type=float, metavar="RPM", help="static deflection on the "
                    "full-model bearings at this speed")
-    p.add_argument("--modes", type=int, default=8, help="modes tracked (default 8)")
+    p.add_argument("--modes", type=int, default=8, metavar="N", help="modes tracked (default 8)")
     p.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
     p.add_argument("--plot", metavar="DIR", help="write campbell.png / bode.png into DIR")
     p.set_defaults(run=run)
@@ -34,6 +35,8 @@ def register(p) -> None:
 
 def run(args) -> int:
     s = load_rotor(args.config)
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     do_c = args.campbell or not (args.unbalance or args.runup or args.static)
     out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
     text.append(f"rotor {s.rotor.mass_kg:.1f} kg, {s.rotor.n_nodes} nodes; bearing loads "
@@ -96,7 +99,6 @@ def run(args) -> int:
         import matplotlib.pyplot as plt
 
         d = Path(args.plot)
-        d.mkdir(parents=True, exist_ok=True)
         if do_c:
             plot_campbell(cb, d / "campbell.png")
         if args.unbalance:
@@ -117,8 +119,7 @@ def _save(fig, ax, path, xlabel, ylabel, title=""):
     ax.legend()
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    print(f"wrote {path}", file=sys.stderr)
+    print(f"wrote {save_figure(fig, path, '--plot', dpi=110)}", file=sys.stderr)
 
 
 def plot_campbell(cb, path, title="blue forward, orange backward"):
@@ -135,7 +136,6 @@ def plot_campbell(cb, path, title="blue forward, orange backward"):
                 color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
     ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
     _save(fig, ax, path, "speed [rpm]", "damped frequency [cpm] (log dec < 2)", title)
-    plt.close(fig)
 
 
 def _bearings_at(s, rpm):
@@ -210,5 +210,4 @@ def _plot_runup(tr, s, d, plt):
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(d / "runup.png", dpi=110)
-    print(f"wrote {d / 'runup.png'}", file=sys.stderr)
+    print(f"wrote {save_figure(fig, d / 'runup.png', '--plot', dpi=110)}", file=sys.stderr)

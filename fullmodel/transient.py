@@ -15,6 +15,7 @@ import numpy as np
 from .config import Case
 from .dynamics import RotorFraction, Transient, orbit, schedule, simulate, step
 from .errors import ConfigError
+from .output import atomic_output, check_output_dir, save_figure
 from .static import build_bearing, solve_static
 from .supply import SumpNetwork
 
@@ -58,13 +59,12 @@ def simulate_case(case: Case, t_end: float | None = None, progress=None) -> Tran
 
 
 def write_csv(result: Transient, path) -> Path:
-    path = Path(path)
     cols = result.table()
-    with open(path, "w", newline="") as fh:
+    with atomic_output(path, "csv") as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         w.writerows(np.column_stack(list(cols.values())).tolist())
-    return path
+    return Path(path)
 
 
 def plot_transient(result: Transient, outdir) -> list[Path]:
@@ -74,8 +74,7 @@ def plot_transient(result: Transient, outdir) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir(outdir, "plot")
     t = result.t_s
     logx = t[-1] > 100 * max(t[1] if t.size > 1 else 1.0, 1e-12)
     n_pads = (result.coords.shape[1] - 4) // 2
@@ -107,7 +106,5 @@ def plot_transient(result: Transient, outdir) -> list[Path]:
         ax.legend()
         ax.set_title(f"{label} ({result.status})")
         fig.tight_layout()
-        fig.savefig(out / name, dpi=120)
-        plt.close(fig)
-        paths.append(out / name)
+        paths.append(save_figure(fig, out / name, "plot", dpi=120))
     return paths

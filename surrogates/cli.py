@@ -18,20 +18,20 @@ import sys
 def register(pl) -> None:
     ls = pl.add_subparsers(dest="laws_command", required=True)
     f = ls.add_parser("fit", help="fit every law the store supports")
-    f.add_argument("store")
-    f.add_argument("--out", required=True, help="laws file to write (JSON)")
-    f.add_argument("--degree", type=int, default=3,
+    f.add_argument("store", metavar="STORE")
+    f.add_argument("--out", required=True, metavar="LAWS.json", help="laws file to write (JSON)")
+    f.add_argument("--degree", type=int, default=3, metavar="D",
                    help="total degree of the response-surface laws (default 3)")
-    f.add_argument("--flow-degree", type=int, default=2,
+    f.add_argument("--flow-degree", type=int, default=2, metavar="F",
                    help="total degree of the flow law's pad-draw exponent (default 2; 1 is a "
                         "power law in the groups)")
     f.set_defaults(run=_fit)
     s = ls.add_parser("show", help="print the laws: formulas, coefficients, range of validity")
-    s.add_argument("laws")
+    s.add_argument("laws", metavar="LAWS.json")
     s.add_argument("--json", action="store_true")
     s.set_defaults(run=_show)
     r = ls.add_parser("report", help="errors against held-out runs and the measured flows")
-    r.add_argument("laws")
+    r.add_argument("laws", metavar="LAWS.json")
     r.add_argument("--test", metavar="STORE", help="store of full-model runs not used to fit")
     r.add_argument("--measured", nargs="?", const="", metavar="CSV",
                    help="measured flows (default: the bundled Table 6.1 rows)")
@@ -39,20 +39,22 @@ def register(pl) -> None:
     r.add_argument("--plot", metavar="DIR", help="write laws_parity.png, laws_flow_measured.png")
     r.set_defaults(run=_report)
     e = ls.add_parser("export", help="write the laws as a casadi.Function file")
-    e.add_argument("laws")
-    e.add_argument("--out", required=True, help="file for casadi.Function.save")
-    e.add_argument("--outputs", help="comma-separated outputs (default: all)")
+    e.add_argument("laws", metavar="LAWS.json")
+    e.add_argument("--out", required=True, metavar="F.casadi", help="file for casadi.Function.save")
+    e.add_argument("--outputs", metavar="a,b,..", help="comma-separated outputs (default: all)")
     e.set_defaults(run=_export)
 
 
 def _fit(args) -> int:
     from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_file
 
     from .laws import BearingLaws
 
     for name, v in (("--degree", args.degree), ("--flow-degree", args.flow_degree)):
         if not 1 <= v <= 6:
             raise ConfigError(f"{name}: must be an integer in [1, 6], got {v}")
+    check_output_file(args.out, "--out")
     laws = BearingLaws(degree=args.degree, flow_degree=args.flow_degree).fit(args.store)
     path = laws.save(args.out)
     n = laws.provenance_["n_samples"]
@@ -73,6 +75,7 @@ def _show(args) -> int:
 
 def _report(args) -> int:
     from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_dir
     from tpjb.fullmodel.validation import default_data, read_rows
     from tpjb.training.store import Store
 
@@ -82,6 +85,8 @@ def _report(args) -> int:
     if args.test is None and args.measured is None:
         raise ConfigError("laws report: give --test STORE and/or --measured [CSV]")
     laws = load(args.laws)
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     arrays = None
     if args.test:
         test = Store(args.test)
@@ -106,23 +111,27 @@ def _report(args) -> int:
 
 
 def _export(args) -> int:
+    from tpjb.fullmodel.output import check_output_file
+
+    from .casadi_files import save_function
     from .laws import load
 
     laws = load(args.laws)
+    check_output_file(args.out, "--out")
     outputs = None if not args.outputs else [k.strip() for k in args.outputs.split(",")]
     f = laws.to_casadi(outputs)
-    f.save(args.out)
+    save_function(f, args.out, "--out")
     print(f"wrote {args.out}: casadi.Function {f.name()} inputs {', '.join(f.name_in())}; "
           f"outputs {', '.join(f.name_out())}")
     return 0
 
 
 def register_demo(d) -> None:
-    d.add_argument("--out", default="tpjb_demo", help="folder for every result (default "
+    d.add_argument("--out", default="tpjb_demo", metavar="DIR", help="folder for every result (default "
                                                       "tpjb_demo; a rerun resumes its stores)")
-    d.add_argument("--samples", type=int, default=128, help="training runs (default 128)")
-    d.add_argument("--test-samples", type=int, default=32, help="held-out runs (default 32)")
-    d.add_argument("--workers", type=int, default=None, help="processes (default: CPUs)")
+    d.add_argument("--samples", type=int, default=128, metavar="N", help="training runs (default 128)")
+    d.add_argument("--test-samples", type=int, default=32, metavar="M", help="held-out runs (default 32)")
+    d.add_argument("--workers", type=int, default=None, metavar="K", help="processes (default: CPUs)")
     d.set_defaults(run=_demo)
 
 

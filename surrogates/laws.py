@@ -39,13 +39,13 @@ from __future__ import annotations
 import itertools
 import json
 import math
-import os
 import warnings
 from pathlib import Path
 
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.output import write_text
 
 from .oil import NP, Oil, Ops
 
@@ -474,7 +474,7 @@ class BearingLaws:
                                                      "the sump laws")).fit(
                 G, np.sqrt(ps / q["p"][:, None]), self.flow_.e_)
             # the response surfaces: on the runs whose sumps all hold pressure, with the flow
-            # law's sump pressure as one more group (README "Where the laws miss": a drained
+            # law's sump pressure as one more group (docs/laws.md "Where the laws miss": a drained
             # sump starves its pad, and K, C then step with the operating point)
             x_law = self.flow_.predict(G)[:, 1]
             Z = np.column_stack([Z, self._sump_over_load(q, x_law)])
@@ -668,12 +668,7 @@ class BearingLaws:
 
     def save(self, path) -> Path:
         """JSON file, written atomically."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1))
-        tmp.replace(path)
-        return path
+        return write_text(path, json.dumps(self.to_dict(), indent=1), "laws")
 
     def describe(self) -> str:
         """The laws as formulas with their coefficient tables and range of validity."""

@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.output import check_output_dir, save_figure
 from tpjb.fullmodel.validation import STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates
 from tpjb.rom.report import CROSS, summary
 
@@ -164,15 +165,12 @@ def format_report(h: dict | None, m: dict | None) -> str:
 def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None, outdir):
     """``laws_parity.png`` (law vs full model, held-out runs) and, with measured rows,
     ``laws_flow_measured.png`` (flow vs supply pressure: measured, full model, law, formulas)."""
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir(outdir, "plot")
     files = []
     if h is not None:
         truth = arrays["outputs"]
@@ -205,9 +203,7 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
         fig.supxlabel("full model (held-out runs)")
         fig.supylabel("heuristic law")
         fig.tight_layout()
-        files.append(out / "laws_parity.png")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
+        files.append(save_figure(fig, out / "laws_parity.png", "plot", dpi=110))
     if m is not None:
         groups = temperature_groups(m["rows"])
         fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
@@ -224,7 +220,5 @@ def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None,
             flow_axes(ax, p / 1e6, sel, f"T = {T:.1f} C, {w:.0f} rad/s, {STEP1_LOAD_N:.0f} N",
                       fontsize=8)
         fig.tight_layout()
-        files.append(out / "laws_flow_measured.png")
-        fig.savefig(files[-1], dpi=120)
-        plt.close(fig)
+        files.append(save_figure(fig, out / "laws_flow_measured.png", "plot", dpi=120))
     return files

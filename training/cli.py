@@ -19,38 +19,46 @@ import json
 def register(pt) -> None:
     tsub = pt.add_subparsers(dest="train_command", required=True)
     d = tsub.add_parser("design", help="a design of experiments over a parameter space")
-    d.add_argument("space", help="parameter space (TOML)")
-    d.add_argument("-n", type=int, required=True, help="number of points (grid: see --levels)")
-    d.add_argument("--out", required=True, help="design file to write (JSON)")
+    d.add_argument("space", metavar="SPACE.toml", help="parameter space (TOML)")
+    d.add_argument("-n", type=int, metavar="N",
+                   help="number of points (without --csv; grid: see --levels)")
+    d.add_argument("--out", required=True, metavar="DESIGN.json", help="design file to write (JSON)")
     d.add_argument("--method", default="sobol", choices=["sobol", "lhs", "grid"])
-    d.add_argument("--seed", type=int, default=0, help="random seed (reproducible designs)")
-    d.add_argument("--levels", type=int, help="grid: levels per parameter")
+    d.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="random seed (reproducible designs)")
+    d.add_argument("--levels", type=int, metavar="L", help="grid: levels per parameter")
     d.add_argument("--csv", metavar="POINTS", help="take the points from a CSV instead")
     d.set_defaults(run=_design)
     e = tsub.add_parser("extend", help="add points to a Sobol / LHS design, earlier ones unchanged")
-    e.add_argument("design")
-    e.add_argument("-n", type=int, required=True, help="points to add")
-    e.add_argument("--out", help="write here instead of in place")
+    e.add_argument("design", metavar="DESIGN.json")
+    e.add_argument("-n", type=int, required=True, metavar="N", help="points to add")
+    e.add_argument("--out", metavar="DESIGN2.json", help="write here instead of in place")
     e.set_defaults(run=_extend)
     r = tsub.add_parser("run", help="run (or resume) a design into a dataset store")
-    r.add_argument("design")
-    r.add_argument("--out", required=True, help="store directory")
+    r.add_argument("design", metavar="DESIGN.json")
+    r.add_argument("--out", required=True, metavar="STORE", help="store directory")
     g = r.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, help="local worker processes (default: the CPUs)")
+    g.add_argument("--workers", type=int, metavar="K", help="local worker processes (default: the CPUs)")
     g.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
     r.add_argument("--retry-failed", action="store_true", help="rerun failed samples too")
     r.set_defaults(run=_run)
     s = tsub.add_parser("status", help="counts, failures and timings of a store")
-    s.add_argument("store")
+    s.add_argument("store", metavar="STORE")
     s.add_argument("--json", action="store_true")
     s.set_defaults(run=_status)
 
 
 def _design(args) -> int:
+    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_file
+
     from .design import design_from_csv, make_design
     from .space import load_space
 
+    if (args.n is None) == (args.csv is None):
+        raise ConfigError("-n / --csv: give the number of points or a CSV of points, not both")
     space = load_space(args.space)
+    check_output_file(args.out, "--out")
     if args.csv:
         design = design_from_csv(space, args.csv)
     else:
@@ -63,12 +71,15 @@ def _design(args) -> int:
 
 def _extend(args) -> int:
     from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_file
 
     from .design import extend, load_design
 
     if args.n < 1:
         raise ConfigError(f"-n: must be >= 1, got {args.n}")
-    design = extend(load_design(args.design), args.n)
+    design = load_design(args.design)
+    check_output_file(args.out or args.design, "--out")
+    design = extend(design, args.n)
     design.save(args.out or args.design)
     print(f"{len(design)} points -> {args.out or args.design}")
     return 0

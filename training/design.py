@@ -18,6 +18,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.output import write_text
 
 from .provenance import provenance
 from .space import Space, make_space
@@ -48,11 +49,8 @@ class Design:
                 "points": self.points.tolist(), "provenance": self.provenance or provenance()}
 
     def save(self, path) -> Path:
-        path = Path(path)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1))
-        tmp.replace(path)  # atomic: a crash leaves the old design or the new, never half
-        return path
+        """One JSON file, written atomically (a crash leaves the old design or the new)."""
+        return write_text(path, json.dumps(self.to_dict(), indent=1), "design")
 
 
 def load_design(path) -> Design:

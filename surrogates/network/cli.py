@@ -17,17 +17,17 @@ import sys
 def register(pn) -> None:
     ns = pn.add_subparsers(dest="network_command", required=True)
     s = ns.add_parser("solve", help="steady state of every operating case")
-    s.add_argument("network", help="network file (TOML)")
-    s.add_argument("--case", help="one case only (default: all)")
+    s.add_argument("network", metavar="NET.toml", help="network file (TOML)")
+    s.add_argument("--case", metavar="C", help="one case only (default: all)")
     s.add_argument("--json", action="store_true", help="print every output (SI) as JSON")
     s.set_defaults(run=_solve)
     d = ns.add_parser("simulate", help="transient through the [simulate] events (IDAS)")
-    d.add_argument("network")
+    d.add_argument("network", metavar="NET.toml")
     d.add_argument("--csv", metavar="FILE", help="write every output step (SI) as CSV")
     d.add_argument("--plot", metavar="DIR", help="write network_transient.png into DIR")
     d.set_defaults(run=_simulate)
     o = ns.add_parser("optimise", help="size the restrictors and set-points with IPOPT ([optimise])")
-    o.add_argument("network")
+    o.add_argument("network", metavar="NET.toml")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", metavar="DIR", help="write network_optimum.png into DIR")
     o.set_defaults(run=_optimise)
@@ -60,10 +60,16 @@ def _solve(args) -> int:
 
 
 def _simulate(args) -> int:
+    from tpjb.fullmodel.output import check_output_dir, check_output_file
+
     from .dynamics import simulate
     from .network import load_network
 
     net = load_network(args.network)
+    if args.csv:
+        check_output_file(args.csv, "--csv")
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     res = simulate(net)
     print(f"simulated {res.t[-1]:g} s in {len(res.t) - 1} output steps; events: "
           + (", ".join(f"{e.action} {e.target} at {e.t_s:g} s" for e in res.events) or "none"))
@@ -83,10 +89,14 @@ def _simulate(args) -> int:
 
 
 def _optimise(args) -> int:
+    from tpjb.fullmodel.output import check_output_dir
+
     from .network import load_network
     from .optimise import optimise
 
     net = load_network(args.network)
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     res = optimise(net)
     print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res))
     if args.plot:
@@ -115,16 +125,15 @@ def format_optimum(res) -> str:
 
 def plot_optimum(res, net, out_dir):
     """``network_optimum.png``: design variables (start, optimum) and bearing flows per case."""
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    from tpjb.fullmodel.output import check_output_dir, save_figure
+
+    out = check_output_dir(out_dir, "plot")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     names = list(res.variables)
     x = np.arange(len(names))
@@ -145,7 +154,4 @@ def plot_optimum(res, net, out_dir):
     ax[1].set_ylabel("bearing flow at the optimum [l/min] (bars: minimum)")
     ax[1].legend(fontsize=7)
     fig.tight_layout()
-    path = out / "network_optimum.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / "network_optimum.png", "plot", dpi=120)

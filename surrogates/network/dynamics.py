@@ -36,6 +36,7 @@ import casadi as ca
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+from tpjb.fullmodel.output import atomic_output, check_output_dir, save_figure
 
 from .components import Q_SCALE, Table
 
@@ -63,14 +64,12 @@ class SimulationResult:
     events: list = field(default_factory=list)
 
     def to_csv(self, path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w", newline="") as fh:
+        with atomic_output(path, "csv") as tmp, open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["t_s"] + list(self.columns))
             for i, t in enumerate(self.t):
                 w.writerow([f"{t:.9g}"] + [f"{v[i]:.9g}" for v in self.columns.values()])
-        return path
+        return Path(path)
 
     def plot(self, out_dir, net) -> list:
         import matplotlib
@@ -78,8 +77,7 @@ class SimulationResult:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = check_output_dir(out_dir, "plot")
         fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
         for b in net.bearings:
             line, = ax[0].plot(self.t, self.columns[f"{b.name}.flow_m3_s"] / Q_SCALE, label=b.name)
@@ -100,10 +98,7 @@ class SimulationResult:
             for e in self.events:
                 a.axvline(e.t_s, color="k", lw=0.5, alpha=0.5)
         fig.tight_layout()
-        path = out / "network_transient.png"
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return [path]
+        return [save_figure(fig, out / "network_transient.png", "plot", dpi=120)]
 
 
 def read_events(net, table: Table) -> list:

@@ -451,7 +451,7 @@ def _name(t: Table, taken: set) -> str:
 
 
 def make_network(data: dict, root=Path(".")) -> Network:
-    """Build a Network from a TOML-style dict (see the module docstring and README)."""
+    """Build a Network from a TOML-style dict (see the module docstring and docs/network.md)."""
     for k in data:
         if k not in _TOP:
             raise ConfigError(f"network file: unknown table {k!r} (admissible: {', '.join(_TOP)})")
