@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def fit_rom(out: Path) -> Path:
     from tpjb.rom.reduced import ReducedBearing
+    from tpjb.rom.regression import RBFInterpolant
     from tpjb.training.design import make_design
     from tpjb.training.runner import run
     from tpjb.training.space import make_space
@@ -46,7 +47,7 @@ def fit_rom(out: Path) -> Path:
         "supply_temperature_C": {"low": 38.0, "high": 62.0}}})
     store = Store(out / "store")
     run(make_design(space, 24, "sobol", seed=0), store, workers=1, progress=False)
-    return ReducedBearing(method="rbf", fields=False).fit(store).save(out / "gejb200m05.pkl")
+    return ReducedBearing(RBFInterpolant(), fields=False).fit(store).save(out / "gejb200m05.npz")
 
 
 def main():

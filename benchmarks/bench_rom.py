@@ -17,6 +17,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from tpjb.rom.reduced import load  # noqa: E402
+from tpjb.rom.regression import GaussianProcess  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
 
 
@@ -41,12 +42,12 @@ def main():
     X = m.low_ + (m.high_ - m.low_) * rng.random((10_000, len(m.names_)))
     m.predict(X[:10], std=False)
     batch = best(lambda: m.predict(X, std=False), 3) / len(X)
-    gp = m.method == "gp"
+    gp = isinstance(m.estimator, GaussianProcess)
     batch_std = best(lambda: m.predict(X, std=True), 1) / len(X) if gp else None
     single = best(lambda: m.predict(X[:1], fields=True, std=False), 20)
     status = Store(args.store or m.provenance_["store"]).status()
     full = status["wall_s_median"]
-    print(f"model {args.model}: {m.method}, {len(m.columns_)} outputs over {', '.join(m.names_)}, "
+    print(f"model {args.model}: {type(m.estimator).__name__}, {len(m.columns_)} outputs over {', '.join(m.names_)}, "
           f"fitted on {m.provenance_['n_samples']} samples; load {t_load * 1e3:.0f} ms")
     print(f"scalar outputs, batch of 10,000: {batch * 1e6:.1f} us per point (target <= 50 us)"
           + (f"; with the GP error indicator {batch_std * 1e6:.1f} us" if gp else ""))

@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 from tpjb.fullmodel.rotor_config import load_rotor  # noqa: E402
 from tpjb.rom.reduced import ReducedBearing  # noqa: E402
+from tpjb.rom.regression import RBFInterpolant  # noqa: E402
 from tpjb.surrogates.laws import BearingLaws  # noqa: E402
 from tpjb.surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
                                   verify)
@@ -66,7 +67,7 @@ def main(argv=None) -> int:
     t_store = time.perf_counter() - t0
     t = time.perf_counter()
     rom = (BearingLaws(degree=3) if a.surrogate == "laws"
-           else ReducedBearing("rbf", fields=False)).fit(store)
+           else ReducedBearing(RBFInterpolant(), fields=False)).fit(store)
     t_fit = time.perf_counter() - t
     system = load_rotor(ROOT / "examples" / "test_rig_rotor.toml")
     box = training_box(rom)

@@ -1,8 +1,11 @@
 """Reduced-order bearing models: POD bases, regressions, the reduced bearing and its report.
 
 - ``pod``: proper orthogonal decomposition of field snapshots.
-- ``regression``: Gaussian process, RBF interpolant and MLP (fit / predict / to_casadi).
-- ``reduced``: ``ReducedBearing``, fitted on a training store; ``load``.
+- ``regression``: Gaussian process, RBF interpolant and MLP (scikit-learn regressors with
+  fit / predict / to_casadi).
+- ``estimator``: what those share (scikit-learn's input checks, the fitted state as arrays).
+- ``reduced``: ``ReducedBearing(estimator)``, fitted on a training store; ``load``.
+- ``model_file``: its file, one ``.npz`` of arrays with a JSON header (no pickle).
 - ``report``: held-out errors against full-model runs.
 - ``galerkin``: intrusive POD-Galerkin Reynolds model of one isothermal pad (a comparison).
 """

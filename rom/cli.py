@@ -1,10 +1,11 @@
 """``tpjb rom``: fit reduced bearing models on a training store and validate them.
 
-    tpjb rom fit STORE --out MODEL.pkl [--method rbf|gp|mlp] [--energy E] [--no-fields]
-    tpjb rom report MODEL.pkl --test STORE2 [--json] [--plot DIR]
-    tpjb rom predict MODEL.pkl --at name=value [name=value ...] [--json]
+    tpjb rom fit STORE --out MODEL.npz [--method rbf|gp|mlp] [--energy E] [--no-fields]
+    tpjb rom report MODEL.npz --test STORE2 [--json] [--plot DIR]
+    tpjb rom predict MODEL.npz --at NAME=VALUE [NAME=VALUE ...] [--at ...] [--json]
 
-Exit codes: 0 done, 2 bad input (one line naming what is wrong).
+The model file is one .npz of arrays with a JSON header (``rom.model_file``); a pickle is
+refused. Exit codes: 0 done, 2 bad input (one line naming what is wrong).
 """
 
 from __future__ import annotations
@@ -13,40 +14,58 @@ import json
 import sys
 
 
+# --method names -> the regressions of rom.regression they stand for (the one place the names
+# are mapped; by class name, so that the parser is built without importing scikit-learn)
+METHODS = {"rbf": "RBFInterpolant", "gp": "GaussianProcess", "mlp": "MLP"}
+
+
+def estimator_of(method: str):
+    """A default instance of the regression ``--method`` names."""
+    from . import regression
+
+    return getattr(regression, METHODS[method])()
+
+
 def register(pr) -> None:
     rs = pr.add_subparsers(dest="rom_command", required=True)
     f = rs.add_parser("fit", help="fit a reduced model on a training store")
-    f.add_argument("store")
-    f.add_argument("--out", required=True, help="model file to write (one pickle)")
-    f.add_argument("--method", default="rbf", choices=["gp", "rbf", "mlp"],
+    f.add_argument("store", metavar="STORE")
+    f.add_argument("--out", required=True, metavar="MODEL.npz",
+                   help="model file to write (.npz: arrays and a JSON header)")
+    f.add_argument("--method", default="rbf", choices=list(METHODS),
                    help="rbf (default: fast, interpolating), gp (most accurate, with an error "
                         "indicator, slower), mlp (torch)")
-    f.add_argument("--energy", type=float, default=0.99999, help="POD energy kept per field")
+    f.add_argument("--energy", type=float, default=0.99999, metavar="E", help="POD energy kept per field")
     f.add_argument("--no-fields", action="store_true", help="scalar outputs only")
     f.set_defaults(run=_fit)
     r = rs.add_parser("report", help="held-out errors against a test store")
-    r.add_argument("model")
-    r.add_argument("--test", required=True, help="store of full-model runs not used to fit")
+    r.add_argument("model", metavar="MODEL.npz")
+    r.add_argument("--test", required=True, metavar="STORE2", help="store of full-model runs not used to fit")
     r.add_argument("--json", action="store_true")
     r.add_argument("--plot", metavar="DIR", help="write predicted_vs_true.png, error_vs_parameters.png")
     r.set_defaults(run=_report)
     p = rs.add_parser("predict", help="outputs at one operating point")
-    p.add_argument("model")
-    p.add_argument("--at", nargs="+", required=True, metavar="NAME=VALUE")
+    p.add_argument("model", metavar="MODEL.npz")
+    p.add_argument("--at", nargs="+", action="extend", required=True, metavar="NAME=VALUE",
+                   help="parameter values, one pair each (repeat --at or list several)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=_predict)
 
 
 def _fit(args) -> int:
     from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_file
 
     from .reduced import ReducedBearing
 
     if not 0 < args.energy <= 1:
         raise ConfigError(f"--energy: must be in (0, 1], got {args.energy:g}")
-    m = ReducedBearing(method=args.method, energy=args.energy, fields=not args.no_fields)
+    out = check_output_file(args.out, "--out")
+    if out.suffix.lower() != ".npz":
+        raise ConfigError(f"--out: the model file must end in .npz, got {out.name!r}")
+    m = ReducedBearing(estimator_of(args.method), energy=args.energy, fields=not args.no_fields)
     m.fit(args.store)
-    path = m.save(args.out)
+    path = m.save(out)
     modes = ", ".join(f"{k} {p.n_modes_}" for k, p in m.pods_.items())
     print(f"fitted {args.method} on {m.provenance_['n_samples']} samples over "
           f"{', '.join(m.names_)} in {m.fit_time_s_:.1f} s; {len(m.columns_)} outputs"
@@ -55,13 +74,15 @@ def _fit(args) -> int:
 
 
 def _report(args) -> int:
+    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_dir
     from tpjb.training.store import Store
 
     from .reduced import load
     from .report import format_report, held_out, plot_report
 
-    from tpjb.fullmodel.errors import ConfigError
-
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     model = load(args.model)
     test = Store(args.test)
     if test.design().space.base_hash() != model.space_.base_hash():
@@ -88,6 +109,8 @@ def _predict(args) -> int:
         name, sep, v = item.partition("=")
         if not sep:
             raise ConfigError(f"--at: expected NAME=VALUE, got {item!r}")
+        if name in values:
+            raise ConfigError(f"--at {name}: given more than once")
         try:
             values[name] = float(v)
         except ValueError:

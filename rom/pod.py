@@ -26,33 +26,12 @@ from sklearn.utils.validation import check_is_fitted
 
 from tpjb.fullmodel.errors import ConfigError
 
+from .estimator import Estimator
+
 RANK_RTOL = 1e-12  # singular values below RANK_RTOL * s_max are treated as exact zeros
 
 
-def _as_matrix(X, name: str, n_features: int | None = None) -> tuple[np.ndarray, bool]:
-    """``X`` as a finite float (n, p) array, and whether it came as one 1-D sample.
-
-    A 1-D input is accepted only once the number of features is known (after ``fit``), where
-    it is unambiguously one snapshot."""
-    try:
-        A = np.asarray(X, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name}: must be a real numeric array") from None
-    single = A.ndim == 1 and n_features is not None
-    if single:
-        A = A[None, :]
-    if A.ndim != 2 or A.shape[0] < 1 or A.shape[1] < 1:
-        want = "(n_samples, n_features) or (n_features,)" if n_features is not None else \
-            "(n_samples, n_features)"
-        raise ConfigError(f"{name}: must be a non-empty 2-D array {want}, got shape {np.shape(X)}")
-    if n_features is not None and A.shape[1] != n_features:
-        raise ConfigError(f"{name}: must have {n_features} columns, got {A.shape[1]}")
-    if not np.all(np.isfinite(A)):
-        raise ConfigError(f"{name}: must be finite (no NaN or inf)")
-    return A, single
-
-
-class POD(BaseEstimator, TransformerMixin):
+class POD(Estimator, TransformerMixin, BaseEstimator):
     """Truncated POD basis of one field; see the module docstring for the truncation rules.
 
     Fitted attributes: ``mean_`` (n_features,) snapshot mean (zeros if not ``center``),
@@ -60,6 +39,7 @@ class POD(BaseEstimator, TransformerMixin):
     ``modes_`` (n_features, n_modes_) orthonormal columns, ``singular_values_`` all
     min(n_samples, n_features) singular values of the scaled data in decreasing order,
     ``n_modes_`` and ``energy_`` the cumulative energy fraction after each mode (all modes).
+    Snapshots and coefficients are 2-D arrays, one row each (scikit-learn's convention).
     """
 
     def __init__(self, energy=0.99999, n_modes=None, tol=None, center=True, scale=True):
@@ -86,7 +66,7 @@ class POD(BaseEstimator, TransformerMixin):
     def fit(self, X, y=None):
         """Fit the basis to the snapshots ``X`` (n_samples, n_features); ``y`` is ignored."""
         self._check_params()
-        X, _ = _as_matrix(X, "X")
+        X = self._validate_fit(X)
         p = X.shape[1]
         mean = X.mean(axis=0) if self.center else np.zeros(p)
         Xc = X - mean
@@ -114,7 +94,6 @@ class POD(BaseEstimator, TransformerMixin):
         else:
             k = min(int(np.sum(energy[:rank] < self.energy)) + 1, rank)
 
-        self.n_features_in_ = p
         self.mean_ = mean
         self.scale_ = scale
         self.singular_values_ = s
@@ -124,37 +103,46 @@ class POD(BaseEstimator, TransformerMixin):
         return self
 
     def transform(self, X):
-        """Modal coefficients (n, n_modes_) of the snapshots ``X``; (n_modes_,) for one 1-D x."""
+        """Modal coefficients (n, n_modes_) of the snapshots ``X`` (n, n_features)."""
         check_is_fitted(self)
-        X, single = _as_matrix(X, "X", self.n_features_in_)
-        A = ((X - self.mean_) / self.scale_) @ self.modes_
-        return A[0] if single else A
+        X = self._validate(X)
+        return ((X - self.mean_) / self.scale_) @ self.modes_
 
     def inverse_transform(self, A):
-        """Snapshots (n, n_features) rebuilt from coefficients ``A`` (n, n_modes_) or (n_modes_,)."""
+        """Snapshots (n, n_features) rebuilt from coefficients ``A`` (n, n_modes_)."""
         check_is_fitted(self)
         try:
             A = np.asarray(A, dtype=float)
         except (TypeError, ValueError):
             raise ConfigError("A: must be a real numeric array") from None
-        single = A.ndim == 1
-        A2 = A[None, :] if single else A
-        if A2.ndim != 2 or A2.shape[1] != self.n_modes_:
-            raise ConfigError(f"A: must have shape (n, {self.n_modes_}) or ({self.n_modes_},), "
-                              f"got {A.shape}")
-        if not np.all(np.isfinite(A2)):
+        if A.ndim != 2 or A.shape[1] != self.n_modes_:
+            raise ConfigError(f"A: must have shape (n, {self.n_modes_}), got {A.shape}")
+        if not np.all(np.isfinite(A)):
             raise ConfigError("A: must be finite (no NaN or inf)")
-        X = self.mean_ + self.scale_ * (A2 @ self.modes_.T)
-        return X[0] if single else X
+        return self.mean_ + self.scale_ * (A @ self.modes_.T)
 
     def projection_error(self, X):
-        """Relative error ``||x - x_proj|| / ||x - mean_||`` per snapshot (0 where x == mean_).
-
-        Returns (n,) for a 2-D ``X``, a float for one 1-D snapshot."""
+        """Relative error ``||x - x_proj|| / ||x - mean_||`` (n,) per snapshot of ``X`` (n,
+        n_features); 0 where x == mean_."""
         check_is_fitted(self)
-        X, single = _as_matrix(X, "X", self.n_features_in_)
+        X = self._validate(X)
         Xc = (X - self.mean_) / self.scale_  # the ratio does not depend on the scale
         R = Xc - (Xc @ self.modes_) @ self.modes_.T
         den = np.linalg.norm(Xc, axis=1)
-        err = np.divide(np.linalg.norm(R, axis=1), den, out=np.zeros(len(den)), where=den > 0.0)
-        return float(err[0]) if single else err
+        return np.divide(np.linalg.norm(R, axis=1), den, out=np.zeros(len(den)), where=den > 0.0)
+
+    def _fitted_arrays(self) -> dict:
+        return {"mean_": self.mean_, "scale_": np.array(self.scale_), "modes_": self.modes_,
+                "singular_values_": self.singular_values_, "energy_": self.energy_}
+
+    def _set_fitted(self, arrays: dict) -> None:
+        self.mean_ = self._shape(arrays, "mean_", (None,)).astype(float)
+        p = len(self.mean_)
+        self.scale_ = float(self._shape(arrays, "scale_", ()))
+        self.modes_ = np.ascontiguousarray(self._shape(arrays, "modes_", (p, None)), dtype=float)
+        self.singular_values_ = self._shape(arrays, "singular_values_", (None,)).astype(float)
+        self.energy_ = self._shape(arrays, "energy_", (len(self.singular_values_),)).astype(float)
+        if p < 1 or self.scale_ <= 0.0 or self.modes_.shape[1] > len(self.singular_values_):
+            raise ConfigError(f"POD: inconsistent state ({p} features, scale {self.scale_:g}, "
+                              f"{self.modes_.shape[1]} modes of {len(self.singular_values_)})")
+        self.n_features_in_, self.n_modes_ = p, self.modes_.shape[1]

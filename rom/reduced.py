@@ -4,9 +4,15 @@
 pressure, supply temperature, geometry...):
 
 * scalar outputs (eccentricity, attitude, flows, power loss, maximum pad temperature, K, C,
-  sump pressures, pad tilts...) by one regression per output (``rom.regression``);
+  sump pressures, pad tilts...) by a regression (``estimator``);
 * fields (pressure, film thickness, film fraction, temperatures, deformation per pad) by a
   POD basis per field (``rom.pod``) and a regression of its coefficients.
+
+The regression is any scikit-learn regressor (default ``RBFInterpolant()``; the toolkit's
+``GaussianProcess``, ``RBFInterpolant`` and ``MLP`` in ``rom.regression``), ``clone``d for
+the scalar outputs and for each field's coefficients: one clone per block of outputs where
+it takes several at once (scikit-learn's ``multi_output`` tag, as the toolkit's do), else
+one clone per output column.
 
 Transforms, chosen where the physics makes the target smoother:
 
@@ -21,16 +27,19 @@ Transforms, chosen where the physics makes the target smoother:
 * **Everything else** (attitude, cross-coupled K and C, tilts) is fitted as it is.
 
 ``predict`` is vectorised over points. It returns every output in its own units, error
-indicators (the Gaussian process's predictive standard deviation in the output's units, NaN
-for the other methods; for every method the distance to the nearest training point in the
-unit box of the inputs) and an ``out_of_domain`` flag for points outside the training box.
-Such points are still evaluated, but flagged and warned about, never silently extrapolated.
-``save`` and ``load`` use one pickle file with the store's provenance and the fit settings.
+indicators (the predictive standard deviation in the output's units where the estimator's
+``predict`` takes ``return_std``, as the Gaussian process's does, else NaN; for every
+estimator the distance to the nearest training point in the unit box of the inputs) and an
+``out_of_domain`` flag for points outside the training box. Such points are still
+evaluated, but flagged and warned about, never silently extrapolated. ``to_casadi`` needs an
+estimator with ``to_casadi`` (the toolkit's three). ``save`` and ``load`` use one ``.npz``
+file of arrays with a JSON header (``rom.model_file``), never a pickle: a model with another
+estimator than the toolkit's cannot be saved.
 """
 
 from __future__ import annotations
 
-import pickle
+import inspect
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -39,14 +48,14 @@ from pathlib import Path
 import numpy as np
 
 from scipy.spatial import cKDTree
+from sklearn.base import clone
 
 from tpjb.fullmodel.config import make_case
 from tpjb.fullmodel.errors import ConfigError
 
 from .pod import POD
-from .regression import MLP, GaussianProcess, RBFInterpolant
+from .regression import RBFInterpolant
 
-METHODS = {"gp": GaussianProcess, "rbf": RBFInterpolant, "mlp": MLP}
 # outputs fitted through their logarithm (positive by physics)
 LOG_OUTPUTS = ("eccentricity_ratio", "min_film_thickness_m", "max_pressure_Pa", "power_loss_W",
                "flow_in_m3_s", "flow_side_m3_s", "viscosity_Pa_s", "supply_flow_m3_s",
@@ -72,16 +81,28 @@ class Prediction:
 
 
 class ReducedBearing:
-    """Regressions and POD bases fitted on a training store (see module docstring)."""
+    """Regressions and POD bases fitted on a training store (see module docstring).
 
-    def __init__(self, method: str = "rbf", energy: float = 0.99999, fields: bool = True,
-                 outputs=None, method_options: dict | None = None):
-        if method not in METHODS:
-            raise ConfigError(f"rom.method: must be one of {', '.join(METHODS)}, got {method!r}")
+    ``estimator``: the scikit-learn regressor to clone (default ``RBFInterpolant()``);
+    ``energy``: the POD energy kept per field; ``fields``: fit the fields too; ``outputs``:
+    the scalar outputs to fit (default all)."""
+
+    def __init__(self, estimator=None, energy: float = 0.99999, fields: bool = True, outputs=None):
+        estimator = RBFInterpolant() if estimator is None else estimator
+        ok = callable(getattr(estimator, "fit", None)) and callable(getattr(estimator, "predict", None))
+        try:
+            clone(estimator)
+        except TypeError:
+            ok = False
+        if not ok:
+            got = repr(estimator) if isinstance(estimator, str) else getattr(
+                estimator, "__name__", type(estimator).__name__)
+            raise ConfigError("rom.estimator: must be an instance of a scikit-learn regressor, e.g. "
+                              "RBFInterpolant(), GaussianProcess() or MLP() of tpjb.rom.regression; "
+                              f"got {got}")
         if not 0.0 < energy <= 1.0:
             raise ConfigError(f"rom.energy: must be in (0, 1], got {energy!r}")
-        self.method, self.energy, self.with_fields = method, energy, fields
-        self.outputs, self.method_options = outputs, dict(method_options or {})
+        self.estimator, self.energy, self.with_fields, self.outputs = estimator, energy, fields, outputs
 
     # -- fitting -------------------------------------------------------------------------
     def fit(self, store) -> "ReducedBearing":
@@ -92,17 +113,10 @@ class ReducedBearing:
         arr = store.to_arrays()
         if len(arr["index"]) < 2:
             raise ConfigError(f"rom.fit: the store {store.path} has fewer than 2 finished samples")
-        design = store.design()
-        self.space_ = design.space
-        self.names_ = list(arr["names"])
-        self.scales_ = {p.name: p.scale for p in self.space_.parameters}
-        self.low_ = np.array([p.low for p in self.space_.parameters])
-        self.high_ = np.array([p.high for p in self.space_.parameters])
+        self._set_space(store.design().space)
         X = arr["inputs"]
         Z = self._features(X)
-        self.z_low_, self.z_high_ = Z.min(axis=0), Z.max(axis=0)
-        self._tree = cKDTree(self._unit(Z))
-        self._orifice_setup()
+        self._set_training_points(Z)
         keys = [k for k in arr["outputs"] if k not in SKIP_OUTPUTS
                 and (self.outputs is None or k in self.outputs)]
         self.output_shapes_, self.transforms_ = {}, {}
@@ -117,7 +131,7 @@ class ReducedBearing:
             cols[k] = slice(sum(y.shape[1] for y in Y), sum(y.shape[1] for y in Y) + t.shape[1])
             Y.append(t)
         self.columns_ = cols
-        self.scalar_model_ = METHODS[self.method](**self.method_options).fit(Z, np.hstack(Y))
+        self.scalar_models_ = self._fit_block(Z, np.hstack(Y))
         self.pods_, self.coef_models_, self.field_shapes_ = {}, {}, {}
         if self.with_fields:
             for k in FIELDS:
@@ -128,17 +142,44 @@ class ReducedBearing:
                 pod = POD(energy=self.energy).fit(F.reshape(len(F), -1))
                 self.pods_[k] = pod
                 # a field constant over the data (no modes) is its mean: nothing to regress
-                self.coef_models_[k] = None if pod.n_modes_ == 0 else \
-                    METHODS[self.method](**self.method_options).fit(
-                        Z, pod.transform(F.reshape(len(F), -1)))
+                self.coef_models_[k] = [] if pod.n_modes_ == 0 else \
+                    self._fit_block(Z, pod.transform(F.reshape(len(F), -1)))
         recs = list(store.headers().values())
         self.provenance_ = {"store": store.path.name, "n_samples": int(len(X)),
                             "config_hash": recs[0].get("config_hash") if recs else None,
                             "data_provenance": recs[0].get("provenance") if recs else None,
-                            "method": self.method, "energy": self.energy,
-                            "method_options": self.method_options}
+                            "estimator": type(self.estimator).__name__, "energy": self.energy}
         self.fit_time_s_ = time.perf_counter() - t0
         return self
+
+    def _fit_block(self, Z, Y) -> list:
+        """Clones of the estimator fitted to the columns of ``Y`` (n, m): one for them all
+        where it takes several outputs at once, else one per column."""
+        from sklearn.utils import get_tags
+
+        try:
+            several = get_tags(self.estimator).target_tags.multi_output
+        except AttributeError:  # no scikit-learn tags (not a BaseEstimator): one output each
+            several = False
+        if several:
+            return [clone(self.estimator).fit(Z, Y)]
+        return [clone(self.estimator).fit(Z, Y[:, j]) for j in range(Y.shape[1])]
+
+    def _set_space(self, space) -> None:
+        """The parameter space's names, scales and box, and the base case's orifice law."""
+        self.space_ = space
+        self.names_ = list(space.names)
+        self.scales_ = {p.name: p.scale for p in space.parameters}
+        self.low_ = np.array([p.low for p in space.parameters])
+        self.high_ = np.array([p.high for p in space.parameters])
+        self._orifice_setup()
+
+    def _set_training_points(self, Z) -> None:
+        """``features_`` (n, d): the training inputs as the regressions see them (log-scale
+        parameters as logarithms); their box and the nearest-point tree of the indicator."""
+        self.features_ = Z
+        self.z_low_, self.z_high_ = Z.min(axis=0), Z.max(axis=0)
+        self._tree = cKDTree(self._unit(Z))
 
     def _unit(self, Z):
         span = np.where(self.z_high_ > self.z_low_, self.z_high_ - self.z_low_, 1.0)
@@ -202,7 +243,7 @@ class ReducedBearing:
 
     # -- prediction ----------------------------------------------------------------------
     def _check(self):
-        if not hasattr(self, "scalar_model_"):
+        if not hasattr(self, "scalar_models_"):
             raise ConfigError("rom: the model is not fitted (call fit or load a fitted file)")
 
     def inputs(self, points) -> np.ndarray:
@@ -228,12 +269,7 @@ class ReducedBearing:
                           f"{dict(zip(self.names_, zip(self.low_, self.high_)))}; their values are "
                           "extrapolated and flagged in out_of_domain", stacklevel=2)
         Z = self._features(X)
-        m = self.scalar_model_
-        if std and isinstance(m, GaussianProcess):
-            T, S = m.predict(Z, return_std=True)
-        else:
-            T, S = m.predict(Z), None
-        T = T.reshape(len(X), -1)
+        T, S = _predict_block(self.scalar_models_, Z, std)
         out, err = {}, {}
         for k, sl in self.columns_.items():
             kind = self.transforms_[k]
@@ -244,7 +280,7 @@ class ReducedBearing:
                 err[k] = np.full_like(out[k], np.nan)
             else:
                 # the std of the transformed target, carried through the transform's slope
-                s = S.reshape(len(X), -1)[:, sl]
+                s = S[:, sl]
                 up = self._inverse(kind, T[:, sl] + s, X)
                 err[k] = np.abs(up - v).reshape(out[k].shape)
         pred = Prediction(out, err, ood, self._tree.query(self._unit(Z))[0])
@@ -259,7 +295,7 @@ class ReducedBearing:
         out = {}
         for k, pod in self.pods_.items():
             cm = self.coef_models_[k]
-            A = np.zeros((len(X), 0)) if cm is None else cm.predict(Z).reshape(len(X), -1)
+            A = _predict_block(cm, Z, False)[0] if cm else np.zeros((len(X), 0))
             out[k] = pod.inverse_transform(A).reshape((len(X),) + self.field_shapes_[k])
         return out
 
@@ -270,10 +306,15 @@ class ReducedBearing:
         regression's SX expression wrapped in the same input and output transforms. ``fields``
         adds the POD reconstruction of those fields, each one output column (pads x n_theta x
         n_z, C order, as ``fields()`` gives it). Smooth wherever the parameters are positive.
-        Save it with ``Function.save`` and read it back with ``casadi.Function.load``."""
+        Save it with ``Function.save`` and read it back with ``casadi.Function.load``. Needs
+        an estimator with ``to_casadi`` (the toolkit's regressions)."""
         import casadi as ca
 
         self._check()
+        if not hasattr(self.estimator, "to_casadi"):
+            raise ConfigError(f"rom.to_casadi: the estimator {type(self.estimator).__name__} has no "
+                              "to_casadi export (GaussianProcess, RBFInterpolant and MLP of "
+                              "tpjb.rom.regression have one)")
         names = list(self.columns_) if outputs is None else list(outputs)
         bad = [k for k in names if k not in self.columns_]
         bad += [k for k in fields if k not in self.pods_]
@@ -283,14 +324,14 @@ class ReducedBearing:
         xs = [ca.SX.sym(k) for k in self.names_]
         z = ca.vertcat(*[ca.log(x) if self.scales_[k] == "log" else x
                          for k, x in zip(self.names_, xs)])
-        t = self.scalar_model_.to_casadi("inner")(z)
+        t = _casadi_block(self.scalar_models_, z, "inner")
         outs = []
         for k in names:
             sl = self.columns_[k]
             outs.append(self._inverse_sx(self.transforms_[k], t[sl.start:sl.stop], xs))
         for k in fields:
             pod, cm = self.pods_[k], self.coef_models_[k]
-            a = ca.DM.zeros(0, 1) if cm is None else cm.to_casadi("coef")(z)
+            a = _casadi_block(cm, z, "coef") if cm else ca.DM.zeros(0, 1)
             outs.append(ca.DM(pod.mean_) + ca.DM(pod.scale_) * ca.mtimes(ca.DM(pod.modes_), a))
         return ca.Function(name, xs, outs, self.names_, names + list(fields))
 
@@ -312,25 +353,35 @@ class ReducedBearing:
 
     # -- persistence ---------------------------------------------------------------------
     def save(self, path) -> Path:
-        """One pickle file: the fitted model, the store's provenance and the fit settings."""
+        """One ``.npz`` file: arrays and a JSON header with the store's provenance and the fit
+        settings (``rom.model_file``). Only a model of the toolkit's regressions can be saved."""
+        from .model_file import write
+
         self._check()
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump({"format": "tpjb-rom-1", "model": self}, fh, protocol=pickle.HIGHEST_PROTOCOL)
-        tmp.replace(path)  # never a half-written model file
-        return path
+        return write(self, path)
 
 
-def load(path) -> ReducedBearing:
-    try:
-        with open(path, "rb") as fh:
-            data = pickle.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"rom: model file not found: {path}") from None
-    except (pickle.UnpicklingError, EOFError, AttributeError) as e:
-        raise ConfigError(f"rom: {path} is not a tpjb reduced model ({e})") from None
-    if not isinstance(data, dict) or data.get("format") != "tpjb-rom-1":
-        raise ConfigError(f"rom: {path} is not a tpjb reduced model")
-    return data["model"]
+def _predict_block(models, Z, std: bool):
+    """(values (n, m), std (n, m) or None) of a block's fitted clones at ``Z``; the std where
+    every clone's ``predict`` takes ``return_std``."""
+    n = len(Z)
+    if std and all("return_std" in inspect.signature(m.predict).parameters for m in models):
+        pairs = [m.predict(Z, return_std=True) for m in models]
+        return (np.hstack([np.reshape(t, (n, -1)) for t, _ in pairs]),
+                np.hstack([np.reshape(s, (n, -1)) for _, s in pairs]))
+    return np.hstack([np.reshape(m.predict(Z), (n, -1)) for m in models]), None
+
+
+def _casadi_block(models, z, name: str):
+    """The SX column of a block's clones at the SX inputs ``z``, their outputs stacked."""
+    import casadi as ca
+
+    return ca.vertcat(*[m.to_casadi(name)(z) for m in models])
+
+
+def load(path, where: str = "rom") -> ReducedBearing:
+    """A fitted model from its ``.npz`` file, checked as it is read (``rom.model_file``); a
+    pickle is refused unread. ``where`` starts the one-line error of a bad file."""
+    from .model_file import read
+
+    return read(path, where)

@@ -7,17 +7,24 @@ inputs are mapped to the unit box of the training data (min-max, ``x_low_``/``x_
 constant input is only shifted) and each output column is standardised (``y_mean_``,
 ``y_scale_``), so hyperparameters such as length scales and learning rates are dimensionless.
 
+The three follow scikit-learn's conventions (``sklearn.utils.estimator_checks`` passes in
+``tests/test_rom_regression.py``, but for one named check the exact RBF interpolant cannot
+meet: duplicate training points): parameters set in ``__init__`` only, input checks by
+scikit-learn (``rom.estimator``) with a one-line ``ConfigError``, several outputs at once.
+``to_state()`` / ``from_state()`` give and take the fitted state as arrays (the reduced
+model's file holds these, never a pickle).
+
 ``to_casadi(name)`` writes the fitted model out as a plain CasADi SX expression of one input
 x (d,) -> y (m,), with the fitted parameters as constants (no callbacks), so that it can sit
 inside an optimal-control or estimation problem and be differentiated there.
 
-* ``GaussianProcess``: one scikit-learn GP per output, constant * anisotropic Matern 5/2 (or
-  RBF) kernel with a fixed nugget ``noise`` (variance in standardised output units); predictive
-  std available. CasADi export: the posterior mean.
+* ``GaussianProcess``: one scikit-learn GP fit per output, constant * anisotropic Matern 5/2
+  (or RBF) kernel with a fixed nugget ``noise`` (variance in standardised output units); the
+  posterior is kept as arrays; predictive std available. CasADi export: the posterior mean.
 * ``RBFInterpolant``: polyharmonic radial basis interpolation with a polynomial tail, the
   interpolation system solved here (the same kernel formulas in numpy and CasADi).
 * ``MLP``: float64 multilayer perceptron trained with torch (full-batch Adam, then L-BFGS);
-  the weights are kept as numpy arrays, so predicting, exporting and unpickling need no torch.
+  the weights are kept as numpy arrays, so predicting, exporting and loading need no torch.
 """
 
 from __future__ import annotations
@@ -37,13 +44,14 @@ from sklearn.utils.validation import check_is_fitted
 
 from tpjb.fullmodel.errors import ConfigError
 
+from .estimator import Estimator
+
 # sqrt(r2 + R2_TINY) keeps the CasADi derivative of a distance finite at a training point
 # (sqrt'(0) = inf times a zero chain factor is NaN); the shift is far below rounding otherwise.
 R2_TINY = 1e-30
 # log(r2 + LOG_TINY) makes r^2 log r exactly 0 at r = 0 in numpy and CasADi alike (0 * finite)
 # and leaves every representable r2 > 0 unchanged.
 LOG_TINY = 1e-300
-LBFGS_ITER = 300  # polishing iterations after Adam: enough to converge a smooth fit of a few hundred points
 
 
 def _is_int(v) -> bool:
@@ -54,35 +62,25 @@ def _is_real(v) -> bool:
     return isinstance(v, Real) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _as_array(A, name: str) -> np.ndarray:
-    if np.iscomplexobj(A):
-        raise ConfigError(f"{name}: must be real, got complex values")
-    try:
-        A = np.asarray(A, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name}: must be a real numeric array") from None
-    if not np.all(np.isfinite(A)):
-        raise ConfigError(f"{name}: must be finite (no NaN or inf)")
-    return A
-
-
-class _Regressor(RegressorMixin, BaseEstimator):
-    """Input/output scaling, shape checks and the CasADi wrapper shared by the estimators.
+class _Regressor(Estimator, RegressorMixin, BaseEstimator):
+    """Input/output scaling, shape checks, the fitted state and the CasADi wrapper shared by
+    the estimators.
 
     A subclass implements ``_fit_scaled(U, Ys)``, ``_predict_scaled(U)`` and
-    ``_casadi_scaled(u)`` on unit-box inputs U and standardised outputs Ys (n, m)."""
+    ``_casadi_scaled(u)`` on unit-box inputs U and standardised outputs Ys (n, m), and the
+    ``_fitted_arrays`` / ``_set_fitted`` pair of its own fitted arrays (``rom.estimator``)."""
 
-    def fit(self, X, Y):
-        """Fit to parameters ``X`` (n, d) and outputs ``Y`` (n,) or (n, m); returns self."""
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        return tags
+
+    def fit(self, X, y):
+        """Fit to parameters ``X`` (n, d) and outputs ``y`` (n,) or (n, m); returns self."""
         self._check_params()
-        X = _as_array(X, "X")
-        if X.ndim != 2 or X.shape[0] < 2 or X.shape[1] < 1:
-            raise ConfigError(f"X: must be a 2-D array (n_samples >= 2, n_features >= 1), got shape {X.shape}")
-        Y = _as_array(Y, "Y")
-        if Y.ndim not in (1, 2) or Y.shape[0] != X.shape[0] or (Y.ndim == 2 and Y.shape[1] < 1):
-            raise ConfigError(f"Y: must have shape ({X.shape[0]},) or ({X.shape[0]}, m >= 1), got {Y.shape}")
+        X, Y = self._validate_fit(X, y, multi_output=True, y_numeric=True, ensure_min_samples=2)
+        Y = np.asarray(Y, dtype=float)
         Y2 = Y.reshape(len(Y), -1)
-        self.n_features_in_ = X.shape[1]
         self.n_outputs_ = Y2.shape[1]
         self.y_ndim_ = Y.ndim
         self.x_low_ = X.min(axis=0)
@@ -93,6 +91,25 @@ class _Regressor(RegressorMixin, BaseEstimator):
         self._fit_scaled(self._unit(X), (Y2 - self.y_mean_) / self.y_scale_)
         return self
 
+    def _fitted_arrays(self) -> dict:
+        return {"x_low_": self.x_low_, "x_high_": self.x_high_, "y_mean_": self.y_mean_,
+                "y_scale_": self.y_scale_, "y_ndim_": np.array(self.y_ndim_)}
+
+    def _set_fitted(self, arrays: dict) -> None:
+        self.x_low_ = self._shape(arrays, "x_low_", (None,)).astype(float)
+        d = len(self.x_low_)
+        self.x_high_ = self._shape(arrays, "x_high_", (d,)).astype(float)
+        self.y_mean_ = self._shape(arrays, "y_mean_", (None,)).astype(float)
+        m = len(self.y_mean_)
+        self.y_scale_ = self._shape(arrays, "y_scale_", (m,)).astype(float)
+        ndim = self._shape(arrays, "y_ndim_", ())
+        if d < 1 or m < 1 or int(ndim) not in (1, 2) or (int(ndim) == 1 and m != 1):
+            raise ConfigError(f"{type(self).__name__}: inconsistent sizes ({d} inputs, {m} outputs, "
+                              f"y of {int(ndim)} dimension(s))")
+        if np.any(self.x_high_ < self.x_low_) or np.any(self.y_scale_ <= 0.0):
+            raise ConfigError(f"{type(self).__name__}: x_high_ below x_low_ or y_scale_ <= 0")
+        self.n_features_in_, self.n_outputs_, self.y_ndim_ = d, m, int(ndim)
+
     def _x_range(self) -> np.ndarray:
         span = self.x_high_ - self.x_low_
         return np.where(span > 0.0, span, 1.0)  # a constant input is only shifted
@@ -102,10 +119,7 @@ class _Regressor(RegressorMixin, BaseEstimator):
 
     def _checked_unit(self, X) -> np.ndarray:
         check_is_fitted(self)
-        X = _as_array(X, "X")
-        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
-            raise ConfigError(f"X: must have shape (n, {self.n_features_in_}), got {X.shape}")
-        return self._unit(X)
+        return self._unit(self._validate(X))
 
     def _to_output(self, Ys: np.ndarray) -> np.ndarray:
         Y = Ys * self.y_scale_ + self.y_mean_
@@ -146,7 +160,10 @@ class GaussianProcess(_Regressor):
     tiny nugget the mean interpolates the training data. Hyperparameters by maximum marginal
     likelihood with ``n_restarts`` extra random starts (``random_state``).
 
-    Fitted: ``estimators_`` (one fitted GP per output column) plus the scaling attributes.
+    Fitted, per output column j: ``constant_[j]`` (C), ``length_scale_[j]`` (d,),
+    ``alpha_[j]`` (n,) the posterior weights and ``L_[j]`` (n, n) the lower Cholesky factor
+    of the kernel matrix with the nugget; ``X_train_`` (n, d) the unit-box training inputs;
+    plus the scaling attributes.
     """
 
     def __init__(self, kernel="matern52", n_restarts=2, noise=1e-8, random_state=0):
@@ -165,23 +182,51 @@ class GaussianProcess(_Regressor):
         if self.random_state is not None and (not _is_int(self.random_state) or self.random_state < 0):
             raise ConfigError(f"random_state: must be None or an integer >= 0, got {self.random_state!r}")
 
-    def _fit_scaled(self, U, Ys):
-        from sklearn.gaussian_process import GaussianProcessRegressor
+    def _kernel(self, c, ell, fitting: bool = False):
+        """C * Matern 5/2 (or RBF) with one length scale per input, as scikit-learn's kernel:
+        while ``fitting`` with the hyperparameters' search bounds, else fixed."""
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, Matern
 
+        lb = (1e-2, 1e3) if fitting else "fixed"
+        shape = (Matern(length_scale=ell, length_scale_bounds=lb, nu=2.5) if self.kernel == "matern52"
+                 else RBF(length_scale=ell, length_scale_bounds=lb))
+        return ConstantKernel(c, constant_value_bounds=(1e-2, 1e2) if fitting else "fixed") * shape
+
+    def _fit_scaled(self, U, Ys):
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
         d = U.shape[1]
-        if self.kernel == "matern52":
-            shape = Matern(length_scale=np.full(d, 0.5), length_scale_bounds=(1e-2, 1e3), nu=2.5)
-        else:
-            shape = RBF(length_scale=np.full(d, 0.5), length_scale_bounds=(1e-2, 1e3))
-        kernel = ConstantKernel(1.0, constant_value_bounds=(1e-2, 1e2)) * shape
         # normalize_y=False: the outputs are already standardised here, so the zero-mean,
         # unit-variance prior is the right one and the CasADi mean needs no extra shift.
-        self.estimators_ = [
-            GaussianProcessRegressor(kernel, alpha=self.noise, normalize_y=False,
-                                     n_restarts_optimizer=self.n_restarts,
-                                     random_state=self.random_state).fit(U, Ys[:, j])
-            for j in range(Ys.shape[1])]
+        kernel = self._kernel(1.0, np.full(d, 0.5), fitting=True)
+        gps = [GaussianProcessRegressor(kernel, alpha=self.noise, normalize_y=False,
+                                        n_restarts_optimizer=self.n_restarts,
+                                        random_state=self.random_state).fit(U, Ys[:, j])
+               for j in range(Ys.shape[1])]
+        self.X_train_ = U
+        self.constant_ = np.array([gp.kernel_.k1.constant_value for gp in gps], dtype=float)
+        self.length_scale_ = np.array([np.broadcast_to(gp.kernel_.k2.length_scale, (d,))
+                                       for gp in gps], dtype=float)
+        self.alpha_ = np.array([np.ravel(gp.alpha_) for gp in gps])
+        self.L_ = np.array([gp.L_ for gp in gps])
+
+    def _fitted_arrays(self) -> dict:
+        return {**super()._fitted_arrays(), "X_train_": self.X_train_, "constant_": self.constant_,
+                "length_scale_": self.length_scale_, "alpha_": self.alpha_, "L_": self.L_}
+
+    def _set_fitted(self, arrays: dict) -> None:
+        super()._set_fitted(arrays)
+        d, m = self.n_features_in_, self.n_outputs_
+        self.X_train_ = self._shape(arrays, "X_train_", (None, d)).astype(float)
+        n = len(self.X_train_)
+        self.constant_ = self._shape(arrays, "constant_", (m,)).astype(float)
+        self.length_scale_ = self._shape(arrays, "length_scale_", (m, d)).astype(float)
+        self.alpha_ = self._shape(arrays, "alpha_", (m, n)).astype(float)
+        self.L_ = self._shape(arrays, "L_", (m, n, n)).astype(float)
+        if np.any(self.constant_ <= 0.0) or np.any(self.length_scale_ <= 0.0) or \
+                np.any(np.diagonal(self.L_, axis1=1, axis2=2) <= 0.0):
+            raise ConfigError("GaussianProcess: constant_, length_scale_ and the diagonal of L_ "
+                              "must be > 0")
 
     def _kernel_minus_one(self, r2, lib):
         """k(r2) / C - 1, computed without cancellation (see ``_mean_terms``)."""
@@ -191,43 +236,53 @@ class GaussianProcess(_Regressor):
             return (1.0 + p) * lib.expm1(-t) + p  # (1 + t + t^2/3) exp(-t) - 1
         return lib.expm1(-0.5 * r2)
 
-    def _mean_terms(self, gp):
-        """(C, length scales, sum(alpha)) of one fitted GP.
+    def _mean_terms(self, j: int):
+        """(C, length scales, sum(alpha)) of output ``j``.
 
         The mean C k(x, X) @ alpha is evaluated as C (sum(alpha) + (k / C - 1) @ alpha): with
         long length scales k ~ C and alpha is large and of both signs, so writing k out
         directly loses digits to cancellation and the numpy and CasADi values would differ
         by far more than rounding; k / C - 1 keeps its relative accuracy."""
-        c = float(gp.kernel_.k1.constant_value)
-        ell = np.broadcast_to(gp.kernel_.k2.length_scale, (self.n_features_in_,)).astype(float)
-        return c, ell, float(np.sum(gp.alpha_))
+        return float(self.constant_[j]), self.length_scale_[j], float(np.sum(self.alpha_[j]))
 
     def _predict_scaled(self, U):
         cols = []
-        for gp in self.estimators_:
-            c, ell, asum = self._mean_terms(gp)
-            km1 = self._kernel_minus_one(cdist(U / ell, gp.X_train_ / ell, "sqeuclidean"), np)
-            cols.append(c * (asum + km1 @ gp.alpha_))
+        for j in range(self.n_outputs_):
+            c, ell, asum = self._mean_terms(j)
+            km1 = self._kernel_minus_one(cdist(U / ell, self.X_train_ / ell, "sqeuclidean"), np)
+            cols.append(c * (asum + km1 @ self.alpha_[j]))
+        return np.column_stack(cols)
+
+    def _std_scaled(self, U):
+        """Posterior std (n, m) of the standardised outputs: sqrt(k(x, x) - v.v) with
+        v = L^-1 k(X, x), as scikit-learn's GaussianProcessRegressor computes it."""
+        cols = []
+        for j in range(self.n_outputs_):
+            k = self._kernel(self.constant_[j], self.length_scale_[j])
+            V = scipy.linalg.solve_triangular(self.L_[j], k(U, self.X_train_).T, lower=True,
+                                              check_finite=False)
+            var = k.diag(U).copy()
+            var -= np.einsum("ij,ji->i", V.T, V)
+            cols.append(np.sqrt(np.maximum(var, 0.0)))  # rounding can make it slightly negative
         return np.column_stack(cols)
 
     def predict(self, X, return_std=False):
-        """Posterior mean at ``X`` (n, d); with ``return_std`` also the predictive std.
-
-        Both in the units and shape of the training ``Y``; the std includes the nugget."""
+        """Posterior mean at ``X`` (n, d); with ``return_std`` also the predictive std (of the
+        mean function, without the nugget), both in the units and shape of the training y."""
         if not return_std:
             return super().predict(X)
         U = self._checked_unit(X)
-        std = np.column_stack([gp.predict(U, return_std=True)[1] for gp in self.estimators_]) * self.y_scale_
+        std = self._std_scaled(U) * self.y_scale_
         return self._to_output(self._predict_scaled(U)), (std[:, 0] if self.y_ndim_ == 1 else std)
 
     def _casadi_scaled(self, u):
         import casadi as ca
 
         outs = []
-        for gp in self.estimators_:
-            c, ell, asum = self._mean_terms(gp)
-            km1 = self._kernel_minus_one(_casadi_sq_dist(u / ca.DM(ell), gp.X_train_ / ell), ca)
-            outs.append(c * (asum + ca.dot(km1, ca.DM(gp.alpha_))))
+        for j in range(self.n_outputs_):
+            c, ell, asum = self._mean_terms(j)
+            km1 = self._kernel_minus_one(_casadi_sq_dist(u / ca.DM(ell), self.X_train_ / ell), ca)
+            outs.append(c * (asum + ca.dot(km1, ca.DM(self.alpha_[j]))))
         return ca.vertcat(*outs)
 
 
@@ -305,6 +360,18 @@ class RBFInterpolant(_Regressor):
         self.weights_ = sol[:n]
         self.poly_coeffs_ = sol[n:]
 
+    def _fitted_arrays(self) -> dict:
+        return {**super()._fitted_arrays(), "centers_": self.centers_, "weights_": self.weights_,
+                "poly_coeffs_": self.poly_coeffs_}
+
+    def _set_fitted(self, arrays: dict) -> None:
+        super()._set_fitted(arrays)
+        d, m = self.n_features_in_, self.n_outputs_
+        self.centers_ = self._shape(arrays, "centers_", (None, d)).astype(float)
+        self.exponents_ = _exponents(d, self.degree)
+        self.weights_ = self._shape(arrays, "weights_", (len(self.centers_), m)).astype(float)
+        self.poly_coeffs_ = self._shape(arrays, "poly_coeffs_", (len(self.exponents_), m)).astype(float)
+
     @staticmethod
     def _poly(U, E):
         return np.prod(U[:, None, :] ** E[None, :, :], axis=2)
@@ -344,15 +411,16 @@ class MLP(_Regressor):
     ``hidden`` layer widths, ``activation`` (tanh, relu, silu) between layers, a linear output
     layer. Loss: mean squared error plus ``0.5 * weight_decay * sum(W^2)`` over the weight
     matrices (not the biases). ``epochs`` full-batch Adam steps at learning rate ``lr``, then
-    L-BFGS polishing (kept only if it lowers the loss). Seeded by ``random_state`` without
+    up to ``lbfgs_iter`` L-BFGS polishing iterations (kept only if they lower the loss; 300
+    converge a smooth fit of a few hundred points). Seeded by ``random_state`` without
     touching torch's global generator; ``threads`` torch threads while fitting.
 
     Fitted: ``weights_`` list of (W (out, in), b (out,)) numpy arrays per layer, ``loss_``
-    final training loss (standardised units).
+    final training loss (standardised units); in the fitted state ``W0``, ``b0``, ``W1``, ...
     """
 
     def __init__(self, hidden=(64, 64), activation="tanh", epochs=3000, lr=1e-2,
-                 weight_decay=0.0, random_state=0, threads=1):
+                 weight_decay=0.0, random_state=0, threads=1, lbfgs_iter=300):
         self.hidden = hidden
         self.activation = activation
         self.epochs = epochs
@@ -360,6 +428,7 @@ class MLP(_Regressor):
         self.weight_decay = weight_decay
         self.random_state = random_state
         self.threads = threads
+        self.lbfgs_iter = lbfgs_iter
 
     def _check_params(self):
         h = self.hidden
@@ -377,6 +446,8 @@ class MLP(_Regressor):
             raise ConfigError(f"random_state: must be an integer >= 0, got {self.random_state!r}")
         if not _is_int(self.threads) or self.threads < 1:
             raise ConfigError(f"threads: must be an integer >= 1, got {self.threads!r}")
+        if not _is_int(self.lbfgs_iter) or self.lbfgs_iter < 1:
+            raise ConfigError(f"lbfgs_iter: must be an integer >= 1, got {self.lbfgs_iter!r}")
 
     def _fit_scaled(self, U, Ys):
         import torch
@@ -422,7 +493,7 @@ class MLP(_Regressor):
         with torch.no_grad():
             before = float(objective())
         saved = copy.deepcopy(net.state_dict())
-        lbfgs = torch.optim.LBFGS(params, lr=1.0, max_iter=LBFGS_ITER, history_size=50,
+        lbfgs = torch.optim.LBFGS(params, lr=1.0, max_iter=self.lbfgs_iter, history_size=50,
                                   tolerance_grad=1e-12, tolerance_change=1e-15, line_search_fn="strong_wolfe")
         lbfgs.step(closure)
         with torch.no_grad():
@@ -432,6 +503,20 @@ class MLP(_Regressor):
             after = before
         weights = [(lin.weight.detach().numpy().copy(), lin.bias.detach().numpy().copy()) for lin in linears]
         return weights, after
+
+    def _fitted_arrays(self) -> dict:
+        out = {**super()._fitted_arrays(), "loss_": np.array(self.loss_)}
+        for i, (W, b) in enumerate(self.weights_):
+            out[f"W{i}"], out[f"b{i}"] = W, b
+        return out
+
+    def _set_fitted(self, arrays: dict) -> None:
+        super()._set_fitted(arrays)
+        widths = [self.n_features_in_, *self.hidden, self.n_outputs_]
+        self.weights_ = [(self._shape(arrays, f"W{i}", (b, a)).astype(float),
+                          self._shape(arrays, f"b{i}", (b,)).astype(float))
+                         for i, (a, b) in enumerate(pairwise(widths))]
+        self.loss_ = float(self._shape(arrays, "loss_", ()))
 
     def _predict_scaled(self, U):
         h = U
@@ -448,3 +533,7 @@ class MLP(_Regressor):
             h = _activate(self.activation, ca.mtimes(ca.DM(W), h) + ca.DM(b), ca)
         W, b = self.weights_[-1]
         return ca.mtimes(ca.DM(W), h) + ca.DM(b)
+
+
+# the regressions a reduced-model file may name (rom.model_file), by class name
+REGRESSIONS = {c.__name__: c for c in (GaussianProcess, RBFInterpolant, MLP)}

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.output import atomic_output, check_output_dir
 
 from .reduced import ReducedBearing
 
@@ -97,11 +98,12 @@ def held_out(model: ReducedBearing, arrays: dict) -> dict:
         proj = pod.inverse_transform(pod.transform(T))
         sv = pod.singular_values_
         fields[k] = {"n_modes": int(pod.n_modes_),
-                     "singular_value_decay": (sv[:10] / sv[0]).tolist() if sv.size else [],
+                     "singular_value_decay": (sv[:10] / sv[0]).tolist() if sv.size and sv[0] > 0 else [],
                      "projection": summary(np.linalg.norm(proj - T, axis=1) / denom),
                      "prediction": summary(np.linalg.norm(P - T, axis=1) / denom)}
     return {"n_test": int(len(X)), "n_train": model.provenance_["n_samples"],
-            "method": model.method, "outputs": rows, "targets": checks, "fields": fields,
+            "method": type(model.estimator).__name__, "outputs": rows, "targets": checks,
+            "fields": fields,
             "out_of_domain": int(pred.out_of_domain.sum()), "_pred": pred, "_truth": truth}
 
 
@@ -131,15 +133,12 @@ def format_report(rep: dict) -> str:
 
 def plot_report(rep: dict, arrays: dict, out_dir) -> list:
     """predicted_vs_true.png and error_vs_parameters.png (the targets' outputs)."""
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir(out_dir, "--plot")
     pred, truth = rep["_pred"].outputs, rep["_truth"]
     keys = [c["output"] for c in rep["targets"]]
     n = len(keys)
@@ -158,7 +157,8 @@ def plot_report(rep: dict, arrays: dict, out_dir) -> list:
     for ax in np.ravel(axes)[n:]:
         ax.axis("off")
     p1 = out / "predicted_vs_true.png"
-    fig.savefig(p1, dpi=110)
+    with atomic_output(p1, "--plot") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
     names = list(arrays["names"])
     X = arrays["inputs"]
@@ -173,6 +173,7 @@ def plot_report(rep: dict, arrays: dict, out_dir) -> list:
         ax.set_ylabel("relative error")
     np.atleast_1d(axes)[0].legend(fontsize=6)
     p2 = out / "error_vs_parameters.png"
-    fig.savefig(p2, dpi=110)
+    with atomic_output(p2, "--plot") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
     return [p1, p2]

@@ -20,11 +20,11 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
 from tpjb.examples import path as example
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.errors import read_toml
+from tpjb.fullmodel.output import check_output_dir, write_text
 
 
 def _say(msg: str) -> None:
@@ -35,6 +35,7 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
              progress: bool = True) -> dict:
     from tpjb.fullmodel.validation import default_data, read_rows
     from tpjb.rom.reduced import ReducedBearing
+    from tpjb.rom.regression import RBFInterpolant
     from tpjb.rom.report import format_report as format_rom
     from tpjb.rom.report import held_out as rom_held_out
     from tpjb.training.design import make_design
@@ -52,8 +53,7 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     if n_train < 16 or n_test < 4:
         raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "
                           f">= 4 (got {n_test})")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir(out, "demo --out")
     t0 = time.perf_counter()
     summary = {}
 
@@ -70,10 +70,10 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     test_arrays = stores[1].to_arrays()
 
     _say("[2/4] reduced model: POD of the fields + RBF regressions")
-    rom = ReducedBearing("rbf").fit(stores[0])
-    rom.save(out / "rom.pkl")
+    rom = ReducedBearing(RBFInterpolant()).fit(stores[0])
+    rom.save(out / "rom.npz")
     rep = rom_held_out(rom, test_arrays)
-    (out / "rom_report.txt").write_text(format_rom(rep) + "\n")
+    write_text(out / "rom_report.txt", format_rom(rep) + "\n", "demo")
     summary["rom"] = {k: rep["outputs"][k]["rel"]["max"] for k in
                       ("supply_flow_m3_s", "eccentricity_ratio", "power_loss_W", "Kxx_N_m")
                       if k in rep["outputs"]}
@@ -81,10 +81,10 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     _say("[3/4] heuristic laws: fit, held-out runs, measured flows (Table 6.1)")
     laws = BearingLaws().fit(stores[0])
     laws.save(out / "laws.json")
-    (out / "laws.txt").write_text(laws.describe() + "\n")
+    write_text(out / "laws.txt", laws.describe() + "\n", "demo")
     h = held_out(laws, test_arrays)
     m = measured(laws, read_rows(default_data()))
-    (out / "laws_report.txt").write_text(format_report(h, m) + "\n")
+    write_text(out / "laws_report.txt", format_report(h, m) + "\n", "demo")
     plot(laws, h, m, test_arrays, out)
     summary["laws"] = {"held_out_max": {k: v["max"] for k, v in h["outputs"].items()},
                        "n_test": h["n_test"], "n_in_range": h["n_in_range"],
@@ -97,13 +97,14 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
         b["file"] = str((out / "laws.json").resolve())
     net = make_network(data, example("network_test_plant_laws.toml").parent)
     cases = [net.solve(c.name) for c in net.cases]
-    (out / "network_steady.json").write_text(json.dumps([r.to_dict() for r in cases], indent=1))
+    write_text(out / "network_steady.json", json.dumps([r.to_dict() for r in cases], indent=1),
+               "demo")
     sim = simulate(net)
     sim.to_csv(out / "network_transient.csv")
     sim.plot(out, net)
     opt = optimise(net)
-    (out / "network_optimum.txt").write_text(format_optimum(opt) + "\n")
-    (out / "network_optimum.json").write_text(json.dumps(opt.to_dict(), indent=1))
+    write_text(out / "network_optimum.txt", format_optimum(opt) + "\n", "demo")
+    write_text(out / "network_optimum.json", json.dumps(opt.to_dict(), indent=1), "demo")
     plot_optimum(opt, net, out)
     summary["plant"] = {
         "steady": {r.case: {b.name: r.values[f"{b.name}.flow_l_min"] for b in net.bearings}
@@ -114,7 +115,7 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
                     "optimum": opt.objective_optimum, "unit": opt.objective_unit,
                     "active": opt.active, "status": opt.ipopt_status}}
     summary["wall_s"] = time.perf_counter() - t0
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    write_text(out / "summary.json", json.dumps(summary, indent=1, default=float), "demo")
     return summary
 
 

@@ -25,6 +25,6 @@ def test_demo_end_to_end(tmp_path, capsys):
     steady = s["plant"]["steady"]["design"]
     for name, r in s["plant"]["trip"].items():
         assert r["min_flow_l_min"] <= steady[name] + 1e-9
-    for f in ("laws.json", "rom.pkl", "laws_parity.png", "laws_flow_measured.png",
+    for f in ("laws.json", "rom.npz", "laws_parity.png", "laws_flow_measured.png",
               "network_transient.png", "network_optimum.png", "network_transient.csv"):
         assert (out / f).exists(), f

@@ -32,6 +32,7 @@ def plant():
 def rom(tmp_path_factory):
     """24 isothermal runs of the seed's GEJB200M-05 bearing (coarse grid) and an RBF ROM."""
     from tpjb.rom.reduced import ReducedBearing
+    from tpjb.rom.regression import RBFInterpolant
     from tpjb.training.design import make_design
     from tpjb.training.runner import run
     from tpjb.training.space import make_space
@@ -48,8 +49,8 @@ def rom(tmp_path_factory):
     root = tmp_path_factory.mktemp("network_rom")
     store = Store(root / "store")
     run(make_design(space, 24, "sobol", seed=0), store, workers=1, progress=False)
-    model = ReducedBearing(method="rbf", fields=False).fit(store)
-    return model, model.save(root / "bearing.pkl")
+    model = ReducedBearing(RBFInterpolant(), fields=False).fit(store)
+    return model, model.save(root / "bearing.npz")
 
 
 def series_parallel(n=3, p_s=6e5, dz=2.0, d0=6e-3, d=3e-3):

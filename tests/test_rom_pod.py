@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.rom.pod import POD
@@ -61,7 +62,7 @@ def test_tol_truncation_meets_tol_on_training_data():
         assert np.linalg.norm(X - fewer.inverse_transform(fewer.transform(X))) / np.linalg.norm(Xc) > tol
 
 
-def test_round_trip_scaling_and_single_sample(space):
+def test_round_trip_scaling_and_one_snapshot(space):
     rng, basis, offset = space
     X = affine_snapshots(rng, basis, offset, N)
     for center, scale in ((True, True), (True, False), (False, True)):
@@ -72,10 +73,8 @@ def test_round_trip_scaling_and_single_sample(space):
         np.testing.assert_allclose(pod.inverse_transform(A), X, rtol=0, atol=1e-12 * np.abs(X).max())
     pod = POD().fit(X)
     assert pod.scale_ == pytest.approx(np.sqrt(np.mean((X - X.mean(0)) ** 2)))
-    a = pod.transform(X[0])
-    assert a.shape == (K,) and pod.inverse_transform(a).shape == (P,)
-    assert isinstance(pod.projection_error(X[0]), float)
-    assert pod.transform(X[:1]).shape == (1, K)
+    assert pod.transform(X[:1]).shape == (1, K) and pod.inverse_transform(np.zeros((1, K))).shape == (1, P)
+    assert pod.projection_error(X[:1]).shape == (1,)
     # one snapshot: nothing is left after centring, so the model is the mean alone
     one = POD().fit(X[:1])
     assert one.n_modes_ == 0 and one.projection_error(X[:1])[0] == 0.0
@@ -96,7 +95,29 @@ def test_bad_data():
         with pytest.raises(ConfigError):
             POD().fit(bad)
     pod = POD().fit(X)
+    for bad in (X[:, :3], X[0]):  # a snapshot is a row of a 2-D array, as scikit-learn has it
+        with pytest.raises(ConfigError):
+            pod.transform(bad)
     with pytest.raises(ConfigError):
-        pod.transform(X[:, :3])
+        pod.inverse_transform(np.zeros(pod.n_modes_))
     with pytest.raises(ConfigError):
         pod.inverse_transform(np.zeros((2, pod.n_modes_ + 1)))
+
+
+def test_state_round_trip_reproduces_the_basis_exactly(space):
+    rng, basis, offset = space
+    X = affine_snapshots(rng, basis, offset, N)
+    pod = POD(n_modes=2).fit(X)
+    back = POD.from_state(*pod.to_state())
+    A = pod.transform(X)
+    np.testing.assert_array_equal(back.transform(X), A)
+    np.testing.assert_array_equal(back.inverse_transform(A), pod.inverse_transform(A))
+    assert back.n_modes_ == 2 and back.get_params() == pod.get_params()
+    params, arrays = pod.to_state()
+    with pytest.raises(ConfigError, match=r"modes_: must have shape \(200, n\)"):
+        POD.from_state(params, {**arrays, "modes_": arrays["modes_"][:10]})
+
+
+@parametrize_with_checks([POD()])
+def test_scikit_learn_estimator_checks(estimator, check):
+    check(estimator)

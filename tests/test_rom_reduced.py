@@ -1,7 +1,10 @@
-"""The reduced bearing: fitted on full-model runs, checked against full-model runs."""
+"""The reduced bearing: fitted on full-model runs, checked against full-model runs; its file
+holds numbers only (a crafted pickle runs no code, a damaged file is one line)."""
 
 import json
+import pickle
 import warnings
+import zipfile
 
 import numpy as np
 import pytest
@@ -10,6 +13,7 @@ from conftest import TEST_RIG, case_dict, train_test_stores
 from tpjb.cli import main
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.rom.reduced import ReducedBearing, load
+from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 from tpjb.rom.report import held_out
 from tpjb.training.design import make_design
 from tpjb.training.runner import run
@@ -31,11 +35,11 @@ def stores(tmp_path_factory):
 def gp(stores):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # sklearn's length-scale bound warnings
-        return ReducedBearing("gp").fit(stores[0])
+        return ReducedBearing(GaussianProcess()).fit(stores[0])
 
 
 def test_interpolating_model_reproduces_its_training_runs(stores):
-    m = ReducedBearing("rbf").fit(stores[0])
+    m = ReducedBearing(RBFInterpolant()).fit(stores[0])
     arr = stores[0].to_arrays()
     pred = m.predict(arr["inputs"], fields=True)
     for k in ("eccentricity_ratio", "power_loss_W", "Kyy_N_m", "attitude_angle_deg"):
@@ -65,14 +69,171 @@ def test_gp_error_indicator_grows_away_from_the_data_and_out_of_domain_is_flagge
     assert rel(outside) > 10 * rel(inside)
 
 
-def test_save_load_round_trip_gives_identical_predictions(gp, tmp_path):
-    X = np.array([[7000.0, 1500.0], [15000.0, 3900.0]])
-    a = gp.predict(X, fields=True)
-    b = load(gp.save(tmp_path / "m.pkl")).predict(X, fields=True)
+@pytest.fixture(scope="module")
+def models(stores, gp):
+    """The three regressions' reduced models (the MLP short-trained, fields of the RBF only)."""
+    return {"gp": gp, "rbf": ReducedBearing(RBFInterpolant()).fit(stores[0]),
+            "mlp": ReducedBearing(MLP(epochs=300), fields=False).fit(stores[0])}
+
+
+@pytest.mark.parametrize("method", ["gp", "rbf", "mlp"])
+def test_save_load_round_trip_gives_identical_predictions(models, method, tmp_path):
+    m = models[method]
+    X = np.array([[7000.0, 1500.0], [15000.0, 3900.0], [30000.0, 2500.0]])  # the last one outside
+    with pytest.warns(UserWarning, match="outside the training box"):
+        a = m.predict(X, fields=True)
+    path = m.save(tmp_path / "m.npz")
+    assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]  # no temporary file left
+    back = load(path)
+    with pytest.warns(UserWarning, match="outside the training box"):
+        b = back.predict(X, fields=True)
+    assert a.outputs.keys() == b.outputs.keys() and a.fields.keys() == b.fields.keys()
     for k in a.outputs:
         assert np.array_equal(a.outputs[k], b.outputs[k])
+        assert np.array_equal(a.std[k], b.std[k], equal_nan=True)
     for k in a.fields:
         assert np.array_equal(a.fields[k], b.fields[k])
+    assert np.array_equal(a.distance, b.distance) and np.array_equal(a.out_of_domain, b.out_of_domain)
+    assert type(back.estimator) is type(m.estimator)
+    assert back.estimator.get_params() == m.estimator.get_params()
+    assert back.provenance_ == m.provenance_ and back.space_.hash() == m.space_.hash()
+    f, g = m.to_casadi(["Kyy_N_m"]), back.to_casadi(["Kyy_N_m"])
+    assert float(f(9000.0, 2500.0)) == float(g(9000.0, 2500.0))
+
+
+class _Marker:
+    """Unpickling this creates the file ``path``: what a crafted model file could do."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+@pytest.fixture
+def crafted(tmp_path):
+    """A crafted pickle as .pkl and renamed .npz, and the marker file unpickling would create."""
+    marker = tmp_path / "code_ran"
+    proof = tmp_path / "proof"
+    pickle.loads(pickle.dumps(_Marker(proof)))  # the mechanism works: unpickling runs code
+    assert proof.exists()
+    data = pickle.dumps({"format": "tpjb-rom-1", "model": _Marker(marker)})
+    files = [tmp_path / "model.pkl", tmp_path / "model.npz"]
+    for f in files:
+        f.write_bytes(data)
+    return files, marker
+
+
+def test_a_crafted_pickle_runs_no_code_anywhere(crafted, stores, capsys):
+    from tpjb.surrogates.network import make_network
+
+    files, marker = crafted
+    for f in files:
+        with pytest.raises(ConfigError, match="pickle file, refused: loading a pickle can run") as e:
+            load(f)
+        assert "\n" not in str(e.value) and "--out MODEL.npz" in str(e.value)
+        assert main(["rom", "predict", str(f), "--at", "speed_rpm=9000", "load_N=2500"]) == 2
+        assert main(["rom", "report", str(f), "--test", str(stores[1].path)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 2 and all("pickle file, refused" in line for line in err)
+        bearing = {"name": "B", "model": "surrogate", "file": str(f), "from": "s", "to": "d",
+                   "speed_rpm": 3790.0, "load_N": 981.0}
+        with pytest.raises(ConfigError, match="file: .* pickle file, refused") as e:
+            make_network({"network": {"name": "n"}, "lubricant": {"grade": "ISO VG32"},
+                          "node": [{"name": "s", "pressure_Pa": 5e5, "temperature_C": 50.0},
+                                   {"name": "d", "pressure_Pa": 0.0}], "bearing": [bearing]})
+        assert "\n" not in str(e.value)
+    assert not marker.exists()
+
+
+def _edit(src, dst, edit):
+    """Copy the model file ``src`` to ``dst`` with its arrays and header passed through ``edit``."""
+    with np.load(src) as z:
+        arrays = {k: z[k] for k in z.files}
+    header = json.loads(str(arrays["header"]))
+    edit(header, arrays)
+    arrays["header"] = np.array(json.dumps(header))
+    with open(dst, "wb") as fh:
+        np.savez(fh, **arrays)
+    return dst
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda h, a: a.pop("scalar.0.weights_"), "scalar.0: RBFInterpolant: missing fitted array 'weights_'"),
+    (lambda h, a: a["pod.pressure_Pa.modes_"].flat.__setitem__(3, np.nan),
+     "pod.pressure_Pa: POD.modes_: must be an array of finite real numbers"),
+    (lambda h, a: a.update({"scalar.0.centers_": a["scalar.0.centers_"][:, :1]}),
+     r"scalar.0: RBFInterpolant.centers_: must have shape \(n, 2\), got \(40, 1\)"),
+    (lambda h, a: h["estimators"]["scalar"][0].update({"class": "Exploit"}),
+     "scalar.0: unknown estimator class 'Exploit'"),
+    (lambda h, a: h["estimator"].update({"class": "os.system"}), "estimator: unknown class 'os.system'"),
+    (lambda h, a: h["outputs"]["Kxx_N_m"].update(transform="eval"), "outputs.Kxx_N_m.transform"),
+    (lambda h, a: h["estimators"]["scalar"][0]["params"].update(kernel="gaussian"), "kernel: must be one of"),
+    (lambda h, a: h["space"]["base"].update(case="/etc/passwd"), "space.base: must hold the case tables"),
+    (lambda h, a: h.pop("pods"), "header: missing 'pods'"),
+    (lambda h, a: h.update(version=7), "format version 7"),
+    (lambda h, a: a.update(features=np.array(["a", "b"])), "features: must be a finite float array"),
+])
+def test_a_damaged_model_file_is_one_line_naming_what_is_wrong(models, tmp_path, edit, message):
+    src = models["rbf"].save(tmp_path / "m.npz")
+    bad = _edit(src, tmp_path / "bad.npz", edit)
+    with pytest.raises(ConfigError, match=message) as e:
+        load(bad)
+    assert str(e.value).startswith(f"rom: {bad}") and "\n" not in str(e.value)
+
+
+def test_other_files_and_an_object_array_are_refused_without_unpickling(models, tmp_path):
+    text = tmp_path / "x.npz"
+    text.write_bytes(b"not a model")
+    with pytest.raises(ConfigError, match="is not a tpjb reduced model"):
+        load(text)
+    obj = tmp_path / "obj.npz"
+    with open(obj, "wb") as fh:
+        np.savez(fh, header=np.array("{}"), features=np.array([_Marker(tmp_path / "m")], dtype=object))
+    with pytest.raises(ConfigError, match="allow_pickle") as e:
+        load(obj)
+    assert "\n" not in str(e.value) and not (tmp_path / "m").exists()
+    trunc = tmp_path / "trunc.npz"
+    trunc.write_bytes(models["rbf"].save(tmp_path / "m.npz").read_bytes()[:5000])
+    with pytest.raises(ConfigError, match="not a readable .npz"):
+        load(trunc)
+    with pytest.raises(ConfigError, match="model file not found"):
+        load(tmp_path / "none.npz")
+    with pytest.raises(ConfigError, match="must end in .npz"):
+        models["rbf"].save(tmp_path / "m.pkl")
+    assert zipfile.is_zipfile(tmp_path / "m.npz")
+
+
+def test_any_scikit_learn_regressor_is_cloned_per_output_block(stores, tmp_path):
+    """A multi-output regressor gets one clone per block, a single-output one a clone per
+    column; the std comes where predict takes return_std; neither saves nor exports."""
+    from sklearn.exceptions import ConvergenceWarning
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.neighbors import KNeighborsRegressor
+    from sklearn.svm import SVR
+
+    arr = stores[0].to_arrays()
+    knn = ReducedBearing(KNeighborsRegressor(n_neighbors=1)).fit(stores[0])
+    assert len(knn.scalar_models_) == 1
+    assert all(len(m) == 1 for m in knn.coef_models_.values() if m)
+    pred = knn.predict(arr["inputs"], fields=True)  # the nearest run is the run itself
+    np.testing.assert_allclose(pred.outputs["Kyy_N_m"], arr["outputs"]["Kyy_N_m"], rtol=1e-12)
+    assert np.all(np.isnan(pred.std["Kyy_N_m"]))
+    svr = ReducedBearing(SVR(), fields=False).fit(stores[0])
+    n_cols = max(sl.stop for sl in svr.columns_.values())
+    assert len(svr.scalar_models_) == n_cols > 20
+    assert all(m.get_params() == SVR().get_params() for m in svr.scalar_models_)
+    assert np.all(np.isfinite(svr.predict(arr["inputs"][:3]).outputs["power_loss_W"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)  # its default kernel's bounds
+        gpr = ReducedBearing(GaussianProcessRegressor(), fields=False).fit(stores[0])
+    assert np.all(gpr.predict(arr["inputs"][:3]).std["power_loss_W"] >= 0.0)
+    with pytest.raises(ConfigError, match="KNeighborsRegressor is not one of the toolkit's") as e:
+        knn.save(tmp_path / "knn.npz")
+    assert "cannot be stored without pickle" in str(e.value) and not (tmp_path / "knn.npz").exists()
+    with pytest.raises(ConfigError, match="SVR has no to_casadi export"):
+        svr.to_casadi()
 
 
 def test_bad_input_is_refused_with_the_field_named(gp, tmp_path):
@@ -80,16 +241,13 @@ def test_bad_input_is_refused_with_the_field_named(gp, tmp_path):
         gp.predict({"speed_rpm": [9000.0]})
     with pytest.raises(ConfigError, match="2 columns"):
         gp.predict(np.ones((3, 3)))
-    with pytest.raises(ConfigError, match="rom.method"):
-        ReducedBearing("kriging")
-    bad = tmp_path / "x.pkl"
-    bad.write_bytes(b"not a model")
-    with pytest.raises(ConfigError, match="not a tpjb reduced model"):
-        load(bad)
+    for bad in ("kriging", RBFInterpolant, object()):
+        with pytest.raises(ConfigError, match="rom.estimator: must be an instance of a scikit-learn"):
+            ReducedBearing(bad)
 
 
 def test_cli_fit_report_predict(stores, tmp_path, capsys):
-    model = tmp_path / "m.pkl"
+    model = tmp_path / "m.npz"
     assert main(["rom", "fit", str(stores[0].path), "--out", str(model), "--method", "rbf"]) == 0
     assert main(["rom", "report", str(model), "--test", str(stores[1].path), "--json",
                  "--plot", str(tmp_path / "fig")]) == 0
@@ -100,8 +258,20 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
                                                               "error_vs_parameters.png"}
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "load_N=2500",
                  "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["out_of_domain"] is False
+    one = json.loads(capsys.readouterr().out)
+    assert one["out_of_domain"] is False
+    # several --at flags add up, and give what a direct prediction gives
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "--at", "load_N=2500",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == one
+    direct = load(model).predict({"speed_rpm": [9000.0], "load_N": [2500.0]}).outputs
+    assert one["outputs"]["Kyy_N_m"] == direct["Kyy_N_m"][0]
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "load_N=2500",
+                 "--at", "speed_rpm=12000"]) == 2
+    assert capsys.readouterr().err.strip() == "tpjb: error: --at speed_rpm: given more than once"
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=fast", "load_N=2500"]) == 2
+    assert main(["rom", "fit", str(stores[0].path), "--out", str(tmp_path / "m.pkl")]) == 2
+    assert "--out: the model file must end in .npz" in capsys.readouterr().err
     # a test store of another bearing over the same parameters is refused
     other = make_space({**SPACE, "base": case_dict(TEST_RIG, solver={"n_theta": 12, "n_z": 4},
                                                    bearing={"preload": 0.3})})
@@ -122,14 +292,12 @@ def test_distance_indicator_is_zero_on_the_data_and_grows_away(stores, gp):
 
 
 @pytest.mark.parametrize("method", ["rbf", "mlp"])
-def test_casadi_export_matches_predict_and_its_jacobian(stores, gp, method, tmp_path):
+def test_casadi_export_matches_predict_and_its_jacobian(models, method, tmp_path):
     """Named inputs and outputs, the same numbers as predict (1e-10), a Jacobian that matches
     central differences, and CasADi's own serialisation round trip."""
     import casadi as ca
 
-    m = gp if method == "gp" else ReducedBearing(method, fields=False,
-                                                 method_options={"epochs": 300} if method == "mlp"
-                                                 else None).fit(stores[0])
+    m = models[method]
     f = m.to_casadi(["eccentricity_ratio", "Kyy_N_m", "attitude_angle_deg", "pad_tilt_rad"])
     assert f.name_in() == ["speed_rpm", "load_N"]
     X = np.array([[7100.0, 1300.0], [12345.0, 3500.0]])
@@ -161,7 +329,7 @@ def test_casadi_export_of_pod_field_reconstructions(stores):
     scale), with a Jacobian matching central differences."""
     import casadi as ca
 
-    m = ReducedBearing("rbf").fit(stores[0])
+    m = ReducedBearing(RBFInterpolant()).fit(stores[0])
     f = m.to_casadi(["eccentricity_ratio"], fields=["pressure_Pa", "film_fraction"])
     assert f.name_out() == ["eccentricity_ratio", "pressure_Pa", "film_fraction"]
     x = np.array([[9100.0, 2700.0]])

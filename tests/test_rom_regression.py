@@ -1,4 +1,5 @@
-"""Regressions parameters -> outputs: accuracy on a smooth function, CasADi export, pickling.
+"""Regressions parameters -> outputs: accuracy on a smooth function, CasADi export, the fitted
+state as arrays, scikit-learn's estimator checks.
 
 Test function of 4 inputs with very different ranges (the last one nearly irrelevant), on a
 scaled Sobol design of 150 points, checked on 200 uniform random points of the same box.
@@ -7,14 +8,13 @@ max error GP Matern 5/2 2.2e-3, RBF thin-plate 4.5e-2, RBF quintic 9.3e-3, MLP (
 3.8e-3; the tolerances below leave a factor 2 or more of margin.
 """
 
-import pickle
-
 import casadi as ca
 import numpy as np
 import pytest
 from scipy.interpolate import RBFInterpolator
 from scipy.stats import qmc
 from sklearn.exceptions import NotFittedError
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
@@ -129,9 +129,48 @@ def test_multi_output_shapes_and_scaling():
 
 
 @pytest.mark.parametrize("name", MODELS)
-def test_pickle_round_trip(fitted, name):
-    est = pickle.loads(pickle.dumps(fitted[name]))
-    np.testing.assert_array_equal(est.predict(X_TEST), fitted[name].predict(X_TEST))
+def test_state_round_trip_reproduces_predict_exactly(fitted, name):
+    est = fitted[name]
+    params, arrays = est.to_state()
+    assert all(isinstance(a, np.ndarray) and a.dtype.kind in "fi" for a in arrays.values())
+    back = type(est).from_state(params, arrays)
+    np.testing.assert_array_equal(back.predict(X_TEST), est.predict(X_TEST))
+    assert back.get_params() == est.get_params()
+    if name == "gp":
+        np.testing.assert_array_equal(back.predict(X_TEST, return_std=True)[1],
+                                      est.predict(X_TEST, return_std=True)[1])
+
+
+def test_state_is_checked_on_import(fitted):
+    params, arrays = fitted["rbf_tps"].to_state()
+    with pytest.raises(ConfigError, match="missing fitted array 'weights_'"):
+        RBFInterpolant.from_state(params, {k: v for k, v in arrays.items() if k != "weights_"})
+    with pytest.raises(ConfigError, match=r"weights_: must have shape \(150, 1\)"):
+        RBFInterpolant.from_state(params, {**arrays, "weights_": arrays["weights_"][:-1]})
+    with pytest.raises(ConfigError, match="must be an array of finite real numbers"):
+        RBFInterpolant.from_state(params, {**arrays, "x_low_": np.full(4, np.inf)})
+    with pytest.raises(ConfigError, match="unknown parameter 'shell'"):
+        RBFInterpolant.from_state({**params, "shell": "rm"}, arrays)
+    params, arrays = fitted["gp"].to_state()
+    with pytest.raises(ConfigError, match="diagonal of L_"):
+        GaussianProcess.from_state(params, {**arrays, "L_": np.zeros_like(arrays["L_"])})
+
+
+def _expected_failures(est):
+    """Checks a default estimator fails by design, with the reason."""
+    if isinstance(est, RBFInterpolant):
+        return {"check_positive_only_tag_during_fit": "the iris data have duplicate rows, which "
+                "an exact interpolant (smoothing=0) cannot fit: a singular system, a ConfigError"}
+    return {}
+
+
+# small fits for speed: the checks test the conventions, not the accuracy
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.ConvergenceWarning")  # GP length scales at a bound
+@parametrize_with_checks([RBFInterpolant(), GaussianProcess(n_restarts=0),
+                          MLP(hidden=(4,), epochs=10, lbfgs_iter=20)],
+                         expected_failed_checks=_expected_failures)
+def test_scikit_learn_estimator_checks(estimator, check):
+    check(estimator)
 
 
 def test_mlp_deterministic_and_threads_restored():
@@ -153,7 +192,8 @@ def test_mlp_deterministic_and_threads_restored():
 @pytest.mark.parametrize("est", [GaussianProcess(kernel="laplace"), GaussianProcess(noise=0.0),
                                  GaussianProcess(n_restarts=-1), RBFInterpolant(kernel="gaussian"),
                                  RBFInterpolant(kernel="quintic", degree=1), RBFInterpolant(smoothing=-1.0),
-                                 MLP(hidden=(0,)), MLP(activation="sigmoid"), MLP(lr=0.0), MLP(threads=0)])
+                                 MLP(hidden=(0,)), MLP(activation="sigmoid"), MLP(lr=0.0), MLP(threads=0),
+                                 MLP(lbfgs_iter=0)])
 def test_bad_hyperparameters(est):
     with pytest.raises(ConfigError):
         est.fit(X_TRAIN[:20], f(X_TRAIN[:20]))

@@ -13,6 +13,7 @@ from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.rotor_config import load_rotor
 from tpjb.fullmodel.rotordynamics import LinearBearing, damped_modes, unbalance_response
 from tpjb.rom.reduced import ReducedBearing
+from tpjb.rom.regression import RBFInterpolant
 from tpjb.surrogates.rotor_opt import (COEFFICIENTS, EigenCallback, optimise, system_model,
                                   training_box, verify)
 from tpjb.training.design import make_design
@@ -74,7 +75,7 @@ def rom():
         store = Store(d)
         run(make_design(load_space(EXAMPLES / "test_rig_geometry_space.toml"), 64, "sobol", seed=0),
             store, workers=1, progress=False)
-        return ReducedBearing("rbf", fields=False).fit(store)
+        return ReducedBearing(RBFInterpolant(), fields=False).fit(store)
 
 
 @pytest.fixture(scope="module")

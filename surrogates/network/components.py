@@ -119,6 +119,13 @@ class Table:
             raise ConfigError(f"{self.where}.{key}: must be a string{adm}, got {v!r}")
         return v
 
+    def flag(self, key, default=False) -> bool:
+        self.used.add(key)
+        v = self.data.get(key, default)
+        if not isinstance(v, bool):
+            raise ConfigError(f"{self.where}.{key}: must be true or false, got {v!r}")
+        return v
+
     def sub(self, key, required=False):
         self.used.add(key)
         if key not in self.data:
@@ -641,7 +648,7 @@ class SurrogateBearing(Bearing):
     fixed: dict = field(default_factory=dict)
     file: str = ""
     min_pressure_Pa: float = 1e3
-    bounds: dict | None = None   # training box {input: (low, high)} where known (.pkl)
+    bounds: dict | None = None   # training box {input: (low, high)} where known (.npz)
     kind = "surrogate"
 
     @classmethod
@@ -649,7 +656,8 @@ class SurrogateBearing(Bearing):
         from pathlib import Path
 
         path = Path(root) / t.str("file")
-        f, bounds = load_bearing_function(path, f"{where}.file")
+        f, bounds = load_bearing_function(path, f"{where}.file",
+                                          t.flag("allow_external_code"))
         fixed_t = t.sub("fixed")
         fixed = {} if fixed_t is None else {k: fixed_t.num(k) for k in fixed_t.data}
         names = f.name_in()
@@ -683,24 +691,22 @@ class SurrogateBearing(Bearing):
         return out
 
 
-def load_bearing_function(path, where: str):
-    """The casadi.Function of a bearing law file (.casadi, .pkl ROM, .json law) and the
-    training box of its inputs where the file knows it."""
-    import casadi
-
+def load_bearing_function(path, where: str, allow_external: bool = False):
+    """The casadi.Function of a bearing law file (.casadi, .npz ROM, .json law) and the
+    training box of its inputs where the file knows it. ``allow_external``: a .casadi file
+    may hold compiled or external code, which CasADi loads and runs (see casadi_files)."""
     suffix = path.suffix.lower()
     if not path.exists():
         raise ConfigError(f"{where}: file not found: {path}")
     bounds = None
     if suffix == ".casadi":
-        try:
-            f = casadi.Function.load(str(path))
-        except RuntimeError as e:
-            raise ConfigError(f"{where}: {path} is not a casadi Function ({str(e).splitlines()[0]})") from None
-    elif suffix == ".pkl":
+        from tpjb.surrogates.casadi_files import load_function
+
+        f = load_function(path, where, allow_external, "allow_external_code = true")
+    elif suffix in (".npz", ".pkl", ".pickle"):  # a reduced model (a pickle is refused unread)
         from tpjb.rom.reduced import load
 
-        m = load(path)
+        m = load(path, where)
         f = m.to_casadi()
         bounds = {k: (lo, hi) for k, lo, hi in zip(m.names_, m.low_, m.high_)}
     elif suffix == ".json":
@@ -708,7 +714,7 @@ def load_bearing_function(path, where: str):
 
         f = load_law(path).to_casadi()
     else:
-        raise ConfigError(f"{where}: must end in .casadi, .pkl or .json, got {path.name!r}")
+        raise ConfigError(f"{where}: must end in .casadi, .npz or .json, got {path.name!r}")
     if f.is_a("MXFunction"):
         f = f.expand()  # the network is assembled in SX
     bad = [f.name_in(i) for i in range(f.n_in()) if f.size_in(i) != (1, 1)]
