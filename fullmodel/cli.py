@@ -1,4 +1,5 @@
-"""The full model's commands (``tpjb solve``, ``tpjb transient``, ``tpjb validate``).
+"""The full model's commands (``tpjb solve``, ``tpjb transient``, ``tpjb validate``,
+``tpjb calibrate``).
 
 Each ``register_*`` fills the command's parser; ``tpjb.cli`` creates it and imports this
 module only when one of these commands runs.
@@ -12,6 +13,7 @@ import numpy as np
 
 from .config import load_case
 from .errors import ConfigError, ConvergenceError
+from .output import check_output_dir, check_output_file
 
 
 def format_table(r) -> str:
@@ -100,6 +102,8 @@ def _solve(args) -> int:
         raise ConfigError(f"--morton: the orbit amplitude must be > 0 m, got {args.morton:g}")
     if args.morton is not None and case.physics.physics == "isothermal":
         raise ConfigError("--morton: needs model.physics = 'thd' or 'tehd'")
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     result = solve_static(case, progress)
     if sys.stderr.isatty() and result.outer_iterations is not None:
         print(file=sys.stderr)
@@ -141,6 +145,10 @@ def _transient(args) -> int:
     if args.t_end is not None and not args.t_end > 0:
         raise ConfigError("--t-end: must be > 0 s")
     case = load_case(args.config)
+    if args.csv:
+        check_output_file(args.csv, "--csv")
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
     t_end = args.t_end or (case.transient.t_end_s if case.transient else 1.0)
     last = [0.0]
 
@@ -172,6 +180,18 @@ def _transient(args) -> int:
     return 0 if r.status == "ok" else 3
 
 
+def _flow_case(path):
+    """The case mapping of ``--case`` (validated), or None for the bundled Step-1 case."""
+    if path is None:
+        return None
+    from .errors import read_toml
+    from .config import make_case
+
+    data = read_toml(path, "--case")
+    make_case(data)
+    return data
+
+
 def _validate(args) -> int:
     import json
 
@@ -179,11 +199,14 @@ def _validate(args) -> int:
                              validate_flow_rates)
 
     rows = read_rows(args.data or default_data())
+    case = _flow_case(args.case)
     if (args.calibrate is None) != (args.rows is None):
         raise ConfigError("--calibrate and --rows: give both or neither")
     calibration = None if args.calibrate is None else (
         args.calibrate, [k.strip() for k in args.rows.split(",") if k.strip()])
-    v = validate_flow_rates(rows, calibration)
+    if args.plot:
+        check_output_dir(args.plot, "--plot")
+    v = validate_flow_rates(rows, calibration, case, args.case)
     if args.json:
         keep = ("row", "measured_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min")
         out = {"rows": [{k: o[k] for k in keep} for o in v["rows"]]}
@@ -192,12 +215,47 @@ def _validate(args) -> int:
     else:
         _emit(format_report(v))
     if args.plot:
-        print(f"wrote {plot_flow_rates(v, args.plot)}", file=sys.stderr)
+        print(f"wrote {plot_flow_rates(v, args.plot, case=case)}", file=sys.stderr)
+    return 0
+
+
+def _calibrate(args) -> int:
+    import json
+    from pathlib import Path
+
+    from tpjb import examples
+
+    from .calibration import calibrate_flow_rates, case_toml, format_calibration, parse_parameters
+    from .output import write_text
+    from .validation import default_data, read_rows
+
+    names = parse_parameters(args.params)
+    out = check_output_file(args.out, "--out")
+    data = Path(args.data) if args.data else default_data()
+    rows = read_rows(data)
+    case_path = Path(args.case) if args.case else examples.path("gejb200m05_step1.toml")
+    case = _flow_case(case_path)
+    c = calibrate_flow_rates(case, rows, names)
+    fitted = ", ".join(f"{q['name']} = {q['value']:.6g}" + (
+        " (at bound)" if q["at_bound"] else f" +- {q['standard_error']:.3g}")
+        for q in c["parameters"])
+    header = [f"Calibrated by tpjb calibrate flow-rates from {case_path.name} on {len(rows)} rows "
+              f"of {data.name}:", fitted,
+              f"leave-one-out |rel err| mean {100 * c['loo_mean_abs_rel_error']:.2f} %, max "
+              f"{100 * c['loo_max_abs_rel_error']:.2f} %; fit mean "
+              f"{100 * c['fit_mean_abs_rel_error']:.2f} %, max {100 * c['fit_max_abs_rel_error']:.2f} %"]
+    write_text(out, case_toml(c["case"], header), "--out")
+    if args.json:
+        _emit(json.dumps({k: v for k, v in c.items() if k != "case"} | {"out": str(out)},
+                         indent=2))
+    else:
+        _emit(format_calibration(c, data.name, case_path.name))
+    print(f"wrote {out}", file=sys.stderr)
     return 0
 
 
 def register_solve(ps) -> None:
-    ps.add_argument("config", help="case file (TOML)")
+    ps.add_argument("config", metavar="CONFIG.toml", help="case file (TOML)")
     ps.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     ps.add_argument("--plot", metavar="DIR", help="write field plots (PNG) into DIR")
     ps.add_argument("--morton", type=float, metavar="AMPLITUDE_M",
@@ -207,7 +265,8 @@ def register_solve(ps) -> None:
 
 
 def register_transient(pt) -> None:
-    pt.add_argument("config", help="case file (TOML) with [transient] (and [rotor_fraction])")
+    pt.add_argument("config", metavar="CONFIG.toml",
+                    help="case file (TOML) with [transient] (and [rotor_fraction])")
     pt.add_argument("--t-end", type=float, metavar="S", help="override transient.t_end_s [s]")
     pt.add_argument("--csv", metavar="FILE", help="write the time series (SI) as CSV")
     pt.add_argument("--json", action="store_true", help="print the time series as JSON")
@@ -224,4 +283,25 @@ def register_validate(pv) -> None:
     pv.add_argument("--calibrate", metavar="PARAM", help="fit one global parameter first "
                     "(orifice_Cd or leakage_Cd; reported as calibrated, off by default)")
     pv.add_argument("--rows", metavar="R1,R2,..", help="rows to calibrate on (with --calibrate)")
+    pv.add_argument("--case", metavar="CASE.toml", help="case file to evaluate instead of the "
+                    "bundled Step-1 case (with [supply]; each row sets speed, supply pressure "
+                    "and temperature)")
     pv.set_defaults(run=_validate)
+
+
+def register_calibrate(pc) -> None:
+    from .calibration import DEFAULT_PARAMETERS, MAX_PARAMETERS, PARAMETERS
+
+    pc.add_argument("what", choices=["flow-rates"], help="flow-rates: supply flow against "
+                    "measured rows")
+    pc.add_argument("--data", metavar="FILE", help="CSV with the columns row, pressure_MPa, "
+                    "speed_rad_s, temperature_K, flow_l_min (default: the bundled Table 6.1 rows)")
+    pc.add_argument("--case", metavar="CASE.toml", help="case to calibrate (default: the bundled "
+                    "examples/gejb200m05_step1.toml)")
+    pc.add_argument("--params", metavar="P1,P2,..", help=f"up to {MAX_PARAMETERS} [supply] "
+                    f"parameters of {', '.join(PARAMETERS)} (default: "
+                    f"{','.join(DEFAULT_PARAMETERS)})")
+    pc.add_argument("--out", metavar="CALIBRATED.toml", required=True,
+                    help="write the calibrated case here")
+    pc.add_argument("--json", action="store_true", help="print the calibration as JSON")
+    pc.set_defaults(run=_calibrate)

@@ -1,7 +1,7 @@
 """Read and validate a bearing case from TOML (SI units, angles in degrees, temperatures in C).
 
 Every check names the offending field and its admissible range in a one-line
-``ConfigError``; nothing is computed from a case that fails. See README "Config reference".
+``ConfigError``; nothing is computed from a case that fails. See docs/config.md.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from .geometry import BearingGeometry, build_geometry
 from .lubricant import Lubricant, make_lubricant
 from .reynolds import CAVITATION_MODELS
 from .dynamics import RotorFraction
-from .supply import Supply
+from .supply import LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u
 from .pad_fem import PadMaterial
 from .pivot import make_pivot
 from .tehd import PHYSICS, Physics, ThermalSettings
@@ -38,7 +38,8 @@ SECTIONS = {
                 "housing_expansion_1_K", "pad_E_Pa", "pad_poisson", "pad_expansion_1_K",
                 "pad_conductivity_W_mK", "back_h_W_m2K", "relaxation", "tol_K", "max_iter"),
     "supply": ("supply_pressure_Pa", "orifice_diameter_m", "orifices_per_sump", "orifice_Cd",
-               "leakage_area_m2", "leakage_Cd", "sump_volume_m3", "bulk_modulus_Pa",
+               "orifice_Cd_law", "orifice_length_m", "leakage_law", "leakage_area_m2",
+               "leakage_Cd", "leakage_conductance_m3", "sump_volume_m3", "bulk_modulus_Pa",
                "density_kg_m3", "smoothing_Pa"),
     "rotor_fraction": ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2"),
     "transient": ("t_end_s", "rtol", "max_step_s", "start", "supply_pressure_schedule", "journal",
@@ -206,7 +207,10 @@ def make_case(data: dict) -> Case:
                               "(the sump pressures are then solved for)")
         if geometry.kind == "plain" and geometry.pads[0].periodic:
             raise ConfigError("supply: needs pad edges to feed (bearing.feed = 'groove')")
-        supply = _supply(data["supply"], float(lubricant.density(operating.temperature_C)))
+        oil_C = (operating.temperature_C if physics.physics == "isothermal"
+                 else physics.supply_temperature_C)  # the oil in the supply holes
+        supply = _supply(data["supply"], float(lubricant.density(operating.temperature_C)),
+                         float(lubricant.viscosity(oil_C)))
     rotor = transient = None
     if "rotor_fraction" in data:
         r = data["rotor_fraction"]
@@ -313,19 +317,53 @@ def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> Tra
     return out
 
 
-def _supply(t: dict, density: float) -> Supply:
+def _supply(t: dict, density: float, viscosity: float) -> Supply:
+    """``[supply]``; ``density`` [kg/m3] is the default of ``density_kg_m3`` and ``viscosity``
+    [Pa s] the oil's at the supply temperature (for the viscous laws)."""
     s = "supply"
+    d = _num(t, "orifice_diameter_m", s, 0.0, 1.0)
+    cd_law = _choice(t, "orifice_Cd_law", s, ORIFICE_CD_LAWS, "constant")
+    if cd_law == "lichtarowicz":
+        lo, hi = LICHTAROWICZ_LD
+        if "orifice_length_m" not in t:
+            raise ConfigError(f"supply.orifice_length_m: required with orifice_Cd_law = "
+                              f"'lichtarowicz' (in [{lo * d:g}, {hi * d:g}] m, {lo:g} to {hi:g} "
+                              f"orifice diameters)")
+        length = check_number(t["orifice_length_m"], "supply.orifice_length_m", 0.0)
+        if not lo <= length / d <= hi:
+            raise ConfigError(f"supply.orifice_length_m: must be in [{lo * d:g}, {hi * d:g}] m "
+                              f"({lo:g} to {hi:g} orifice diameters, the range of the "
+                              f"Lichtarowicz correlation), got {length:g}")
+        cd = _num(t, "orifice_Cd", s, 0.0, 1.0, default=lichtarowicz_cd_u(length / d))
+    else:
+        if "orifice_length_m" in t:
+            raise ConfigError("supply.orifice_length_m: only with orifice_Cd_law = 'lichtarowicz'")
+        length, cd = 0.0, _num(t, "orifice_Cd", s, 0.0, 1.0, default=0.61)
+    leak_law = _choice(t, "leakage_law", s, LEAKAGE_LAWS, "orifice")
+    if leak_law == "laminar":
+        for key in ("leakage_area_m2", "leakage_Cd"):
+            if key in t:
+                raise ConfigError(f"supply.{key}: not used by leakage_law = 'laminar' (remove it)")
+        area = cd_l = 0.0
+        conductance = _num(t, "leakage_conductance_m3", s, 0.0, 1e-6)
+    else:
+        if "leakage_conductance_m3" in t:
+            raise ConfigError("supply.leakage_conductance_m3: only with leakage_law = 'laminar'")
+        area, cd_l = _num(t, "leakage_area_m2", s, 0.0, 1.0), _num(t, "leakage_Cd", s, 0.0, 1.0)
+        conductance = 0.0
     return Supply(
         supply_pressure_Pa=_num(t, "supply_pressure_Pa", s, 0.0, 1e8, lo_ok=True),
-        orifice_diameter_m=_num(t, "orifice_diameter_m", s, 0.0, 1.0),
-        orifice_Cd=_num(t, "orifice_Cd", s, 0.0, 1.0, default=0.61),
-        leakage_area_m2=_num(t, "leakage_area_m2", s, 0.0, 1.0),
-        leakage_Cd=_num(t, "leakage_Cd", s, 0.0, 1.0),
+        orifice_diameter_m=d,
+        orifice_Cd=cd,
+        leakage_area_m2=area,
+        leakage_Cd=cd_l,
         sump_volume_m3=_num(t, "sump_volume_m3", s, 0.0, 1.0),
         bulk_modulus_Pa=_num(t, "bulk_modulus_Pa", s, 1e3, 1e11, default=1.4e9),
         density_kg_m3=_num(t, "density_kg_m3", s, 100.0, 3000.0, default=density),
         orifices_per_sump=_int(t, "orifices_per_sump", s, 1, 100, 1),
-        smoothing_Pa=_num(t, "smoothing_Pa", s, 0.0, 1e4, default=100.0))
+        smoothing_Pa=_num(t, "smoothing_Pa", s, 0.0, 1e4, default=100.0),
+        orifice_Cd_law=cd_law, orifice_length_m=length, leakage_law=leak_law,
+        leakage_conductance_m3=conductance, viscosity_Pa_s=viscosity)
 
 
 def _bearing(b: dict):

@@ -21,6 +21,27 @@ see finite derivatives at zero pressure difference: the orifice law is odd and s
 (``dp / (dp^2 + d^2)^(1/4)``), the leakage law is exactly zero at and below the environment
 pressure and C1 above it (``dp^2 / (dp^2 + d^2)^(3/4)``). Both are within 3e-6 of the
 square root once the difference exceeds 500 ``smoothing_Pa`` (0.05 MPa at the default).
+
+Two viscous laws can replace them (``[supply]`` options, off by default), with the oil
+viscosity ``mu`` at the supply temperature:
+
+* ``orifice_Cd_law = "lichtarowicz"``: the discharge coefficient of a long orifice of length
+  ``l`` and bore ``d`` falls with the Reynolds number of the ideal jet,
+  ``Re_t = d sqrt(2 dp / rho) / nu``, as Lichtarowicz, Duggins & Markland (1965, "Discharge
+  coefficients for incompressible non-cavitating flow through long orifices", J. Mech. Eng.
+  Sci. 7(2) 210-219, eq. 13; valid 2 <= l/d <= 10)::
+
+      1/Cd = 1/Cd_u + 20 (1 + 2.25 l/d) / Re_t - 0.005 (l/d) / (1 + 7.5 log10(0.00015 Re_t)^2)
+
+  ``Cd_u`` is the high-Re limit (their fit to reattached long orifices: 0.827 - 0.0085 l/d).
+  With ``Q = Cd A u_t`` the law reads ``Q = A u_t^2 / (u_t (1/Cd_u - eps) + 20 (1 + 2.25 l/d)
+  nu / d)``: it tends to the square root at high Re and to the viscous, linear
+  ``Q = A d dp / (10 (1 + 2.25 l/d) mu)`` at low Re. ``u_t^2 = 2 dp / rho`` keeps its sign
+  and the ``u_t`` of the denominator is regularised as ``sqrt(2/rho) (dp^2 + d^2)^(1/4)``, so
+  the high-Re limit is the smoothed orifice law above.
+* ``leakage_law = "laminar"``: the sump leaks through viscous gaps, ``Q = G p / mu`` above
+  the environment pressure (G [m3] the gap conductance, w h^3 / (12 l) for a slot), blended
+  C1 into zero below it as ``p^2 / (p^2 + d^2)^(1/2)``.
 """
 
 from __future__ import annotations
@@ -40,7 +61,10 @@ class Supply:
 
     Per sump: ``orifices_per_sump`` holes of ``orifice_diameter_m``, a leakage section
     ``leakage_area_m2`` with ``leakage_Cd``, volume ``sump_volume_m3``. Pressures gauge [Pa].
-    ``bulk_modulus_Pa`` sets only the sump dynamics, not the steady state.
+    ``bulk_modulus_Pa`` sets only the sump dynamics, not the steady state. The laws are
+    chosen by ``orifice_Cd_law`` (``orifice_Cd`` is then the high-Re limit Cd_u, and the holes
+    are ``orifice_length_m`` long) and ``leakage_law`` (conductance
+    ``leakage_conductance_m3``); ``viscosity_Pa_s`` is the oil's in the holes and gaps.
     """
 
     supply_pressure_Pa: float
@@ -53,6 +77,11 @@ class Supply:
     density_kg_m3: float
     orifices_per_sump: int = 1
     smoothing_Pa: float = 100.0
+    orifice_Cd_law: str = "constant"
+    orifice_length_m: float = 0.0
+    leakage_law: str = "orifice"
+    leakage_conductance_m3: float = 0.0
+    viscosity_Pa_s: float = 0.0
 
     @property
     def orifice_CdA(self) -> float:
@@ -66,6 +95,32 @@ class Supply:
     def capacitance_m3_Pa(self) -> float:
         """Fluid capacitance V / beta of one sump (eq 3.64)."""
         return self.sump_volume_m3 / self.bulk_modulus_Pa
+
+    def orifice(self, dp):
+        """Flow into a sump through its holes at pressure drop ``dp`` and its derivative."""
+        if self.orifice_Cd_law == "lichtarowicz":
+            area = self.orifice_CdA / self.orifice_Cd
+            return lichtarowicz_flow(dp, area, self.orifice_diameter_m, self.orifice_length_m,
+                                     self.orifice_Cd, self.density_kg_m3, self.viscosity_Pa_s,
+                                     self.smoothing_Pa)
+        return orifice_flow(dp, self.orifice_CdA, self.density_kg_m3, self.smoothing_Pa)
+
+    def leakage(self, p):
+        """Leakage out of a sump at gauge pressure ``p`` and its derivative."""
+        if self.leakage_law == "laminar":
+            return laminar_leakage_flow(p, self.leakage_conductance_m3, self.viscosity_Pa_s,
+                                        self.smoothing_Pa)
+        return leakage_flow(p, self.leakage_CdA, self.density_kg_m3, self.smoothing_Pa)
+
+
+ORIFICE_CD_LAWS = ("constant", "lichtarowicz")
+LEAKAGE_LAWS = ("orifice", "laminar")
+LICHTAROWICZ_LD = (2.0, 10.0)  # range of l/d the correlation was fitted on
+
+
+def lichtarowicz_cd_u(l_over_d: float) -> float:
+    """High-Re discharge coefficient of a reattached long orifice (Lichtarowicz et al. 1965)."""
+    return 0.827 - 0.0085 * l_over_d
 
 
 def orifice_flow(dp, CdA, rho, smoothing):
@@ -91,6 +146,36 @@ def leakage_flow(dp, CdA, rho, smoothing):
     q = k * pos * pos * s**-0.75
     dq = k * pos * s**-0.75 * (2.0 - 1.5 * pos * pos / s)
     return q, dq
+
+
+def lichtarowicz_flow(dp, area, diameter, length, Cd_u, rho, mu, smoothing):
+    """Signed orifice flow with the Reynolds-dependent Cd of Lichtarowicz et al. (1965, eq.
+    13; see the module docstring) and its derivative by ``dp``. ``area`` of the holes [m2],
+    bore ``diameter`` and ``length`` [m], ``Cd_u`` the high-Re limit, ``mu`` [Pa s]."""
+    dp = np.asarray(dp, float)
+    ld, nu = length / diameter, mu / rho
+    s = dp * dp + smoothing * smoothing
+    u = math.sqrt(2.0 / rho) * s**0.25  # |ideal jet velocity|, regularised
+    du = math.sqrt(2.0 / rho) * 0.5 * dp * s**-0.75
+    re = diameter * u / nu
+    lg = np.log10(1.5e-4 * re)
+    den = 1.0 + 7.5 * lg * lg
+    eps = 0.005 * ld / den
+    deps_du = -0.005 * ld * 15.0 * lg / (den * den * math.log(10.0) * u)
+    D = u * (1.0 / Cd_u - eps) + 20.0 * (1.0 + 2.25 * ld) * nu / diameter
+    dD = (1.0 / Cd_u - eps - u * deps_du) * du
+    q = area * (2.0 / rho) * dp / D
+    return q, (area * 2.0 / rho - q * dD) / D
+
+
+def laminar_leakage_flow(dp, conductance, mu, smoothing):
+    """Viscous gap leakage ``G dp / mu`` for dp > 0, zero at and below zero, C1 (relative
+    deviation -5e-5 at dp = 100 d). Returns (flow, derivative)."""
+    dp = np.asarray(dp, float)
+    k = conductance / mu
+    pos = np.maximum(dp, 0.0)
+    s = pos * pos + smoothing * smoothing
+    return k * pos * pos * s**-0.5, k * pos * (pos * pos + 2 * smoothing**2) * s**-1.5
 
 
 def smooth_ramp(d, width):
@@ -149,9 +234,20 @@ class SumpNetwork:
         return 1.0 - r / self.supply.bulk_modulus_Pa, dr / self.supply.bulk_modulus_Pa
 
     def initial_pressures(self, p_supply: float) -> np.ndarray:
-        """Orifice-leakage balance with the films ignored: the cold-start guess."""
-        r2 = (self.supply.orifice_CdA / self.supply.leakage_CdA)**2
-        return np.full(self.n, p_supply * r2 / (1 + r2))
+        """Orifice-leakage balance with the films ignored: the cold-start guess (closed form
+        for two square-root laws, else bisection: the balance falls monotonically in p)."""
+        sup = self.supply
+        if sup.orifice_Cd_law == "constant" and sup.leakage_law == "orifice":
+            r2 = (sup.orifice_CdA / sup.leakage_CdA)**2
+            return np.full(self.n, p_supply * r2 / (1 + r2))
+        lo, hi = 0.0, max(p_supply, 0.0)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if sup.orifice(p_supply - mid)[0] > sup.leakage(mid)[0]:
+                lo = mid
+            else:
+                hi = mid
+        return np.full(self.n, 0.5 * (lo + hi))
 
     def edges(self, s: np.ndarray):
         """Per-pad edge conditions (n_pads, 3): leading and trailing pressure [Pa], inlet oil
@@ -171,8 +267,8 @@ class SumpNetwork:
     def flows(self, sols: list[PadSolution], s: np.ndarray, p_supply: float) -> SumpFlows:
         sup = self.supply
         p, _ = self.pressure(s)
-        q_or, _ = orifice_flow(p_supply - p, sup.orifice_CdA, sup.density_kg_m3, sup.smoothing_Pa)
-        q_lk, _ = leakage_flow(p, sup.leakage_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        q_or, _ = sup.orifice(p_supply - p)
+        q_lk, _ = sup.leakage(p)
         from_pad = np.array([sols[j].flow_out_m3_s for j in self.upstream])
         to_pad = np.array([x.flow_in_m3_s for x in sols])
         return SumpFlows(p, self.oil_fraction(s)[0], q_or, q_lk, from_pad, to_pad,
@@ -182,8 +278,8 @@ class SumpNetwork:
         """d(net)/d(coords), d(net)/d(rates), d(net)/ds (sump states), d(net)/dp_supply."""
         sup = self.supply
         p, dp = self.pressure(s)
-        _, dor = orifice_flow(p_supply - p, sup.orifice_CdA, sup.density_kg_m3, sup.smoothing_Pa)
-        _, dlk = leakage_flow(p, sup.leakage_CdA, sup.density_kg_m3, sup.smoothing_Pa)
+        _, dor = sup.orifice(p_supply - p)
+        _, dlk = sup.leakage(p)
         _, D = self.edges(s)
         rows_out = 5 * self.upstream + 1  # Q_out of the upstream pad
         rows_in = 5 * np.arange(self.n)  # Q_in of the pad fed

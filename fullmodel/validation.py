@@ -9,11 +9,15 @@ the printout, m3/s inside.
 Parameters are the seed's as printed; what the seed does not print is an explicit assumption,
 listed in ``ASSUMPTIONS`` and printed with every run. Nothing is calibrated on the data,
 unless asked: ``calibrate`` fits one named global parameter (a supply-orifice or leakage flow
-coefficient) on named rows, and the report then gives the errors of the other rows apart.
+coefficient) on named rows, and the report then gives the errors of the other rows apart
+(``tpjb calibrate``, in ``calibration``, fits up to three with cross-validation). Any other
+case with a ``[supply]`` can stand in for the Step-1 bearing: each row then sets its speed,
+supply pressure and (supply) temperature.
 """
 
 from __future__ import annotations
 
+import copy
 import csv
 import math
 from dataclasses import dataclass
@@ -25,6 +29,7 @@ import numpy as np
 from .config import Case, make_case
 from .errors import ConfigError
 from .lumped import GE_FORMULA_READING, ge_orifice_flow, ideal_orifice_flow
+from .output import check_output_dir, save_figure
 from .static import solve_static
 
 # Seed Table 7.1 (bearing, sumps) and Table 7.2 (lumped formulas).
@@ -109,14 +114,25 @@ def read_rows(path) -> list[FlowRow]:
     return rows
 
 
-def row_case(row: FlowRow, supply: dict | None = None) -> Case:
-    """The Step-1 case at one measured point; ``supply`` overrides ``[supply]`` keys."""
-    d = {k: dict(v) for k, v in STEP1_CASE.items()}
+def row_data(row: FlowRow, supply: dict | None = None, case: dict | None = None) -> dict:
+    """The case mapping (default: the Step-1 case) at one measured point: its speed, supply
+    pressure and temperature (the isothermal film's, or the supply's in a thermal model);
+    ``supply`` overrides ``[supply]`` keys."""
+    d = copy.deepcopy(STEP1_CASE if case is None else case)
+    if "supply" not in d:
+        raise ConfigError("case: needs a [supply] section (the flow measured is the orifices')")
     d["supply"].update(supply or {})
-    d["operating"]["speed_rpm"] = row.speed_rad_s * 30.0 / math.pi
-    d["operating"]["temperature_C"] = row.temperature_K - 273.15
+    op = d.setdefault("operating", {})
+    op["speed_rpm"] = row.speed_rad_s * 30.0 / math.pi
+    thermal = d.get("model", {}).get("physics", "isothermal") != "isothermal"
+    op["supply_temperature_C" if thermal else "temperature_C"] = row.temperature_K - 273.15
     d["supply"]["supply_pressure_Pa"] = row.pressure_MPa * 1e6
-    return make_case(d)
+    return d
+
+
+def row_case(row: FlowRow, supply: dict | None = None, case: dict | None = None) -> Case:
+    """``row_data`` validated into a ``Case``."""
+    return make_case(row_data(row, supply, case))
 
 
 def lumped_flows(dp_Pa):
@@ -127,13 +143,14 @@ def lumped_flows(dp_Pa):
     return ideal, ge
 
 
-def model_flow_l_min(row: FlowRow, supply: dict | None = None) -> float:
-    return solve_static(row_case(row, supply)).supply_flow_m3_s * 6e4
+def model_flow_l_min(row: FlowRow, supply: dict | None = None, case: dict | None = None) -> float:
+    return solve_static(row_case(row, supply, case)).supply_flow_m3_s * 6e4
 
 
-def calibrate(rows: list[FlowRow], parameter: str, on_rows: list[str]) -> float:
+def calibrate(rows: list[FlowRow], parameter: str, on_rows: list[str],
+              case: dict | None = None) -> float:
     """Value of one ``[supply]`` flow coefficient minimising the squared relative flow errors
-    of the rows named ``on_rows`` (bounded scalar search)."""
+    of the rows named ``on_rows`` (bounded scalar search) on ``case`` (default Step 1)."""
     from scipy.optimize import minimize_scalar
 
     if parameter not in CALIBRATABLE:
@@ -146,24 +163,63 @@ def calibrate(rows: list[FlowRow], parameter: str, on_rows: list[str]) -> float:
     cal = [r for r in rows if r.row in on_rows]
 
     def cost(v):
-        return sum((model_flow_l_min(r, {parameter: v}) / r.flow_l_min - 1.0) ** 2 for r in cal)
+        return sum((model_flow_l_min(r, {parameter: v}, case) / r.flow_l_min - 1.0) ** 2
+                   for r in cal)
 
     lo, hi = CALIBRATABLE[parameter]
     return float(minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                                  options={"xatol": 1e-5}).x)
 
 
-def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] | None = None) -> dict:
+TEMPERATURE_EFFECT_MPa = 0.51  # the pressure of seed Table 6.1's 50 C / 65 C pair
+HOT_K = 330.0  # splits the design (~50 C) rows from the high-temperature (~65 C) ones
+
+
+def temperature_effect(rows: list[dict], pressure_MPa: float = TEMPERATURE_EFFECT_MPa,
+                       key: str = "model_l_min") -> dict | None:
+    """Relative flow rise from the design to the high supply temperature at one pressure:
+    rows within half the table's 0.01 MPa resolution of ``pressure_MPa``, split at ``HOT_K``;
+    measured and ``key`` (the model's) as mean(hot) / mean(cold) - 1. None without a pair."""
+    at = [o for o in rows if abs(o["pressure_MPa"] - pressure_MPa) <= 0.005 + 1e-9]
+    cold = [o for o in at if o["temperature_K"] < HOT_K]
+    hot = [o for o in at if o["temperature_K"] >= HOT_K]
+    if not cold or not hot:
+        return None
+
+    def rise(k):
+        return float(np.mean([o[k] for o in hot]) / np.mean([o[k] for o in cold]) - 1.0)
+
+    return {"pressure_MPa": pressure_MPa, "cold_rows": [o["row"] for o in cold],
+            "hot_rows": [o["row"] for o in hot],
+            "cold_temperature_C": float(np.mean([o["temperature_K"] for o in cold]) - 273.15),
+            "hot_temperature_C": float(np.mean([o["temperature_K"] for o in hot]) - 273.15),
+            "measured": rise("measured_l_min"), "model": rise(key)}
+
+
+def format_temperature_effect(te: dict | None) -> str:
+    if te is None:
+        return (f"  temperature effect: no rows at {TEMPERATURE_EFFECT_MPa:g} MPa on both sides "
+                f"of {HOT_K:g} K")
+    return (f"  temperature effect at {te['pressure_MPa']:g} MPa, {te['cold_temperature_C']:.1f} -> "
+            f"{te['hot_temperature_C']:.1f} C (rows {', '.join(te['cold_rows'])} -> "
+            f"{', '.join(te['hot_rows'])}): measured {100 * te['measured']:+.2f} %, model "
+            f"{100 * te['model']:+.2f} %")
+
+
+def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] | None = None,
+                        case: dict | None = None, case_name: str | None = None) -> dict:
     """Per row: measured, full-model, ideal-orifice and GE flows [l/min]; mean / max absolute
-    relative errors (fractions) of each against the measurements. ``calibration = (parameter,
-    row names)`` first fits that parameter on those rows (see ``calibrate``)."""
+    relative errors (fractions) of each against the measurements; the temperature effect
+    (``temperature_effect``). ``case``: a case mapping standing in for the Step-1 case
+    (``case_name`` says where it came from). ``calibration = (parameter, row names)`` first
+    fits that parameter on those rows (see ``calibrate``)."""
     supply, cal_rows = {}, []
     if calibration is not None:
         parameter, cal_rows = calibration
-        supply = {parameter: calibrate(rows, parameter, cal_rows)}
+        supply = {parameter: calibrate(rows, parameter, cal_rows, case)}
     out = []
     for r in rows:
-        res = solve_static(row_case(r, supply))
+        res = solve_static(row_case(r, supply, case))
         ideal, ge = lumped_flows(r.pressure_MPa * 1e6)
         out.append({"row": r.row, "pressure_MPa": r.pressure_MPa, "temperature_K": r.temperature_K,
                     "speed_rad_s": r.speed_rad_s, "measured_l_min": r.flow_l_min,
@@ -177,7 +233,11 @@ def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] 
         e = np.abs(np.array([o[key] for o in out]) / meas - 1.0)
         return float(e.mean()), float(e.max())
 
-    result = {"rows": out, "assumptions": list(ASSUMPTIONS)}
+    assumptions = list(ASSUMPTIONS) if case is None else [
+        f"case {case_name or '(given)'}: bearing, lubricant and supply as given there; each row "
+        "sets its speed, supply pressure and temperature", "GE formula: " + GE_FORMULA_READING]
+    result = {"rows": out, "assumptions": assumptions, "case": case_name or "bundled Step-1 case",
+              "temperature_effect": temperature_effect(out)}
     result["mean_abs_rel_error"], result["max_abs_rel_error"] = errors("model_l_min")
     for key, name in (("ideal_orifice_l_min", "ideal_orifice"), ("ge_formula_l_min", "ge_formula")):
         result[f"{name}_mean_abs_rel_error"], result[f"{name}_max_abs_rel_error"] = errors(key)
@@ -186,7 +246,8 @@ def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] 
         e = np.abs([o["model_l_min"] / o["measured_l_min"] - 1.0 for o in held])
         (name, value), = supply.items()
         result["calibration"] = {
-            "parameter": name, "value": value, "seed_value": STEP1_CASE["supply"][name],
+            "parameter": name, "value": value,
+            "seed_value": (STEP1_CASE if case is None else case)["supply"].get(name),
             "rows": list(cal_rows), "held_out_rows": [o["row"] for o in held],
             "held_out_mean_abs_rel_error": float(e.mean()) if e.size else None,
             "held_out_max_abs_rel_error": float(e.max()) if e.size else None}
@@ -194,7 +255,7 @@ def validate_flow_rates(rows: list[FlowRow], calibration: tuple[str, list[str]] 
 
 
 def format_report(v: dict) -> str:
-    lines = ["Seed Step 1: GEJB200M-05 supply flow vs measured (Table 6.1), flows in l/min",
+    lines = [f"Supply flow vs measured, flows in l/min; model: {v['case']}",
              "  row  dp[MPa]  T[K]    speed[rad/s]  measured   model (err)       ideal orifice (err)"
              "   GE formula (err)"]
     for o in v["rows"]:
@@ -209,6 +270,7 @@ def format_report(v: dict) -> str:
     lines.append(f"  max  |rel err|: model {100 * v['max_abs_rel_error']:.2f} %, ideal orifice "
                  f"{100 * v['ideal_orifice_max_abs_rel_error']:.2f} %, GE formula "
                  f"{100 * v['ge_formula_max_abs_rel_error']:.2f} %")
+    lines.append(format_temperature_effect(v["temperature_effect"]))
     cal = v.get("calibration")
     if cal is None:
         lines.append("  no parameter calibrated on these rows; assumptions:")
@@ -217,8 +279,9 @@ def format_report(v: dict) -> str:
                 f"held-out rows {', '.join(cal['held_out_rows'])}: mean "
                 f"{100 * cal['held_out_mean_abs_rel_error']:.2f} %, max "
                 f"{100 * cal['held_out_max_abs_rel_error']:.2f} %")
-        lines.append(f"  CALIBRATED: {cal['parameter']} = {cal['value']:.5g} (seed "
-                     f"{cal['seed_value']:g}) on rows {', '.join(cal['rows'])}; {held}")
+        was = "unset" if cal["seed_value"] is None else f"{cal['seed_value']:g}"
+        lines.append(f"  CALIBRATED: {cal['parameter']} = {cal['value']:.5g} (case {was}) on "
+                     f"rows {', '.join(cal['rows'])}; {held}")
         lines.append("  assumptions:")
     lines += [f"  - {a}" for a in v["assumptions"]]
     return "\n".join(lines)
@@ -229,7 +292,7 @@ def temperature_groups(rows: list[dict]) -> list[tuple[list[dict], float, float]
     Figs 7.11-7.12: (rows, mean temperature [K], mean speed [rad/s]) per non-empty group."""
     out = []
     for hot in (False, True):
-        sel = [o for o in rows if (o["temperature_K"] >= 330.0) == hot]
+        sel = [o for o in rows if (o["temperature_K"] >= HOT_K) == hot]
         if sel:
             out.append((sel, float(np.mean([o["temperature_K"] for o in sel])),
                         float(np.mean([o["speed_rad_s"] for o in sel]))))
@@ -251,27 +314,25 @@ def flow_axes(ax, p_MPa, rows, title: str, fontsize=None):
     ax.legend(fontsize=fontsize)
 
 
-def plot_flow_rates(v: dict, outdir, n_sweep: int = 9) -> Path:
+def plot_flow_rates(v: dict, outdir, n_sweep: int = 9, case: dict | None = None) -> Path:
     """Flow vs supply pressure at the design (~50 C) and high (~65 C) temperature, like seed
-    Figs 7.11-7.12: measured points, the full model along a pressure sweep, both formulas."""
+    Figs 7.11-7.12: measured points, the full model (``case``, default Step 1) along a
+    pressure sweep, both formulas."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    out = check_output_dir(outdir, "plot")
     groups = temperature_groups(v["rows"])
     fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
     for ax, (sel, T, w) in zip(axes[0], groups):
         p = np.linspace(0.1, 1.2, n_sweep)
         cal = v.get("calibration")
         supply = None if cal is None else {cal["parameter"]: cal["value"]}
-        model = [model_flow_l_min(FlowRow("", x, w, T, 1.0), supply) for x in p]
+        model = [model_flow_l_min(FlowRow("", x, w, T, 1.0), supply, case) for x in p]
         ax.plot(p, model, "-", label="full model (sumps)" + ("" if cal is None else
                                                                f", {cal['parameter']} calibrated"))
         flow_axes(ax, p, sel, f"T = {T - 273.15:.1f} C, {w:.0f} rad/s")
     fig.tight_layout()
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "flow_rates.png", dpi=120)
-    plt.close(fig)
-    return out / "flow_rates.png"
+    return save_figure(fig, out / "flow_rates.png", "plot", dpi=120)

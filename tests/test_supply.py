@@ -2,6 +2,7 @@
 solution and against the analytic (linearised) sump response."""
 
 import copy
+import re
 
 import numpy as np
 import pytest
@@ -10,7 +11,9 @@ from scipy.linalg import expm
 from tpjb.fullmodel import make_case, solve_static
 from tpjb.fullmodel.dynamics import RotorFraction, _Model, simulate
 from tpjb.fullmodel.static import build_bearing
-from tpjb.fullmodel.supply import SumpNetwork, leakage_flow, orifice_flow
+from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.supply import (SumpNetwork, laminar_leakage_flow, leakage_flow,
+                                   lichtarowicz_flow, orifice_flow)
 from tpjb.fullmodel.validation import STEP1_CASE
 
 COARSE = {"n_theta": 16, "n_z": 6}
@@ -41,10 +44,97 @@ def test_flow_laws_tend_to_the_square_root_and_are_smooth_at_zero():
     assert dq[0] < 1e-6 * k and q[0] < 1e-9 * k
 
 
+# Step-1 holes: 4 mm bore, l/d = 6; VG32 near 50 C
+BORE, LENGTH, AREA, RHO = 0.004, 0.024, np.pi * 0.004**2 / 4, 880.0
+VISCOUS = {"orifice_Cd_law": "lichtarowicz", "orifice_length_m": LENGTH, "orifice_Cd": 0.66,
+           "leakage_law": "laminar", "leakage_conductance_m3": 1e-13}
+
+
+def viscous_step1(**sections):
+    d = copy.deepcopy(STEP1_CASE)
+    for key in ("leakage_Cd", "leakage_area_m2"):
+        del d["supply"][key]
+    d["supply"].update(VISCOUS)
+    for sec, upd in sections.items():
+        d.setdefault(sec, {}).update(upd)
+    return make_case(d)
+
+
+def test_lichtarowicz_law_is_the_correlation_with_its_high_and_low_re_limits():
+    cdu, ld = 0.66, LENGTH / BORE
+    # at Re_t ~ 6000 (0.5 MPa, 0.02 Pa s) the law is Cd A u_t with the printed 1/Cd
+    dp, mu = np.array([1e5, 5e5]), 0.02
+    re = BORE * np.sqrt(2 * dp / RHO) * RHO / mu
+    cd = 1 / (1 / cdu + 20 / re * (1 + 2.25 * ld)
+              - 0.005 * ld / (1 + 7.5 * np.log10(1.5e-4 * re)**2))
+    q, _ = lichtarowicz_flow(dp, AREA, BORE, LENGTH, cdu, RHO, mu, 100.0)
+    np.testing.assert_allclose(q, cd * AREA * np.sqrt(2 * dp / RHO), rtol=1e-6)
+    assert np.all((cd > 0.6) & (cd < cdu + 0.005 * ld))
+    # high Re: the smoothed square-root orifice of Cd_u, but for the reattachment term that
+    # fades only as 1 / log10(Re)^2 (1e-4 at Re ~ 1e10)
+    dp = np.array([-3e5, -50.0, 0.0, 80.0, 2e4, 1e6])
+    q, _ = lichtarowicz_flow(dp, AREA, BORE, LENGTH, cdu, RHO, 1e-9, 100.0)
+    np.testing.assert_allclose(q, orifice_flow(dp, cdu * AREA, RHO, 100.0)[0], rtol=2e-4, atol=0)
+    # low Re: Poiseuille-like, Q = A d dp / (10 (1 + 2.25 l/d) mu), linear and viscous
+    q, dq = lichtarowicz_flow(dp, AREA, BORE, LENGTH, cdu, RHO, 1e3, 100.0)
+    lam = AREA * BORE / (10 * (1 + 2.25 * ld) * 1e3)
+    np.testing.assert_allclose(q, lam * dp, rtol=1e-3)
+    np.testing.assert_allclose(dq, lam, rtol=2e-3)
+
+
+@pytest.mark.parametrize("mu", [1e-9, 0.02, 1e3])
+def test_viscous_laws_have_exact_derivatives(mu):
+    dp = np.array([-2e5, -300.0, -50.0, 0.0, 30.0, 150.0, 1e3, 1e4, 1e5, 1.1e6])
+    h = 1e-6 * np.maximum(np.abs(dp), 100.0)
+    for law in (lambda x: lichtarowicz_flow(x, AREA, BORE, LENGTH, 0.66, RHO, mu, 100.0),
+                lambda x: laminar_leakage_flow(x, 1e-13, mu, 100.0)):
+        q, dq = law(dp)
+        fd = (law(dp + h)[0] - law(dp - h)[0]) / (2 * h)
+        np.testing.assert_allclose(dq, fd, rtol=1e-5, atol=1e-6 * np.abs(dq).max())
+
+
+def test_laminar_leakage_is_linear_and_viscous_and_zero_below_the_environment():
+    p = np.array([-1e5, 0.0, 1e4, 1e5, 1e6])
+    q, dq = laminar_leakage_flow(p, 1e-13, 0.02, 100.0)
+    assert np.all(q[:2] == 0) and np.all(dq[:2] == 0)
+    np.testing.assert_allclose(q[2:], 1e-13 * p[2:] / 0.02, rtol=5e-5)
+
+
+def test_viscous_laws_are_configured_at_the_supply_temperature():
+    c = viscous_step1(operating={"temperature_C": 65.0})
+    s = c.supply
+    assert s.viscosity_Pa_s == pytest.approx(float(c.lubricant.viscosity(65.0)))
+    assert (s.orifice_Cd_law, s.leakage_law, s.orifice_length_m) == ("lichtarowicz", "laminar", LENGTH)
+    d = copy.deepcopy(STEP1_CASE)
+    d["supply"].update(orifice_Cd_law="lichtarowicz", orifice_length_m=0.02)
+    del d["supply"]["orifice_Cd"]
+    assert make_case(d).supply.orifice_Cd == pytest.approx(0.827 - 0.0085 * 5)  # their Cd_u
+    for upd, field in (({"orifice_length_m": 0.05}, "[0.008, 0.04]"),
+                       ({"orifice_Cd_law": "constant"}, "only with orifice_Cd_law"),
+                       ({"leakage_Cd": 0.02}, "not used by leakage_law")):
+        bad = copy.deepcopy(d)
+        bad["supply"].update(VISCOUS | upd)
+        with pytest.raises(ConfigError, match=re.escape(field)):
+            make_case(bad)
+
+
+def test_viscous_laws_let_the_flow_follow_the_oil_temperature():
+    """With square-root laws the 50 -> 65 C flow rise at 0.51 MPa is ~0.1 %; through the
+    Reynolds-dependent holes and viscous gaps the hotter, thinner oil passes more."""
+    def rise(make):
+        q = [solve_static(make(supply={"supply_pressure_Pa": 5.1e5},
+                               operating={"temperature_C": T})).supply_flow_m3_s
+             for T in (50.5, 63.2)]
+        return q[1] / q[0] - 1
+    assert abs(rise(step1)) < 0.005
+    assert rise(viscous_step1) > 0.015
+
+
+@pytest.mark.parametrize("make", [step1, viscous_step1], ids=["sqrt_laws", "viscous_laws"])
 @pytest.mark.parametrize("rows", [{"supply_pressure_Pa": 5e5},  # pressurised sumps
                                   {"supply_pressure_Pa": 2e5}])  # one sump drained: starved pad
-def test_static_sump_mass_balance_closes(rows):
-    c = step1(supply=rows, operating={"temperature_C": 63.2})
+def test_static_sump_mass_balance_closes(rows, make):
+    c = make(supply=rows, operating={"temperature_C": 63.2})
     r = solve_static(c)
     f = r.equilibrium.sump_flows
     q_supply = r.supply_flow_m3_s
@@ -87,8 +177,9 @@ def test_drained_sump_whose_pad_rejects_oil_converges_and_balances():
             assert sol.flow_in_m3_s <= offered * (1 + 1e-9)
 
 
-def test_model_jacobian_matches_finite_differences():
-    c = step1(solver=COARSE)
+@pytest.mark.parametrize("make", [step1, viscous_step1], ids=["sqrt_laws", "viscous_laws"])
+def test_model_jacobian_matches_finite_differences(make):
+    c = make(solver=COARSE)
     b = build_bearing(c)
     net = SumpNetwork(b, c.supply)
     applied = np.zeros(b.n_coords)

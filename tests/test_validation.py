@@ -43,7 +43,7 @@ def test_model_beats_both_lumped_formulas_on_the_measured_flows(report):
 
 
 @pytest.mark.xfail(strict=True, reason="target missed: mean 5.9 %, max 9.5 % with the seed's "
-                   "parameters as printed (see README, Step-1 validation)")
+                   "parameters as printed (see docs/validation.md)")
 def test_flow_rate_target_of_the_issue(report):
     assert report["mean_abs_rel_error"] <= 0.02 and report["max_abs_rel_error"] <= 0.05
 
@@ -127,3 +127,33 @@ def test_calibration_recovers_a_known_coefficient_and_is_reported(tmp_path, caps
     assert main(["validate", "flow-rates", "--data", str(data), "--calibrate", "orifice_Cd",
                  "--rows", "zz"]) == 2
     assert "--rows" in capsys.readouterr().err
+
+
+def test_temperature_effect_is_found_by_the_rows_values_and_printed(report, capsys):
+    te = report["temperature_effect"]
+    assert te["cold_rows"] == ["4", "5"] and te["hot_rows"] == ["7"]
+    assert te["measured"] == pytest.approx(65.79 / ((63.13 + 63.02) / 2) - 1)  # +4.3 %
+    # the square-root supply laws of the seed are blind to the oil temperature
+    assert abs(te["model"]) < 0.005
+    from tpjb.fullmodel.validation import format_report
+
+    assert "temperature effect at 0.51 MPa" in format_report(report)
+    assert "measured +4.30 %" in format_report(report)
+
+
+def test_validate_evaluates_a_given_case_file(tmp_path, capsys, report):
+    """The bundled example, given as --case, is the validated model: the same flows."""
+    data = tmp_path / "two.csv"
+    data.write_text("row,pressure_MPa,speed_rad_s,temperature_K,flow_l_min\n"
+                    "8,0.20,396.8565,336.36,45.77\n12,1.11,396.7832,336.43,93.04\n")
+    assert main(["validate", "flow-rates", "--case", str(EXAMPLE), "--data", str(data),
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    want = {o["row"]: o["model_l_min"] for o in report["rows"]}
+    for o in out["rows"]:
+        assert o["model_l_min"] == pytest.approx(want[o["row"]], rel=1e-9)
+    assert out["case"] == str(EXAMPLE) and out["temperature_effect"] is None
+    no_supply = tmp_path / "plain.toml"
+    no_supply.write_text(EXAMPLE.read_text().split("[supply]")[0])
+    assert main(["validate", "flow-rates", "--case", str(no_supply), "--data", str(data)]) == 2
+    assert "[supply]" in capsys.readouterr().err

@@ -11,6 +11,7 @@ Exit codes: 0 success, 2 bad input (one line naming the field and its admissible
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from importlib import import_module
 
@@ -22,6 +23,8 @@ COMMANDS = {
                   "time integration of journal, pads and sumps"),
     "validate": ("tpjb.fullmodel.cli", "register_validate",
                  "validation against the seed's measured data"),
+    "calibrate": ("tpjb.fullmodel.cli", "register_calibrate",
+                  "fit supply parameters to measured flows, with cross-validation"),
     "rotor": ("tpjb.fullmodel.rotor_cli", "register",
               "rotordynamics of a rotor on its bearings (Campbell, unbalance)"),
     "train": ("tpjb.training.cli", "register",
@@ -52,6 +55,27 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def synopsis() -> str:
+    """One usage line per command and sub-command, as their ``--help`` prints it (``[-h]``
+    left out, whitespace joined): the README's CLI overview. Imports every command module."""
+    lines = []
+
+    def walk(parser):
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if not subs:
+            usage = " ".join(parser.format_usage().split()).removeprefix("usage: ")
+            lines.append(usage.replace(" [-h]", ""))
+        for action in subs:
+            for child in action.choices.values():
+                walk(child)
+
+    for name in COMMANDS:
+        top = build_parser(name)
+        sub = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
+        walk(sub.choices[name])
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     from tpjb.threads import pin_environment
 
@@ -69,6 +93,9 @@ def main(argv=None) -> int:
     except ConvergenceError as e:
         print(f"tpjb: no solution: {e}", file=sys.stderr)
         return 3
+    except BrokenPipeError:  # output piped into head & co. that stopped reading: not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":
