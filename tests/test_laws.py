@@ -149,7 +149,7 @@ def test_sump_laws_and_response_surfaces_where_every_sump_holds_pressure(step1):
     """Each sump's pressure within 2 % of the supply pressure, and its state (drained or not)
     as the full model's in all but a few runs; K and C within 5 % over the held-out runs whose
     sumps all hold pressure, the range the response surfaces are fitted on and claimed for
-    (README "Where the laws miss": a drained sump starves its pad and K, C step there)."""
+    (docs/laws.md "Where the laws miss": a drained sump starves its pad and K, C step there)."""
     laws, _, test = step1
     assert laws.surface_features_ == laws.features_ + ["sump_over_load"]
     assert laws.n_fed_ < laws.provenance_["n_samples"]  # the training runs drain sumps at times
