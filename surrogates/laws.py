@@ -31,7 +31,9 @@ definitions, the base case's constants, the fitted range and the provenance. ``p
 is vectorised numpy; ``to_casadi`` gives the same map as a ``casadi.Function`` with named
 inputs and outputs (one expression, written once for both backends through ``oil.Ops``).
 Viscosity is the lubricant's law at the supply temperature; mu, rho and cp at the supply
-temperature enter the groups. Files are JSON, readable and spreadsheet-friendly.
+temperature enter the groups. Files are JSON, readable and spreadsheet-friendly, and checked
+on load against one schema (``LAWS_FILE``: keys, types, physical bounds, sizes, relations)
+and by evaluating the laws over their box; a bad file is one ConfigError line.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import operator
 import warnings
 from pathlib import Path
 
@@ -46,6 +49,7 @@ import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.output import write_text
+from tpjb.training.space import PARAMETERS
 
 from .oil import NP, Oil, Ops
 
@@ -155,10 +159,16 @@ class GroupLaw:
                 "powers": self.powers_.tolist(), "coef": self.coef_.tolist()}
 
     @classmethod
-    def from_dict(cls, d) -> "GroupLaw":
+    def from_dict(cls, d, what: str = "GroupLaw") -> "GroupLaw":
+        """From ``to_dict``'s dict, checked against ``GROUP_LAW`` (a problem: one ConfigError
+        line starting with ``what``)."""
+        return cls._from_checked(_checked(GROUP_LAW, d, what))
+
+    @classmethod
+    def _from_checked(cls, d) -> "GroupLaw":
         law = cls(d["degree"], d["transform"], d["ridge"])
-        law.low_, law.high_ = np.array(d["low"]), np.array(d["high"])
-        law.powers_, law.coef_ = np.array(d["powers"], int), np.array(d["coef"])
+        law.low_, law.high_ = d["low"], d["high"]
+        law.powers_, law.coef_ = np.array(d["powers"], int), d["coef"]
         return law
 
 
@@ -227,9 +237,14 @@ class FlowLaw:
         return {"degree": self.degree, "e": self.e_, "draw": self.draw_.to_dict(), "rms": self.rms_}
 
     @classmethod
-    def from_dict(cls, d) -> "FlowLaw":
+    def from_dict(cls, d, what: str = "FlowLaw") -> "FlowLaw":
+        """From ``to_dict``'s dict, checked against ``FLOW_LAW``."""
+        return cls._from_checked(_checked(FLOW_LAW, d, what))
+
+    @classmethod
+    def _from_checked(cls, d) -> "FlowLaw":
         law = cls(d["degree"])
-        law.e_, law.draw_, law.rms_ = d["e"], GroupLaw.from_dict(d["draw"]), d["rms"]
+        law.e_, law.draw_, law.rms_ = d["e"], GroupLaw._from_checked(d["draw"]), d["rms"]
         return law
 
 
@@ -298,9 +313,14 @@ class SumpLaw:
         return {"degree": self.degree, "e": self.e_, "draws": [d.to_dict() for d in self.draws_]}
 
     @classmethod
-    def from_dict(cls, d) -> "SumpLaw":
+    def from_dict(cls, d, what: str = "SumpLaw") -> "SumpLaw":
+        """From ``to_dict``'s dict, checked against ``SUMP_LAW``."""
+        return cls._from_checked(_checked(SUMP_LAW, d, what))
+
+    @classmethod
+    def _from_checked(cls, d) -> "SumpLaw":
         law = cls(d["degree"])
-        law.e_, law.draws_ = d["e"], [GroupLaw.from_dict(g) for g in d["draws"]]
+        law.e_, law.draws_ = d["e"], [GroupLaw._from_checked(g) for g in d["draws"]]
         return law
 
 
@@ -653,18 +673,37 @@ class BearingLaws:
                 "range": self.range_, "provenance": self.provenance_, "base_hash": self.base_hash_}
 
     @classmethod
-    def from_dict(cls, d) -> "BearingLaws":
+    def from_dict(cls, d, what: str = "laws") -> "BearingLaws":
+        """From ``to_dict``'s dict, checked against ``LAWS_FILE`` and then evaluated over the
+        fitted box, where every output must be finite (a problem: one ConfigError line
+        starting with ``what``)."""
+        d = _checked(LAWS_FILE, d, what)
         law = cls(d["degree"], d["flow_degree"])
-        law.names_, law.low_, law.high_ = d["names"], np.array(d["low"]), np.array(d["high"])
+        law.names_, law.low_, law.high_ = d["names"], d["low"], d["high"]
         law.constants_, law.features_ = d["constants"], d["features"]
         law.oil_ = Oil(**law.constants_["lubricant"])
-        law.flow_ = None if d["flow"] is None else FlowLaw.from_dict(d["flow"])
-        law.sumps_ = None if d["sumps"] is None else SumpLaw.from_dict(d["sumps"])
+        law.flow_ = None if d["flow"] is None else FlowLaw._from_checked(d["flow"])
+        law.sumps_ = None if d["sumps"] is None else SumpLaw._from_checked(d["sumps"])
         law.surface_features_, law.n_fed_ = d["surface_features"], d["n_fed"]
-        law.laws_ = {k: GroupLaw.from_dict(v) for k, v in d["laws"].items()}
+        law.laws_ = {k: GroupLaw._from_checked(v) for k, v in d["laws"].items()}
         law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}
         law.range_, law.provenance_, law.base_hash_ = d["range"], d["provenance"], d["base_hash"]
+        law._check_box(what)
         return law
+
+    def _check_box(self, what):
+        """Every output finite at the corners and the centre of the fitted box: the schema
+        bounds each number, this catches what only their combination breaks."""
+        corners = np.array(list(itertools.product(*zip(self.low_, self.high_))))
+        X = np.vstack([corners, (self.low_ + self.high_) / 2])
+        with np.errstate(all="ignore"):
+            out = self._evaluate(list(X.T), self.outputs_, NP)
+        for k in self.outputs_:
+            bad = ~np.isfinite(np.broadcast_to(np.asarray(out[k], float), (len(X),)))
+            if bad.any():
+                raise ConfigError(f"{what}: {k} is not finite at {int(bad.sum())} of the {len(X)} "
+                                  "corners and centre of the fitted box (a damaged coefficient or "
+                                  "constant)")
 
     def save(self, path) -> Path:
         """JSON file, written atomically."""
@@ -743,14 +782,412 @@ class BearingLaws:
         return ["      " + "   ".join(terms[j:j + 4]) for j in range(0, len(terms), 4)]
 
 
-def load(path) -> BearingLaws:
-    """A fitted ``BearingLaws`` from its JSON file."""
+# ---------------------------------------------------------------------------------------------
+# The laws file's schema, in one place: every key with its type and admissible values, then
+# the relations between keys. Files are untrusted input; each spec checks a value and returns
+# it converted (numbers to float, number lists to arrays), and the first problem is one
+# ConfigError line naming the key path. Bounds are physical (SI) and generous; they exist so
+# that a damaged number is refused rather than turned into a finite but absurd prediction.
+
+COEF_MAX = 1e6    # fitted polynomial coefficients over [-1, 1]^d lie within about +-50
+FILE_MAX_BYTES = 16 * 2**20  # the committed laws files are under 100 kB
+FEATURES = ("ln_S", "ln_speed", "ln_Pi", "supply_temperature_C", "ln_clearance_ratio",
+            "preload", "L_over_D", "pad_arc_deg", "pivot_offset", "n_pads")  # of _features
+GEOMETRY_FEATURES = ("preload", "L_over_D", "pad_arc_deg", "pivot_offset")  # read from names
+
+
+def _short(v) -> str:
+    if isinstance(v, (list, dict)):
+        return f"a {type(v).__name__} of {len(v)}"
+    if isinstance(v, int) and not isinstance(v, bool) and v.bit_length() > 64:
+        return f"an integer of {v.bit_length()} bits"
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
+
+
+def _at(where, key) -> str:
+    return f"{where}{key}" if key.startswith("[") or not where else f"{where}.{key}"
+
+
+def _bad(where, must, v=None, show=True):
+    got = f", got {_short(v)}" if show else ""
+    raise ConfigError(f"{where or 'file'}: must {must}{got}")
+
+
+class Num:
+    """A finite real number (not a bool) within the bounds given; ``nan_ok``: NaN stands for
+    a coefficient the lubricant's law does not use."""
+
+    types = (int, float)
+
+    def __init__(self, gt=None, ge=None, lt=None, le=None, nan_ok=False):
+        ops = {">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le}
+        self.bounds = [(ops[op], b) for b, op in ((gt, ">"), (ge, ">="), (lt, "<"), (le, "<="))
+                       if b is not None]
+        self.nan_ok = nan_ok
+        self.text = " and ".join(f"{op} {b:g}" for b, op in ((gt, ">"), (ge, ">="), (lt, "<"),
+                                                             (le, "<=")) if b is not None)
+
+    def __call__(self, v, where):
+        if type(v) not in self.types:  # bool is not a number here
+            _bad(where, "be an integer" if self.types == (int,) else "be a number", v)
+        try:
+            x = float(v)
+        except OverflowError:
+            _bad(where, "be a finite number", v)
+        if math.isnan(x) and self.nan_ok:
+            return v
+        if not math.isfinite(x):
+            _bad(where, "be a finite number", v)
+        if not all(op(x, b) for op, b in self.bounds):
+            _bad(where, f"be {self.text}", x)
+        return x if self.types != (int,) else v
+
+    def all_ok(self, v) -> bool:
+        """Whether every entry of the list ``v`` passes, at numpy speed (coefficient tables)."""
+        if not all(type(x) in self.types for x in v):
+            return False
+        try:
+            a = np.array(v, float)
+        except OverflowError:
+            return False
+        ok = np.isfinite(a)
+        for op, b in self.bounds:
+            ok &= op(a, b)
+        return bool(np.all(ok | np.isnan(a))) if self.nan_ok else bool(np.all(ok))
+
+
+class Int(Num):
+    types = (int,)
+
+
+class Bool:
+    def __call__(self, v, where):
+        if not isinstance(v, bool):
+            _bad(where, "be true or false", v)
+        return v
+
+
+class Str:
+    def __init__(self, one_of=None, hex_digits=None):
+        self.one_of, self.hex_digits = one_of, hex_digits
+
+    def __call__(self, v, where):
+        if not isinstance(v, str):
+            _bad(where, "be a string", v)
+        if self.one_of is not None and v not in self.one_of:
+            _bad(where, f"be one of {', '.join(self.one_of)}", v)
+        if self.hex_digits and (len(v) != self.hex_digits
+                                or not all(c in "0123456789abcdef" for c in v)):
+            _bad(where, f"be {self.hex_digits} hexadecimal digits", v)
+        return v
+
+
+class Maybe:
+    """null or the spec's value."""
+
+    def __init__(self, spec):
+        self.spec = spec
+
+    def __call__(self, v, where):
+        return None if v is None else self.spec(v, where)
+
+
+class List:
+    """A list of ``item``s (at least ``min_len``, distinct if ``unique``); ``array``: returned
+    as a float array."""
+
+    def __init__(self, item, min_len=0, unique=False, array=False):
+        self.item, self.min_len, self.unique, self.array = item, min_len, unique, array
+
+    def __call__(self, v, where):
+        if not isinstance(v, list):
+            _bad(where, "be a list", v)
+        if len(v) < self.min_len:
+            _bad(where, "not be empty" if self.min_len == 1 else
+                 f"have at least {self.min_len} entries", v)
+        if isinstance(self.item, Num) and self.item.all_ok(v):
+            out = v
+        else:  # entry by entry, to name the first bad one
+            out = [self.item(x, _at(where, f"[{i}]")) for i, x in enumerate(v)]
+        if self.unique and len(set(out)) < len(out):
+            _bad(where, "have distinct entries", v)
+        return np.array(out, float) if self.array else out
+
+
+class Exponents:
+    """A non-empty list of lists of integers in [0, ``hi``]: a table of monomial exponents."""
+
+    def __init__(self, hi):
+        self.hi = hi
+
+    def __call__(self, v, where):
+        if not isinstance(v, list) or not v or not all(isinstance(r, list) for r in v):
+            _bad(where, "be a non-empty list of lists of exponents", v)
+        for i, row in enumerate(v):
+            if not all(type(x) is int and 0 <= x <= self.hi for x in row):
+                _bad(_at(where, f"[{i}]"), f"be integers in [0, {self.hi}]", row)
+        return v
+
+
+def Vec(item=None, min_len=1):
+    """A non-empty list of finite numbers, as a float array."""
+    return List(item or Num(), min_len, array=True)
+
+
+class Pair:
+    """[lo, hi] with lo < hi (``strict``) or lo <= hi."""
+
+    def __init__(self, strict=True):
+        self.strict = strict
+
+    def __call__(self, v, where):
+        if not isinstance(v, list) or len(v) != 2:
+            _bad(where, "be a pair [low, high]", v)
+        lo, hi = (Num()(x, _at(where, f"[{i}]")) for i, x in enumerate(v))
+        if not (lo < hi if self.strict else lo <= hi):
+            _bad(where, f"be [low, high] with low {'<' if self.strict else '<='} high", v)
+        return [lo, hi]
+
+
+class Rule:
+    """A relation between the keys of one object: ``ok(d)`` must hold, else the line
+    ``WHERE.key: must MUST`` (``got(d)``: what was found instead)."""
+
+    def __init__(self, key, must, ok, got=None):
+        self.key, self.must, self.ok, self.got = key, must, ok, got
+
+    def check(self, d, where):
+        if not self.ok(d):
+            got = f", got {self.got(d)}" if self.got else ""
+            raise ConfigError(f"{_at(where, self.key)}: must {self.must}{got}")
+
+
+class Obj:
+    """A JSON object with exactly the keys of ``fields`` (those in ``optional`` may be absent),
+    then its ``rules``."""
+
+    def __init__(self, fields, optional=(), rules=()):
+        self.fields, self.optional, self.rules = fields, set(optional), rules
+
+    def __call__(self, v, where):
+        if not isinstance(v, dict):
+            _bad(where, "be an object", v)
+        extra = [k for k in v if k not in self.fields]
+        if extra:
+            _bad(_at(where, extra[0]), f"not be there (known keys: {', '.join(self.fields)})",
+                 show=False)
+        missing = [k for k in self.fields if k not in v and k not in self.optional]
+        if missing:
+            raise ConfigError(f"{where or 'file'}: missing key {missing[0]!r}")
+        out = {k: self.fields[k](x, _at(where, k)) for k, x in v.items()}  # the file's order
+        for r in self.rules:
+            r.check(out, where)
+        return out
+
+
+class Map:
+    """A JSON object of any keys (each one of ``keys`` when given), values all of ``value``."""
+
+    def __init__(self, value, keys=None):
+        self.value, self.keys = value, keys
+
+    def __call__(self, v, where):
+        if not isinstance(v, dict):
+            _bad(where, "be an object", v)
+        bad = [k for k in v if self.keys is not None and k not in self.keys]
+        if bad:
+            _bad(_at(where, bad[0]), f"be one of {', '.join(self.keys)}", show=False)
+        return {k: self.value(x, _at(where, k)) for k, x in v.items()}
+
+
+def _is_monomial_table(powers, n, degree) -> bool:
+    """``powers`` == ``monomials(n, degree)``, checked without enumerating: as many distinct
+    rows of n exponents of total <= degree as there are monomials, in that order."""
+    if len(powers) != math.comb(n + degree, degree) or any(len(p) != n for p in powers):
+        return False
+    keys = [(sum(p), [-e for e in p]) for p in powers]
+    return keys[-1][0] <= degree and all(a < b for a, b in zip(keys, keys[1:]))
+
+
+def _group_law(transforms):
+    return Obj({"degree": Int(ge=1, le=6), "transform": Str(transforms),
+                "ridge": Num(ge=0, lt=1), "low": Vec(), "high": Vec(),
+                "powers": Exponents(6),
+                "coef": Vec(Num(ge=-COEF_MAX, le=COEF_MAX))},
+               rules=[Rule("high", "have as many entries as low",
+                           lambda g: len(g["high"]) == len(g["low"]),
+                           lambda g: f"{len(g['high'])} for {len(g['low'])}"),
+                      Rule("high", "be >= low in every entry",
+                           lambda g: bool(np.all(g["low"] <= g["high"]))),
+                      Rule("powers", "be the monomials of the degree in the features of low",
+                           lambda g: _is_monomial_table(g["powers"], len(g["low"]), g["degree"])),
+                      Rule("coef", "have one entry per monomial",
+                           lambda g: len(g["coef"]) == len(g["powers"]),
+                           lambda g: f"{len(g['coef'])} for {len(g['powers'])}")])
+
+
+GROUP_LAW = _group_law(("log", "linear"))
+FLOW_LAW = Obj({"degree": Int(ge=1, le=6), "e": Num(gt=0, le=100), "draw": _group_law(("log",)),
+                "rms": Num(ge=0)},
+               rules=[Rule("draw.degree", "be the flow law's degree",
+                           lambda f: f["draw"]["degree"] == f["degree"])])
+SUMP_LAW = Obj({"degree": Int(ge=1, le=6), "e": Num(gt=0, le=100),
+                "draws": List(_group_law(("linear",)), 1)},
+               rules=[Rule("draws", "each be of the sump laws' degree",
+                           lambda s: all(g["degree"] == s["degree"] for g in s["draws"]))])
+LUBRICANT = Obj({"name": Str(), "law": Str(("walther", "exponential", "constant")),
+                 "density15_kg_m3": Num(ge=100, le=1e4), "expansion_1_K": Num(ge=0, lt=0.01),
+                 "walther_A": Num(gt=0, le=100, nan_ok=True),
+                 "walther_B": Num(gt=0, le=100, nan_ok=True),
+                 "mu0_Pa_s": Num(gt=0, le=1e6, nan_ok=True), "beta_1_K": Num(ge=0, le=10),
+                 "T0_C": Num(ge=-60, le=400)},
+                rules=[Rule("walther_A", "be a number for the walther law",
+                            lambda o: o["law"] != "walther"
+                            or not math.isnan(o["walther_A"] + o["walther_B"])),
+                       Rule("mu0_Pa_s", "be a number for an exponential or constant law",
+                            lambda o: o["law"] == "walther" or not math.isnan(o["mu0_Pa_s"]))])
+SUPPLY = Obj({"n_sumps": Int(ge=1, le=64), "orifice_CdA": Num(gt=0, le=1),
+              "leakage_CdA": Num(gt=0, le=1), "density": Num(ge=100, le=1e4),
+              "smoothing_Pa": Num(gt=0, le=1e6)})
+CONSTANTS = Obj({"R": Num(gt=0, le=10), "Cb": Num(gt=0, le=0.1), "L": Num(gt=0, le=10),
+                 "n_pads": Int(ge=1, le=64), "speed_rpm": Num(gt=0, le=1e6),
+                 "load_N": Num(gt=0, le=1e10), "supply_temperature_C": Num(ge=-60, le=400),
+                 "thermal": Bool(), "lubricant": LUBRICANT, "supply": SUPPLY,
+                 "supply_pressure_Pa": Num(ge=0, le=1e9)},
+                optional=("supply", "supply_pressure_Pa"),
+                rules=[Rule("supply_pressure_Pa", "be given with supply, and only then",
+                            lambda c: ("supply" in c) == ("supply_pressure_Pa" in c))])
+RANGE = Obj({"parameters": Map(Pair()), "features": Map(Pair(strict=False)),
+             "surface_features": Map(Pair(strict=False))})
+INFO = Map(lambda v, where: v)  # versions and revisions, kept as they are and never read
+PROVENANCE = Obj({"store": Str(), "n_samples": Int(ge=1), "config_hash": Maybe(Str()),
+                  "data_provenance": Maybe(INFO), "fitted_with": INFO,
+                  "degree": Int(ge=1, le=6), "flow_degree": Int(ge=1, le=6)},
+                 optional=("config_hash", "data_provenance", "fitted_with", "degree",
+                           "flow_degree"))
+
+
+def _spans(law, box) -> bool:
+    """A law's feature range is the range section's (the same runs' minima and maxima)."""
+    return (law["low"].tolist() == [lo for lo, _ in box.values()]
+            and law["high"].tolist() == [hi for _, hi in box.values()])
+
+
+def _feature_needs(d):
+    """The first feature whose input the file lacks, or None."""
+    for f in d["features"]:
+        if (f in GEOMETRY_FEATURES and f not in d["names"]) or \
+                (f == "ln_Pi" and "supply" not in d["constants"]):
+            return repr(f)
+    return None
+
+
+def _off_range(d):
+    """The first law whose feature range is not the range section's, or None."""
+    laws = [("flow.draw", d["flow"]["draw"], "features")] if d["flow"] else []
+    laws += [(f"sumps.draws[{i}]", g, "features")
+             for i, g in enumerate(d["sumps"]["draws"] if d["sumps"] else [])]
+    laws += [(f"laws.{k}", g, "surface_features") for k, g in d["laws"].items()]
+    for where, g, box in laws:
+        if not _spans(g, d["range"][box]):
+            return f"another for {where}"
+    return None
+
+
+def _wrong_kind(d):
+    """The first response surface whose kind or transform is not its output's."""
+    for k, g in d["laws"].items():
+        kind, transform = DIMENSIONLESS[k]
+        if g["kind"] != kind or transform not in (None, g["transform"]):
+            return f"{g['kind']} {g['transform']} for {k}"
+    return None
+
+
+LAWS_FILE = Obj(
+    {"format": Str((FORMAT,)), "degree": Int(ge=1, le=6), "flow_degree": Int(ge=1, le=6),
+     "names": List(Str(tuple(k for k in PARAMETERS if k != "sommerfeld_number")), 1, True),
+     "low": Vec(), "high": Vec(), "constants": CONSTANTS,
+     "features": List(Str(FEATURES), 1, True), "flow": Maybe(FLOW_LAW), "sumps": Maybe(SUMP_LAW),
+     "surface_features": List(Str(FEATURES + ("sump_over_load",)), 1, True),
+     "n_fed": Int(ge=1),
+     "laws": Map(Obj({"kind": Str(tuple(SYMBOLS)), **GROUP_LAW.fields}, rules=GROUP_LAW.rules),
+                 tuple(DIMENSIONLESS)),
+     "range": RANGE, "provenance": PROVENANCE, "base_hash": Str(hex_digits=64)},
+    rules=[
+        Rule("low", "have one entry per name", lambda d: len(d["low"]) == len(d["names"])),
+        Rule("high", "have one entry per name", lambda d: len(d["high"]) == len(d["names"])),
+        Rule("range.parameters", "be the box [low, high] of each name, in the names' order",
+             lambda d: list(d["range"]["parameters"]) == d["names"]
+             and list(d["range"]["parameters"].values()) == np.column_stack(
+                 [d["low"], d["high"]]).tolist()),
+        Rule("features", "each have its parameter among names (and ln_Pi a supply)",
+             lambda d: _feature_needs(d) is None, _feature_needs),
+        Rule("range.features", "name the features, in order",
+             lambda d: list(d["range"]["features"]) == d["features"]),
+        Rule("surface_features", "be the features, then sump_over_load where there is a flow law",
+             lambda d: d["surface_features"] == d["features"] + ["sump_over_load"] * (
+                 d["flow"] is not None)),
+        Rule("range.surface_features", "name the surface features, in order",
+             lambda d: list(d["range"]["surface_features"]) == d["surface_features"]),
+        Rule("flow", "come with the sump laws and constants.supply (or all be absent)",
+             lambda d: (d["flow"] is None) == (d["sumps"] is None)
+             and (d["flow"] is None or "supply" in d["constants"])),
+        Rule("flow.degree", "be flow_degree", lambda d: d["flow"] is None
+             or d["flow"]["degree"] == d["flow_degree"]),
+        Rule("range", "be each law's feature range (features for the flow and sump laws, "
+                      "surface_features for the others)",
+             lambda d: _off_range(d) is None, _off_range),
+        Rule("sumps", "have the flow law's e, one draw per sump, and degree <= degree",
+             lambda d: d["sumps"] is None
+             or (d["sumps"]["e"] == d["flow"]["e"] and d["sumps"]["degree"] <= d["degree"]
+                 and len(d["sumps"]["draws"]) == d["constants"]["supply"]["n_sumps"])),
+        Rule("laws", "each have degree <= degree",
+             lambda d: all(g["degree"] <= d["degree"] for g in d["laws"].values())),
+        Rule("laws", "give each output its own kind and transform (see DIMENSIONLESS)",
+             lambda d: _wrong_kind(d) is None, _wrong_kind),
+        Rule("laws", "hold at least one law (or flow one)",
+             lambda d: bool(d["laws"]) or d["flow"] is not None),
+        Rule("n_fed", "be <= provenance.n_samples",
+             lambda d: d["n_fed"] <= d["provenance"]["n_samples"]),
+        Rule("provenance", "repeat degree and flow_degree where it has them",
+             lambda d: all(d["provenance"].get(k, d[k]) == d[k]
+                           for k in ("degree", "flow_degree"))),
+    ])
+
+
+def _checked(spec, d, what):
+    """``d`` checked against ``spec``; a problem is one ConfigError line starting ``what``."""
     try:
-        d = json.loads(Path(path).read_text())
+        return spec(d, "")
+    except ConfigError as e:
+        raise ConfigError(f"{what}: {e}") from None
+
+
+def load(path) -> BearingLaws:
+    """A fitted ``BearingLaws`` from its JSON file, checked against ``LAWS_FILE``: a bad file
+    is one ConfigError line naming the file and what is wrong."""
+    what = f"laws: {path}"
+    try:
+        if Path(path).stat().st_size > FILE_MAX_BYTES:
+            raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file")
+        d = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"laws: file not found: {path}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ConfigError(f"laws: {path} is not a laws file ({e})") from None
-    if not isinstance(d, dict) or d.get("format") != FORMAT:
-        raise ConfigError(f"laws: {path} is not a tpjb laws file (format {FORMAT})")
-    return BearingLaws.from_dict(d)
+    except OSError as e:
+        raise ConfigError(f"{what}: cannot read it ({e.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{what}: not a text file, not a laws file") from None
+    except RecursionError:
+        raise ConfigError(f"{what}: nested too deeply, not a laws file") from None
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"{what}: not valid JSON ({e})") from None
+    except ValueError:  # Python refuses to convert integers of over 4300 digits
+        raise ConfigError(f"{what}: holds an integer of thousands of digits, not a laws file") \
+            from None
+    if not isinstance(d, dict) or "format" not in d:
+        raise ConfigError(f"{what}: not a tpjb laws file (no \"format\": \"{FORMAT}\")")
+    if d["format"] != FORMAT:
+        raise ConfigError(f"{what}: format {_short(d['format'])}, this toolkit reads {FORMAT} "
+                          "(refit with tpjb laws fit)")
+    return BearingLaws.from_dict(d, what)

@@ -259,6 +259,18 @@ def test_json_round_trip_and_cli(step1, tmp_path, capsys):
     assert ca.Function.load(str(tmp_path / "f.casadi")).name_out() == ["supply_flow_m3_s"]
 
 
+def test_laws_without_sumps_round_trip_through_the_file_check(rig, tmp_path):
+    """Laws fitted on a store without [supply] (no flow or sump laws) pass the file's schema
+    and predict exactly what they predicted before saving."""
+    laws, _, test = rig
+    back = load(laws.save(tmp_path / "rig.json"))
+    assert back.flow_ is None and back.outputs_ == laws.outputs_
+    X = test.to_arrays()["inputs"]
+    a, b = laws.predict(X), back.predict(X)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+
+
 def test_bad_input_is_one_line_exit_2(step1, rig, tmp_path, capsys):
     laws, train, _ = step1
     path = laws.save(tmp_path / "step1.json")
