@@ -18,9 +18,13 @@ class ConvergenceError(RuntimeError):
 
 def check_number(value, field: str, lo: float = -math.inf, hi: float = math.inf, lo_ok: bool = False) -> float:
     """``value`` as a finite float with lo < value < hi (lo <= value if lo_ok), else ConfigError."""
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+    try:
+        v = float(value) if isinstance(value, Real) and not isinstance(value, bool) else math.nan
+    except OverflowError:  # a 400-digit integer
+        raise ConfigError(f"{field}: must be a finite number, got an integer too large for a "
+                          "float") from None
+    if not math.isfinite(v):
         raise ConfigError(f"{field}: must be a finite number, got {value!r}")
-    v = float(value)
     if not ((v >= lo) if lo_ok else (v > lo)) or not v < hi:
         rng = f"{'>=' if lo_ok else '>'} {lo:g}" + (f" and < {hi:g}" if hi < math.inf else "")
         raise ConfigError(f"{field}: must be {rng}, got {v!r}")

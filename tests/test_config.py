@@ -27,6 +27,7 @@ BAD = [
     ({"solver": {"cavitation": "elrod"}}, "solver.cavitation"),
     ({"bearing": {"kind": "foil"}}, "bearing.kind"),
     ({"bearing": {"pivot_angles_deg": [0.0, 30.0, 144.0, 216.0, 288.0]}}, "bearing.pivot_angles_deg"),
+    ({"operating": {"load_N": [0.0, -10**400]}}, "operating.load_N"),  # TOML integers are exact
 ]
 
 
@@ -66,7 +67,7 @@ def _toml(d):
     return "\n".join(lines).replace("nan", "nan")
 
 
-@pytest.mark.parametrize("upd, field", BAD[:3] + BAD[8:11] + BAD[12:13])
+@pytest.mark.parametrize("upd, field", BAD[:3] + BAD[8:11] + BAD[12:13] + BAD[-1:])
 def test_cli_exit_2_one_line_nothing_written(tmp_path, upd, field):
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(_apply(case_dict(), upd)))
