@@ -125,22 +125,36 @@ def test_resume_after_a_kill_recomputes_nothing_finished_and_loses_nothing(tmp_p
         assert proc.returncode == 3 and b"worker process died" in out
     else:
         kids = parent.children(recursive=True)
+        names = [" ".join(k.cmdline()) for k in kids]
+        assert sum("spawn_main" in n for n in names) == 2 and any("resource_tracker" in n for n in names)
         os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
-        for k in kids:
-            try:
-                k.kill()
-            except psutil.NoSuchProcess:
-                pass
+        t0 = time.time()
+        # within 5 s no worker, nor the resource tracker, is left, and so nothing holds the
+        # killed run's stdout open (communicate returns)
+        proc.communicate(timeout=5)
+        while _alive(psutil, kids) and time.time() < t0 + 5:
+            time.sleep(0.1)
+        assert not _alive(psutil, kids), _alive(psutil, kids)
     before = _digests(store)
     assert 6 <= len(before) < 128
     assert all(rec["status"] == "ok" for rec in store.records())  # every record is whole
     summary = run(design, store, workers=2, progress=False)
-    assert not list(store.samples_dir.glob(".*.tmp.npz"))  # a killed writer's leftovers go
+    assert not list(store.samples_dir.glob(".*"))  # a killed writer's leftovers go
     assert summary["computed"] == 128 - len(before) and not summary["stopped"]
     after = _digests(store)
     assert len(after) == 128 and all(after[k] == v for k, v in before.items())
     assert store.status()["ok"] == 128
+
+
+def _alive(psutil, procs):
+    alive = []
+    for p in procs:
+        try:
+            if p.is_running() and p.status() != psutil.STATUS_ZOMBIE:
+                alive.append(p)
+        except psutil.NoSuchProcess:
+            pass
+    return alive
 
 
 def test_local_cluster_gives_bit_identical_results(tmp_path):
@@ -216,8 +230,12 @@ def test_sommerfeld_number_as_a_design_parameter_sets_the_load():
                                                                     rel=1e-7)
 
 
-def test_ctrl_c_stops_cleanly_and_keeps_finished_samples(tmp_path):
+def test_ctrl_c_stops_cleanly_and_keeps_finished_samples(tmp_path, capsys):
     design, store, proc = _run_in_background(tmp_path, seed=7)
+    # meanwhile a second run into the store is refused, naming the first
+    assert main(["train", "run", str(tmp_path / "d.json"), "--out", str(store.path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"is in use by another run (pid {proc.pid} on host" in err and "\n" not in err
     os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the whole foreground process group
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and b"interrupted" in out, (out, err)

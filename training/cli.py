@@ -6,9 +6,10 @@
     tpjb train run DESIGN.json --out STORE [--workers K | --scheduler ADDRESS] [--retry-failed]
     tpjb train status STORE [--json]
 
-A run into an existing store resumes it: only samples without a record are computed (and the
-failed ones with ``--retry-failed``). Exit codes: 0 done, 2 bad input, 3 stopped early (a worker
-died), 130 interrupted.
+A run into an existing store resumes it: only samples without a record that reads back whole
+are computed (and the failed ones with ``--retry-failed``); one run at a time. Exit codes: 0
+done, 2 bad input (also: the store is in use, a record cannot be written), 3 stopped early (a
+worker died), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -87,6 +88,7 @@ def _extend(args) -> int:
 
 def _run(args) -> int:
     from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_dir
 
     from .design import load_design
     from .runner import run
@@ -94,8 +96,9 @@ def _run(args) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
-    store = Store(args.out)
-    summary = run(load_design(args.design), store, workers=args.workers, scheduler=args.scheduler,
+    design = load_design(args.design)
+    store = Store(check_output_dir(args.out, "--out"))
+    summary = run(design, store, workers=args.workers, scheduler=args.scheduler,
                   retry_failed=args.retry_failed)
     st = store.status()
     print(f"computed {summary['computed']} samples; store: ok {st['ok']}, failed {st['failed']}, "
@@ -113,7 +116,9 @@ def _status(args) -> int:
     if args.json:
         print(json.dumps(st, indent=2))
         return 0
-    print(f"total {st['total']}: ok {st['ok']}, failed {st['failed']}, pending {st['pending']}")
+    damaged = f" (damaged {st['damaged']}: the next run recomputes them)" if st["damaged"] else ""
+    print(f"total {st['total']}: ok {st['ok']}, failed {st['failed']}, pending {st['pending']}"
+          + damaged)
     print(f"wall time per sample: mean {st['wall_s_mean'] * 1e3:.1f} ms, median "
           f"{st['wall_s_median'] * 1e3:.1f} ms, max {st['wall_s_max'] * 1e3:.1f} ms")
     for f in st["failures"][:20]:

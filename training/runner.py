@@ -5,15 +5,18 @@ returning a record (inputs, scalar outputs, fields on the pad mesh, status, erro
 traceback on failure, wall time, provenance). Workers only compute; the coordinating process
 writes each record as it arrives (``Store.write``, atomic), so finished samples survive a
 crash, Ctrl-C or a killed worker, and a rerun computes only what is missing (and, on
-request, what failed). Each local worker runs one BLAS thread.
+request, what failed). One run at a time holds the store (``Store.lock``). Each local worker
+runs one BLAS thread and ends with the coordinator, even when that is killed with ``kill -9``.
 """
 
 from __future__ import annotations
 
+import ctypes
 import math
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from functools import lru_cache
@@ -142,10 +145,23 @@ def pending(design: Design, store: Store, retry_failed: bool = False) -> list[in
 def run(design: Design, store: Store, *, workers: int | None = None, scheduler: str | None = None,
         retry_failed: bool = False, progress: bool = True) -> dict:
     """Run the missing samples of ``design`` into ``store``. Returns a summary with
-    ``computed`` and ``stopped`` ("" when every sample ran, else why it stopped early)."""
+    ``computed`` and ``stopped`` ("" when every sample ran, else why it stopped early).
+    Another run holding the store, or a record that cannot be written (a full disk), is a
+    one-line ConfigError; every record already written is kept."""
+    client = None if scheduler is None else connect(scheduler)  # fail before touching the store
+    try:
+        with store.lock():
+            return _run_locked(design, store, client, workers, retry_failed, progress)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run_locked(design, store, client, workers, retry_failed, progress) -> dict:
     import json
 
-    client = None if scheduler is None else connect(scheduler)  # fail before touching the store
+    from tpjb.fullmodel.errors import ConfigError
+
     store.attach(design)
     todo = pending(design, store, retry_failed)
     space_json = json.dumps(design.space.to_dict(), sort_keys=True)
@@ -154,7 +170,11 @@ def run(design: Design, store: Store, *, workers: int | None = None, scheduler: 
     summary = {"computed": 0, "stopped": "", "pending_before": len(todo)}
 
     def record(rec):
-        store.write(rec)
+        try:
+            store.write(rec)
+        except ConfigError as e:  # a full disk & co.: stop, keeping every record written
+            raise ConfigError(f"{e}: the run stopped; the {summary['computed']} samples it "
+                              "finished are kept (run again to resume)") from None
         summary["computed"] += 1
         if bar:
             bar.update(rec["status"] == "ok")
@@ -171,8 +191,6 @@ def run(design: Design, store: Store, *, workers: int | None = None, scheduler: 
     finally:
         if bar:
             bar.close()
-        if client is not None:
-            client.close()
     return summary
 
 
@@ -194,7 +212,8 @@ def _run_local(workers, space_json, samples, todo, record, summary):
     # Ctrl-C is the coordinator's to handle: a worker that took it mid-sample could leave the
     # pool waiting on it at exit. Workers ignore it once started; on an interrupt the
     # coordinator terminates them (one still starting up is caught there too).
-    ex = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
+    ex = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_start,
+                             initargs=(os.getpid(),))
     try:
         # keep a bounded window in flight: flat memory for any design size
         queue, running = list(reversed(todo)), set()
@@ -208,8 +227,9 @@ def _run_local(workers, space_json, samples, todo, record, summary):
     except BrokenProcessPool:
         summary["stopped"] = ("a worker process died (killed or out of memory): finished samples "
                               "are kept; run again to compute the rest")
-    except KeyboardInterrupt:
-        # stop now, not after the samples in flight: they are abandoned (rerun resumes them)
+    except BaseException:
+        # Ctrl-C, or a record that cannot be written: stop now, not after the samples in
+        # flight; they are abandoned (a rerun computes them)
         for proc in list((getattr(ex, "_processes", None) or {}).values()):
             proc.terminate()
         raise
@@ -217,8 +237,31 @@ def _run_local(workers, space_json, samples, todo, record, summary):
         ex.shutdown(wait=False, cancel_futures=True)
 
 
-def _ignore_sigint():
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _worker_start(coordinator: int) -> None:
+    """Pool worker set-up: ignore Ctrl-C (see _run_local) and end when the coordinator
+    process dies. On Linux the kernel sends SIGKILL then (PR_SET_PDEATHSIG; it fires when the
+    thread that started the worker ends, and ``run`` starts them from its own thread and
+    outlives them); elsewhere a thread watches the parent pid. Either way, no worker, nor the
+    resource tracker that waits for them, outlives a killed coordinator."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        armed = sys.platform.startswith("linux") and \
+            ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        armed = False
+    if not armed:
+        threading.Thread(target=_watch_parent, args=(coordinator,), daemon=True).start()
+    if os.getppid() != coordinator:  # it died before the watch was set
+        os._exit(1)
+
+
+def _watch_parent(coordinator: int, every_s: float = 0.5) -> None:
+    while os.getppid() == coordinator:
+        time.sleep(every_s)
+    os._exit(1)
 
 
 def connect(address: str):
