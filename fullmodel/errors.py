@@ -40,5 +40,9 @@ def read_toml(path, what: str) -> dict:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ConfigError(f"{what}: file not found: {path}") from None
-    except tomllib.TOMLDecodeError as e:
+    except IsADirectoryError:
+        raise ConfigError(f"{what}: {path} is a folder, expected a TOML file") from None
+    except OSError as e:
+        raise ConfigError(f"{what}: cannot read {path} ({e.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ConfigError(f"{what}: not valid TOML ({e})") from None

@@ -60,6 +60,36 @@ def test_extension_keeps_the_earlier_points(tmp_path):
         {"speed_rpm": 8000.0, "load_N": 2000.0, "supply_temperature_C": 40.0, "preload": 0.3}]
 
 
+@pytest.mark.parametrize("edit, what", [
+    (lambda d: d.pop("space"), "missing key(s) space"),
+    (lambda d: d.update(points=d["points"][:-1]), "same number of rows"),
+    (lambda d: d["unit"][0].__setitem__(0, float("nan")), "unit: must be finite"),
+    (lambda d: d["points"][1].pop(), "points: must be a list of rows"),
+    (lambda d: d.update(points=[row[:3] for row in d["points"]]), "points: must be rows of 4"),
+    (lambda d: d["space"]["parameters"]["load_N"].__setitem__("high", 5000.0), "space_hash"),
+    (lambda d: d.update(method="magic"), "method: must be one of"),
+    (lambda d: d.update(seed="0"), "seed: must be an integer"),
+])
+def test_a_damaged_design_file_is_one_line_exit_2(tmp_path, capsys, edit, what):
+    d = make_design(make_space(SPACE), 4, "sobol", seed=0).to_dict()
+    edit(d)
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(d))
+    for argv in (["train", "run", str(path), "--out", str(tmp_path / "st")],
+                 ["train", "extend", str(path), "-n", "4"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert what in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "st").exists()
+
+
+def test_a_folder_given_as_a_file_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["solve", str(tmp_path)]) == 2
+    assert main(["train", "run", str(tmp_path), "--out", str(tmp_path / "st")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("is a folder" in line for line in err)
+
+
 def test_failed_samples_are_recorded_with_their_error_and_provenance(tmp_path):
     sp = json.loads(json.dumps(SPACE))
     sp["parameters"]["load_N"] = {"low": 1e3, "high": 1e8, "scale": "log"}  # the top overloads

@@ -54,16 +54,55 @@ class Design:
 
 
 def load_design(path) -> Design:
+    """A design file written by ``Design.save``, checked whole: a damaged or foreign file is
+    a one-line ConfigError naming what is wrong."""
     try:
         d = json.loads(Path(path).read_text())
     except FileNotFoundError:
         raise ConfigError(f"design: file not found: {path}") from None
-    except json.JSONDecodeError as e:
-        raise ConfigError(f"design: not a design file ({e})") from None
+    except IsADirectoryError:
+        raise ConfigError(f"design: {path} is a folder, expected a design file (JSON)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise ConfigError(f"design: {path} is not a design file ({e})") from None
+
+    def bad(what):
+        return ConfigError(f"design: {path}: {what}")
+
+    if not isinstance(d, dict):
+        raise bad("must be a JSON object")
+    missing = [k for k in ("space", "method", "seed", "unit", "points") if k not in d]
+    if missing:
+        raise bad(f"missing key(s) {', '.join(missing)}")
     sp = d["space"]
+    if not isinstance(sp, dict) or any(k not in sp for k in ("base", "fixed", "parameters")):
+        raise bad("space: must hold base, fixed and parameters")
     space = make_space({"base": sp["base"], "fixed": sp["fixed"], "parameters": sp["parameters"]})
-    return Design(space, d["method"], d["seed"], np.array(d["unit"]), np.array(d["points"]),
-                  d.get("batches", 1), d.get("provenance"))
+    if d.get("space_hash") not in (None, space.hash()):
+        raise bad("space_hash does not match its space (the file was edited)")
+    if d["method"] not in METHODS:
+        raise bad(f"method: must be one of {', '.join(METHODS)}, got {d['method']!r}")
+    if isinstance(d["seed"], bool) or not isinstance(d["seed"], int):
+        raise bad(f"seed: must be an integer, got {d['seed']!r}")
+    batches = d.get("batches", 1)
+    if isinstance(batches, bool) or not isinstance(batches, int) or batches < 1:
+        raise bad(f"batches: must be an integer >= 1, got {batches!r}")
+    arrays = {}
+    for key in ("unit", "points"):
+        try:
+            a = np.array(d[key], dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise bad(f"{key}: must be a list of rows of numbers") from None
+        if a.ndim != 2 or a.shape[1] != len(space.parameters) or not len(a):
+            raise bad(f"{key}: must be rows of {len(space.parameters)} values, got shape {a.shape}")
+        if not np.isfinite(a).all():
+            raise bad(f"{key}: must be finite")
+        arrays[key] = a
+    if arrays["unit"].shape != arrays["points"].shape:
+        raise bad("unit and points must have the same number of rows")
+    if (arrays["unit"] < 0).any() or (arrays["unit"] > 1).any():
+        raise bad("unit: must lie in [0, 1]")
+    return Design(space, d["method"], d["seed"], arrays["unit"], arrays["points"], batches,
+                  d.get("provenance"))
 
 
 def _unit_points(method: str, d: int, n: int, seed: int, skip: int = 0, batch: int = 0,
