@@ -31,7 +31,7 @@ TEMPERATURES = ("max_pad_temperature_C", "max_film_temperature_C", "journal_temp
 CROSS = {"Kxy_N_m": ("Kxx_N_m", "Kyy_N_m"), "Kyx_N_m": ("Kxx_N_m", "Kyy_N_m"),
          "Cxy_N_s_m": ("Cxx_N_s_m", "Cyy_N_s_m"), "Cyx_N_s_m": ("Cxx_N_s_m", "Cyy_N_s_m")}
 SIGNED = ("attitude_angle_deg", "pad_tilt_rad")
-# targets of issue 6 at the 95th percentile: (output, kind, bound)
+# accuracy targets at the 95th percentile: (output, kind, bound)
 TARGETS = [("supply_flow_m3_s", "rel", 0.01), ("eccentricity_ratio", "rel", 0.01),
            ("power_loss_W", "rel", 0.01), ("max_pad_temperature_C", "rel_or_abs_K", (0.01, 0.5))]
 TARGETS += [(f"{m}{a}{b}_{u}", "rel", 0.03) for m, u in (("K", "N_m"), ("C", "N_s_m"))
@@ -117,7 +117,7 @@ def format_report(rep: dict) -> str:
             fmt = (lambda v: f"{v:10.3g}") if kind == "abs_K" else (lambda v: f"{100 * v:9.3f}%")
             lines.append(f"  {k:28s} {kind:8s} {fmt(s['median'])} {fmt(s['p95'])} {fmt(s['max'])}")
     if rep["targets"]:
-        lines.append("  targets (issue 6, 95th percentile):")
+        lines.append("  targets (95th percentile):")
         for c in rep["targets"]:
             extra = f", {c['p95_abs_K']:.3f} K" if "p95_abs_K" in c else ""
             lines.append(f"    {'MET ' if c['met'] else 'MISS'} {c['output']:24s} {c['target']:32s} "
