@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import atomic_output, check_output_dir
+from tpjb.fullmodel.output import check_output_dir, save_figure
 
 from .reduced import ReducedBearing
 
@@ -157,9 +157,7 @@ def plot_report(rep: dict, arrays: dict, out_dir) -> list:
     for ax in np.ravel(axes)[n:]:
         ax.axis("off")
     p1 = out / "predicted_vs_true.png"
-    with atomic_output(p1, "--plot") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, p1, "--plot", dpi=110)
     names = list(arrays["names"])
     X = arrays["inputs"]
     fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.2), constrained_layout=True)
@@ -173,7 +171,5 @@ def plot_report(rep: dict, arrays: dict, out_dir) -> list:
         ax.set_ylabel("relative error")
     np.atleast_1d(axes)[0].legend(fontsize=6)
     p2 = out / "error_vs_parameters.png"
-    with atomic_output(p2, "--plot") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, p2, "--plot", dpi=110)
     return [p1, p2]
