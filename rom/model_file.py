@@ -3,13 +3,18 @@
 ``np.load(path, allow_pickle=False)`` reads it, so loading a file cannot run code. Entries:
 
 * ``header``: one string, the JSON header: ``format`` and ``version``; the fit ``settings``
-  (POD energy, fields, outputs); the ``estimator`` the model was fitted with; the parameter
-  ``space`` (base case, varied parameters with their box and scale, fixed values) and its
-  ``names``; per scalar output its ``shape``, ``transform`` and ``columns`` in the scalar
-  regressions' outputs; per field its ``shape``; the fitted ``estimators`` per block
-  (``scalar``, ``coef.FIELD``: the regressions of the scalars and of each field's POD
-  coefficients) and the ``pods`` per field, each as its class name (one of the toolkit's
-  own: ``rom.regression.REGRESSIONS``, ``POD``) and hyper-parameters; the store's
+  (POD energy, fields, outputs, region); the ``estimator`` the model was fitted with; the
+  parameter ``space`` (base case, varied parameters with their box and scale, fixed values)
+  and its ``names``; the ``inputs``, how each enters the regressions (``log``, ``linear``,
+  ``ln_viscosity``); per scalar output its ``shape``, ``transform`` and ``columns`` in the
+  scalar regressions' outputs; the ``sump_outputs`` (``sump<i>_fraction``, their columns
+  after those) and ``weakest_sump_input`` (whether the other regressions take the weakest
+  predicted sump fraction as one more input); ``n_fed``, the runs the scalars and fields
+  were fitted on; per field its
+  ``shape``; the fitted ``estimators`` per block (``scalar``, ``sump``, ``coef.FIELD``: the
+  regressions of the scalars, of the sump fractions and of each field's POD coefficients)
+  and the ``pods`` per field, each as its class name (one of the toolkit's own:
+  ``rom.regression.REGRESSIONS``, ``POD``) and hyper-parameters; the store's
   ``provenance``; the fit time [s].
 * ``features`` (n, d): the training inputs as the regressions see them (log-scale
   parameters as logarithms), for the nearest-point indicator;
@@ -20,6 +25,10 @@ Reading checks everything before use: the keys the header names, finite real arr
 consistent shapes, known class names and transforms, the space. Any problem is one
 ConfigError line naming the file and what is wrong. A pickle (``.pkl``, ``.pickle``, or
 pickle content under any name) is refused before any of it is read.
+
+Version 1 files (before the regimes and the input transforms) are read as they were
+fitted: every output on every run (``region = "all"``), no sump fractions, only log-scale
+parameters as logarithms.
 """
 
 from __future__ import annotations
@@ -36,9 +45,11 @@ from tpjb.fullmodel.output import atomic_output
 
 from .estimator import one_line
 from .pod import POD
+from .reduced import INPUT_TRANSFORMS, REGIONS
 from .regression import REGRESSIONS
 
-FORMAT, VERSION = "tpjb-reduced-model", 1
+FORMAT, VERSION = "tpjb-reduced-model", 2
+READS = (1, 2)  # the versions this toolkit reads
 PICKLE_SUFFIXES = (".pkl", ".pickle")
 TRANSFORMS = ("orifice", "log", "kelvin", "linear")
 PODS = {"POD": POD}
@@ -85,7 +96,7 @@ def write(model, path) -> Path:
                 "params": model.estimator.plain_params()}
     arrays = {"features": model.features_}
     blocks = {}
-    for block, models in [("scalar", model.scalar_models_)] + \
+    for block, models in [("scalar", model.scalar_models_), ("sump", model.sump_models_)] + \
             [(f"coef.{k}", m) for k, m in model.coef_models_.items()]:
         blocks[block] = []
         for i, est in enumerate(models):
@@ -99,10 +110,15 @@ def write(model, path) -> Path:
     header = {
         "format": FORMAT, "version": VERSION,
         "settings": {"energy": model.energy, "fields": bool(model.with_fields),
-                     "outputs": None if model.outputs is None else list(model.outputs)},
+                     "outputs": None if model.outputs is None else list(model.outputs),
+                     "region": model.region},
         "estimator": template, "space": model.space_.to_dict(), "names": model.names_,
+        "inputs": model.input_transforms_,
         "outputs": {k: {"shape": list(model.output_shapes_[k]), "transform": model.transforms_[k],
-                        "columns": [sl.start, sl.stop]} for k, sl in model.columns_.items()},
+                        "columns": [sl.start, sl.stop]} for k, sl in model.columns_.items()
+                    if k not in model.sump_names_},
+        "sump_outputs": model.sump_names_, "weakest_sump_input": model.weakest_sump_input_,
+        "n_fed": model.n_fed_,
         "fields": {k: {"shape": list(model.field_shapes_[k])} for k in model.pods_},
         "estimators": blocks, "pods": pods,
         "provenance": model.provenance_, "fit_time_s": model.fit_time_s_}
@@ -183,9 +199,9 @@ def _read_npz(path: Path) -> tuple[dict, dict]:
         raise ConfigError(f"{path}: the header is not JSON ({e})") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         raise ConfigError(f"{path} is not a tpjb reduced model (no {FORMAT} header)")
-    if header.get("version") != VERSION:
+    if header.get("version") not in READS:
         raise ConfigError(f"{path}: format version {header.get('version')!r}, this toolkit "
-                          f"reads version {VERSION}")
+                          f"reads versions {', '.join(map(str, READS))}")
     return header, arrays
 
 
@@ -218,8 +234,13 @@ def _model(h: dict, arrays: dict):
     outputs = settings.get("outputs")
     if outputs is not None and not (isinstance(outputs, list) and all(isinstance(k, str) for k in outputs)):
         raise ConfigError("settings.outputs: must be null or a list of names")
+    v1 = h["version"] == 1
+    region = "all" if v1 else _need(settings, "region", str, "settings")
+    if region not in REGIONS:
+        raise ConfigError(f"settings.region: must be one of {', '.join(REGIONS)}, got {region!r}")
     model = ReducedBearing(est, energy=_need(settings, "energy", (int, float), "settings"),
-                           fields=_need(settings, "fields", bool, "settings"), outputs=outputs)
+                           fields=_need(settings, "fields", bool, "settings"), outputs=outputs,
+                           region=region)
     sp = _need(h, "space", dict, "header")
     if not isinstance(sp.get("base"), dict) or "case" in sp["base"]:
         raise ConfigError("space.base: must hold the case tables themselves (a model file names "
@@ -232,7 +253,11 @@ def _model(h: dict, arrays: dict):
         raise ConfigError(f"space: {e}") from None
     if _need(h, "names", list, "header") != space.names:
         raise ConfigError(f"names: {h['names']} differ from the space's {space.names}")
-    model._set_space(space)
+    model._set_space(space, _input_transforms(h, space, v1))
+    if not v1 and model.input_transforms_.get("supply_temperature_C") == "ln_viscosity" and \
+            model.lubricant_.law != "walther":
+        raise ConfigError("inputs.supply_temperature_C: ln_viscosity needs a Walther lubricant, "
+                          f"the base case's is {model.lubricant_.law}")
     d = len(space.names)
     Z = arrays.get("features")
     if Z is None or Z.dtype.kind != "f" or Z.ndim != 2 or Z.shape[0] < 2 or Z.shape[1] != d \
@@ -259,7 +284,21 @@ def _model(h: dict, arrays: dict):
     if m == 0:
         raise ConfigError("outputs: none")
     blocks = _need(h, "estimators", dict, "header")
-    model.scalar_models_ = _block(blocks, "scalar", arrays, d, m)
+    sumps = [] if v1 else _need(h, "sump_outputs", list, "header")
+    if sumps != [f"sump{i + 1}_fraction" for i in range(len(sumps))]:
+        raise ConfigError(f"sump_outputs: must be sump1_fraction, sump2_fraction, ..., got {sumps}")
+    if sumps and not model.orifice_CdA_:
+        raise ConfigError("sump_outputs: sump fractions need a supply section in the base case")
+    weakest = False if v1 else _need(h, "weakest_sump_input", bool, "header")
+    if weakest and not sumps:
+        raise ConfigError("weakest_sump_input: true needs sump_outputs")
+    model.sump_names_, model.weakest_sump_input_ = sumps, weakest
+    model.sump_models_ = _block(blocks, "sump", arrays, d, len(sumps)) if sumps else []
+    d_r = d + weakest  # the inputs of the other regressions
+    model.scalar_models_ = _block(blocks, "scalar", arrays, d_r, m)
+    for i, k in enumerate(sumps):
+        model.columns_[k] = slice(m + i, m + i + 1)
+        model.output_shapes_[k], model.transforms_[k] = (), "linear"
 
     pods = _need(h, "pods", dict, "header")
     model.pods_, model.coef_models_, model.field_shapes_ = {}, {}, {}
@@ -270,7 +309,30 @@ def _model(h: dict, arrays: dict):
             raise ConfigError(f"pod.{k}: {pod.n_features_in_} features, the field shape {list(shape)} "
                               f"has {math.prod(shape)}")
         model.field_shapes_[k], model.pods_[k] = shape, pod
-        model.coef_models_[k] = _block(blocks, f"coef.{k}", arrays, d, pod.n_modes_)
+        model.coef_models_[k] = _block(blocks, f"coef.{k}", arrays, d_r, pod.n_modes_)
     model.provenance_ = _need(h, "provenance", dict, "header")
+    n = _need(model.provenance_, "n_samples", int, "provenance")
+    n_fed = n if v1 else _need(h, "n_fed", int, "header")
+    if not 2 <= n_fed <= n or (region == "all" and n_fed != n):
+        raise ConfigError(f"n_fed: must be in 2..{n} (n_samples)" + (" and equal n_samples for "
+                          "region 'all'" if region == "all" else "") + f", got {n_fed}")
+    model._set_fed(n_fed, n)
     model.fit_time_s_ = float(_need(h, "fit_time_s", (int, float), "header"))
     return model
+
+
+def _input_transforms(h: dict, space, v1: bool) -> dict:
+    """How each input enters the regressions: as the header says (checked), or, in a version 1
+    file, a logarithm for the log-scale parameters alone."""
+    if v1:
+        return {p.name: "log" if p.scale == "log" else "linear" for p in space.parameters}
+    t = _need(h, "inputs", dict, "header")
+    if list(t) != space.names:
+        raise ConfigError(f"inputs: must name the space's parameters {space.names}, got {list(t)}")
+    for p in space.parameters:
+        kind = t[p.name]
+        if kind not in INPUT_TRANSFORMS or (kind == "log" and not p.low > 0) or \
+                (kind == "ln_viscosity" and p.name != "supply_temperature_C"):
+            raise ConfigError(f"inputs.{p.name}: {kind!r} is not one of {', '.join(INPUT_TRANSFORMS)} "
+                              "(log needs a positive box, ln_viscosity is the supply temperature's)")
+    return t

@@ -4,9 +4,23 @@
 pressure, supply temperature, geometry...):
 
 * scalar outputs (eccentricity, attitude, flows, power loss, maximum pad temperature, K, C,
-  sump pressures, pad tilts...) by a regression (``estimator``);
+  pad tilts...) by a regression (``estimator``);
 * fields (pressure, film thickness, film fraction, temperatures, deformation per pad) by a
-  POD basis per field (``rom.pod``) and a regression of its coefficients.
+  POD basis per field (``rom.pod``) and a regression of its coefficients;
+* on a bearing fed through sumps (a base case with ``[supply]``), each sump's pressure over
+  the supply pressure, ``sump<i>_fraction`` = max(p_sump_i, 0) / p_s, by a regression of its
+  own, fitted on every run of the store.
+
+**Regimes.** Where a sump drains (its pressure falls to the environment's), its pad runs
+starved and K, C and the eccentricity step with the operating point: one smooth fit over
+both regimes misses by 5-15 % on the Step-1 box (docs/rom.md). With ``region="pressurised"``
+(the default) every output but the sump fractions, and the fields, are fitted on the runs
+whose sumps all hold pressure in the full model (``n_fed_`` of them) and are claimed there;
+the sump fractions, fitted everywhere, say where that is: an optimiser holds each above a
+margin (``surrogates.network.optimise``), and ``predict`` warns at points where one is <= 0.
+A predicted fraction may dip below 0 where the sump drains: the drained side of the front.
+``region="all"`` fits everything on every run. A store without sump pressures is fitted on
+every run either way.
 
 The regression is any scikit-learn regressor (default ``RBFInterpolant()``; the toolkit's
 ``GaussianProcess``, ``RBFInterpolant`` and ``MLP`` in ``rom.regression``), ``clone``d for
@@ -16,8 +30,14 @@ one clone per output column.
 
 Transforms, chosen where the physics makes the target smoother:
 
-* **Inputs.** A log-scale parameter of the space enters as its logarithm. The regressions
-  then scale the inputs to the unit box of the training data.
+* **Inputs** (``input_transforms_``). A log-scale parameter of the space enters as its
+  logarithm, and so do the speed, the load and the supply pressure where their box is
+  positive: the outputs are near power laws of them (power ~ speed^2, K ~ load). The supply
+  temperature enters as the logarithm of the lubricant's viscosity at it where the viscosity
+  follows Walther's law (an exponential law's is linear in the temperature already): the
+  films answer to the viscosity, which falls steeply and non-linearly with the temperature.
+  On the Step-1 box these halve the eccentricity's error and cut the power's from 2 % to
+  0.05 % (docs/rom.md). The regressions then scale the inputs to the unit box of their data.
 * **Supply flow.** It is divided by the ideal orifice flow at the supply pressure,
   ``n_sumps Cd A sqrt(2 p_s / rho(T_s))`` (seed eq 1.9). What is left, the share of the
   orifice law that the films and sumps allow, varies slowly.
@@ -30,8 +50,14 @@ Transforms, chosen where the physics makes the target smoother:
 indicators (the predictive standard deviation in the output's units where the estimator's
 ``predict`` takes ``return_std``, as the Gaussian process's does, else NaN; for every
 estimator the distance to the nearest training point in the unit box of the inputs) and an
-``out_of_domain`` flag for points outside the training box. Such points are still
-evaluated, but flagged and warned about, never silently extrapolated. ``to_casadi`` needs an
+``out_of_domain`` flag for points outside the training box, with ``out_of_box``, the L1
+distance outside it in spans of each input's range (0 inside; ``to_casadi`` has it as an
+output, for an optimiser's constraint). Such points are still evaluated, but flagged and
+warned about, never silently extrapolated; far outside, finite: the inputs are clipped to a
+generous box (positive ones to [low / 1e3, high * 1e3], the supply temperature to the full
+model's lubricant range, others 1e3 spans beyond the box) and the regressions' features
+saturated smoothly beyond a training span beyond their training range (``_guarded``), both
+exactly the identity inside the box. ``to_casadi`` needs an
 estimator with ``to_casadi`` (the toolkit's three). ``save`` and ``load`` use one ``.npz``
 file of arrays with a JSON header (``rom.model_file``), never a pickle: a model with another
 estimator than the toolkit's cannot be saved.
@@ -39,7 +65,9 @@ estimator than the toolkit's cannot be saved.
 
 from __future__ import annotations
 
+import functools
 import inspect
+import math
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -52,6 +80,7 @@ from sklearn.base import clone
 
 from tpjb.fullmodel.config import make_case
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.lubricant import _T_MAX_C, _T_MIN_C
 
 from .pod import POD
 from .regression import RBFInterpolant
@@ -65,8 +94,27 @@ KELVIN_OUTPUTS = ("max_pad_temperature_C", "max_film_temperature_C", "journal_te
                   "outlet_temperature_C")
 FIELDS = ("pressure_Pa", "film_thickness_m", "film_fraction", "film_temperature_C",
           "pad_temperature_C", "deformation_m")
-SKIP_OUTPUTS = ("sump_pressure_Pa",)  # near zero for drained sumps: a log fit is ill-posed
+# near zero for drained sumps (a log fit is ill-posed): fitted as fractions of the supply
+# pressure instead (sump<i>_fraction)
+SKIP_OUTPUTS = ("sump_pressure_Pa",)
+REGIONS = ("pressurised", "all")
+INPUT_TRANSFORMS = ("linear", "log", "ln_viscosity")
+# inputs the outputs follow near power laws of: logarithms where the box is positive
+POWER_LAW_INPUTS = ("speed_rpm", "load_N", "supply_pressure_Pa")
 OUT_OF_DOMAIN_TOL = 1e-9
+GENEROUS = 1e3  # the clip box of the inputs, in ratios (positive inputs) or spans of the box
+# a feature's centred coordinate xi (+-1 at the training range's ends) is saturated beyond
+# XI_LINEAR, bounded by XI_MAX: the regressions (a polynomial tail, a network) stay bounded
+XI_LINEAR, XI_MAX = 3.0, 5.0
+
+
+def _saturate(x, lib):
+    """x for |x| <= XI_LINEAR, then XI_LINEAR + w tanh((x - XI_LINEAR) / w), w = XI_MAX -
+    XI_LINEAR (and its mirror): exactly the identity inside, C2, bounded by XI_MAX. ``lib``:
+    numpy or casadi."""
+    w = XI_MAX - XI_LINEAR
+    inner = lib.fmin(lib.fmax(x, -XI_LINEAR), XI_LINEAR)
+    return inner + w * lib.tanh((x - inner) / w)
 
 
 @dataclass
@@ -77,6 +125,7 @@ class Prediction:
     std: dict
     out_of_domain: np.ndarray
     distance: np.ndarray  # to the nearest training point, in the unit box of the inputs
+    out_of_box: np.ndarray  # L1 distance outside the training box, in spans of each input
     fields: dict = field(default_factory=dict)
 
 
@@ -85,9 +134,19 @@ class ReducedBearing:
 
     ``estimator``: the scikit-learn regressor to clone (default ``RBFInterpolant()``);
     ``energy``: the POD energy kept per field; ``fields``: fit the fields too; ``outputs``:
-    the scalar outputs to fit (default all)."""
+    the scalar outputs to fit (default all; the sump fractions are fitted whenever the store
+    has sump pressures); ``region``: ``"pressurised"`` (default) fits the outputs other than
+    the sump fractions, and the fields, on the runs whose sumps all hold pressure, ``"all"``
+    on every run (module docstring).
 
-    def __init__(self, estimator=None, energy: float = 0.99999, fields: bool = True, outputs=None):
+    Fitted: ``n_fed_`` the runs those outputs were fitted on (all of them without sumps or
+    with ``region="all"``), ``fed_fraction_`` their share of the store's runs, ``sump_names_``
+    the sump-fraction outputs (empty without sumps), ``weakest_sump_input_`` whether the other
+    regressions take the weakest predicted sump fraction as one more input (with sumps and
+    ``region="pressurised"``), ``input_transforms_`` how each input enters them."""
+
+    def __init__(self, estimator=None, energy: float = 0.99999, fields: bool = True, outputs=None,
+                 region: str = "pressurised"):
         estimator = RBFInterpolant() if estimator is None else estimator
         ok = callable(getattr(estimator, "fit", None)) and callable(getattr(estimator, "predict", None))
         try:
@@ -102,7 +161,10 @@ class ReducedBearing:
                               f"got {got}")
         if not 0.0 < energy <= 1.0:
             raise ConfigError(f"rom.energy: must be in (0, 1], got {energy!r}")
+        if region not in REGIONS:
+            raise ConfigError(f"rom.region: must be one of {', '.join(REGIONS)}, got {region!r}")
         self.estimator, self.energy, self.with_fields, self.outputs = estimator, energy, fields, outputs
+        self.region = region
 
     # -- fitting -------------------------------------------------------------------------
     def fit(self, store) -> "ReducedBearing":
@@ -117,33 +179,50 @@ class ReducedBearing:
         X = arr["inputs"]
         Z = self._features(X)
         self._set_training_points(Z)
+        fractions = self._sump_fractions(arr["outputs"], X)
+        fed = (np.ones(len(X), bool) if fractions is None or self.region == "all"
+               else np.all(fractions > 0.0, axis=1))
+        self._set_fed(int(fed.sum()), len(X))
+        if self.n_fed_ < 2:
+            raise ConfigError(f"rom.fit: {self.n_fed_} of {len(X)} runs of {store.path} have every "
+                              "sump pressurised, too few to fit on (region='pressurised'); add "
+                              "runs where the sumps hold pressure, or fit with region='all'")
+        self.sump_models_ = [] if fractions is None else self._fit_block(Z, fractions)
+        self.weakest_sump_input_ = bool(self.sump_models_) and self.region == "pressurised"
+        R = self._regression_inputs(Z)[fed]
         keys = [k for k in arr["outputs"] if k not in SKIP_OUTPUTS
                 and (self.outputs is None or k in self.outputs)]
         self.output_shapes_, self.transforms_ = {}, {}
         Y, cols = [], {}
         for k in keys:
-            v = np.asarray(arr["outputs"][k], float).reshape(len(X), -1)
+            v = np.asarray(arr["outputs"][k], float).reshape(len(X), -1)[fed]
             if not np.all(np.isfinite(v)):
                 continue
             self.output_shapes_[k] = np.asarray(arr["outputs"][k]).shape[1:]
             self.transforms_[k] = self._transform_of(k, v)
-            t = self._forward(self.transforms_[k], v, X)
+            t = self._forward(self.transforms_[k], v, X[fed])
             cols[k] = slice(sum(y.shape[1] for y in Y), sum(y.shape[1] for y in Y) + t.shape[1])
             Y.append(t)
+        self.scalar_models_ = self._fit_fed(R, np.hstack(Y), store)
+        m = sum(y.shape[1] for y in Y)
+        self.sump_names_ = [] if fractions is None else [
+            f"sump{i + 1}_fraction" for i in range(fractions.shape[1])]
+        for i, k in enumerate(self.sump_names_):
+            cols[k] = slice(m + i, m + i + 1)
+            self.output_shapes_[k], self.transforms_[k] = (), "linear"
         self.columns_ = cols
-        self.scalar_models_ = self._fit_block(Z, np.hstack(Y))
         self.pods_, self.coef_models_, self.field_shapes_ = {}, {}, {}
         if self.with_fields:
             for k in FIELDS:
                 if k not in arr["fields"]:
                     continue
-                F = np.asarray(arr["fields"][k], float)
+                F = np.asarray(arr["fields"][k], float)[fed]
                 self.field_shapes_[k] = F.shape[1:]
                 pod = POD(energy=self.energy).fit(F.reshape(len(F), -1))
                 self.pods_[k] = pod
                 # a field constant over the data (no modes) is its mean: nothing to regress
                 self.coef_models_[k] = [] if pod.n_modes_ == 0 else \
-                    self._fit_block(Z, pod.transform(F.reshape(len(F), -1)))
+                    self._fit_fed(R, pod.transform(F.reshape(len(F), -1)), store)
         recs = list(store.headers().values())
         self.provenance_ = {"store": store.path.name, "n_samples": int(len(X)),
                             "config_hash": recs[0].get("config_hash") if recs else None,
@@ -151,6 +230,49 @@ class ReducedBearing:
                             "estimator": type(self.estimator).__name__, "energy": self.energy}
         self.fit_time_s_ = time.perf_counter() - t0
         return self
+
+    def _set_fed(self, n_fed: int, n: int) -> None:
+        self.n_fed_, self.fed_fraction_ = n_fed, n_fed / n
+
+    def _fit_fed(self, Z, Y, store) -> list:
+        """``_fit_block`` on the fed runs, a failure (too few of them for the estimator) named
+        as the region's."""
+        try:
+            return self._fit_block(Z, Y)
+        except ConfigError as e:
+            if self.fed_fraction_ == 1.0:
+                raise
+            raise ConfigError(f"rom.fit: on the {self.n_fed_} runs of {store.path} with every sump "
+                              f"pressurised (region='pressurised'): {e}") from None
+
+    def _regression_inputs(self, Z, fractions=None, lib=np):
+        """The inputs of the regressions other than the sump fractions' at the features ``Z``
+        (n, d): ``Z`` itself, or with ``weakest_sump_input_`` one more column, the weakest
+        sump's predicted fraction (``fractions``, the sump block's outputs there, else
+        predicted here): next to the drained front, K, C and the eccentricity follow the
+        starving sump more closely than the operating point (measured: docs/rom.md). ``lib``
+        casadi: ``Z`` an SX column, ``fractions`` required."""
+        if not self.weakest_sump_input_:
+            return Z
+        if lib is np:
+            F = _predict_block(self.sump_models_, Z, False)[0] if fractions is None else fractions
+            return np.column_stack([Z, F.min(axis=1)])
+        weakest = functools.reduce(lib.fmin, [fractions[i] for i in range(fractions.shape[0])])
+        return lib.vertcat(Z, weakest)
+
+    def _sump_fractions(self, outputs: dict, X):
+        """(n, n_sumps) max(p_sump_i, 0) / p_s of the store's runs, or None where the store has
+        no (finite) sump pressures."""
+        if "sump_pressure_Pa" not in outputs or not self.orifice_CdA_:
+            return None
+        p = np.asarray(outputs["sump_pressure_Pa"], float).reshape(len(X), -1)
+        ps = self.supply_pressure(X)
+        if not np.all(np.isfinite(p)):
+            return None
+        if not np.all(ps > 0):
+            raise ConfigError(f"rom.fit: supply pressures down to {ps.min():g} Pa in the store; the "
+                              "sump fractions p_sump / p_s need a supply pressure > 0")
+        return np.maximum(p, 0.0) / ps[:, None]
 
     def _fit_block(self, Z, Y) -> list:
         """Clones of the estimator fitted to the columns of ``Y`` (n, m): one for them all
@@ -165,14 +287,51 @@ class ReducedBearing:
             return [clone(self.estimator).fit(Z, Y)]
         return [clone(self.estimator).fit(Z, Y[:, j]) for j in range(Y.shape[1])]
 
-    def _set_space(self, space) -> None:
-        """The parameter space's names, scales and box, and the base case's orifice law."""
+    def _set_space(self, space, input_transforms=None) -> None:
+        """The parameter space's names, scales and box, the base case's orifice law, and how
+        each input enters the regressions (``input_transforms``, default the module
+        docstring's rule)."""
         self.space_ = space
         self.names_ = list(space.names)
         self.scales_ = {p.name: p.scale for p in space.parameters}
         self.low_ = np.array([p.low for p in space.parameters])
         self.high_ = np.array([p.high for p in space.parameters])
         self._orifice_setup()
+        self.input_transforms_ = (self._default_input_transforms() if input_transforms is None
+                                  else dict(input_transforms))
+
+    def _default_input_transforms(self) -> dict:
+        """Per input: ``log`` for a log-scale parameter and for a power-law input with a
+        positive box, ``ln_viscosity`` for the supply temperature of a Walther lubricant, else
+        ``linear``."""
+        out = {}
+        for k, lo in zip(self.names_, self.low_):
+            if self.scales_[k] == "log" or (k in POWER_LAW_INPUTS and lo > 0):
+                out[k] = "log"
+            elif k == "supply_temperature_C" and self.lubricant_.law == "walther":
+                out[k] = "ln_viscosity"
+            else:
+                out[k] = "linear"
+        return out
+
+    def _ln_viscosity(self, T, lib):
+        """ln mu(T) [mu in Pa s] of the lubricant at ``T`` [C], numpy or casadi: Walther's law
+        nu = 10^10^(A - B log10(T + 273.15)) - 0.7 cSt, mu = nu 1e-6 rho(T), written with exp
+        and log so that both libraries evaluate the same formula."""
+        lub, ln10 = self.lubricant_, math.log(10.0)
+        w = lub.walther_A - lub.walther_B * lib.log(T + 273.15) / ln10
+        nu = lib.exp(ln10 * lib.exp(ln10 * w)) - 0.7
+        rho = lub.density15_kg_m3 * (1.0 - lub.expansion_1_K * (T - 15.0))
+        return lib.log(nu * 1e-6 * rho)
+
+    def _feature(self, name, x, lib=np):
+        """The regression input of the parameter ``name`` at ``x`` (its ``input_transforms_``)."""
+        kind = self.input_transforms_[name]
+        if kind == "log":
+            return lib.log(x)
+        if kind == "ln_viscosity":
+            return self._ln_viscosity(x, lib)
+        return x
 
     def _set_training_points(self, Z) -> None:
         """``features_`` (n, d): the training inputs as the regressions see them (log-scale
@@ -187,11 +346,40 @@ class ReducedBearing:
 
     def _features(self, X):
         X = np.atleast_2d(np.asarray(X, float))
-        Z = X.copy()
-        for j, name in enumerate(self.names_):
-            if self.scales_[name] == "log":
-                Z[:, j] = np.log(X[:, j])
-        return Z
+        return np.column_stack([self._feature(k, X[:, j]) for j, k in enumerate(self.names_)])
+
+    def _generous_box(self):
+        """(low, high) arrays of the box the inputs are clipped to (module docstring)."""
+        pos, span = self.low_ > 0, self.high_ - self.low_
+        lo = np.where(pos, self.low_ / GENEROUS, self.low_ - GENEROUS * span)
+        hi = np.where(pos, self.high_ * GENEROUS, self.high_ + GENEROUS * span)
+        if "supply_temperature_C" in self.names_:  # the density and viscosity laws' range
+            j = self.names_.index("supply_temperature_C")
+            lo[j], hi[j] = min(self.low_[j], _T_MIN_C), max(self.high_[j], _T_MAX_C)
+        return lo, hi
+
+    def _guarded(self, cols, lib=np):
+        """(inputs, features) where the model is evaluated for the inputs ``cols`` (one
+        column or SX per name): the inputs clipped to the generous box, the features
+        (``_feature``) saturated in xi = (z - mid) / half of the training features' range;
+        both exactly the identity inside the box."""
+        lo, hi = self._generous_box()
+        x = [lib.fmin(lib.fmax(c, a), b) for c, a, b in zip(cols, lo, hi)]
+        mid, half = (self.z_high_ + self.z_low_) / 2, (self.z_high_ - self.z_low_) / 2
+        z = []
+        for k, v, m, h in zip(self.names_, x, mid, np.where(half > 0, half, 1.0)):
+            f = self._feature(k, v, lib)
+            xi = (f - m) / h
+            z.append(f + h * (_saturate(xi, lib) - xi))  # exactly f where |xi| <= XI_LINEAR
+        return x, z
+
+    def out_of_box(self, cols, lib=np):
+        """sum_i (max(0, low_i - x_i) + max(0, x_i - high_i)) / (high_i - low_i) at the inputs
+        ``cols`` (one column or SX per name): 0 inside the training box, > 0 outside."""
+        d = 0.0
+        for x, lo, hi in zip(cols, self.low_, self.high_):
+            d = d + (lib.fmax(lo - x, 0.0) + lib.fmax(x - hi, 0.0)) / (hi - lo)
+        return d
 
     def _orifice_setup(self):
         """Ideal orifice flow of the base case (seed eq 1.9), to normalise the supply flow."""
@@ -203,14 +391,20 @@ class ReducedBearing:
         self.fixed_supply_Pa_ = None if s is None else s.supply_pressure_Pa
         self.fixed_supply_C_ = case.film_reference_C
 
+    def supply_pressure(self, X) -> np.ndarray:
+        """(n,) supply pressure [Pa] at the inputs ``X`` (n, d): the parameter, or the base
+        case's where the space does not vary it."""
+        X = np.atleast_2d(X)
+        return (X[:, self.names_.index("supply_pressure_Pa")] if "supply_pressure_Pa" in self.names_
+                else np.full(len(X), self.fixed_supply_Pa_))
+
     def _ideal_orifice(self, X):
         X = np.atleast_2d(X)
-        p = (X[:, self.names_.index("supply_pressure_Pa")] if "supply_pressure_Pa" in self.names_
-             else np.full(len(X), self.fixed_supply_Pa_))
+        p = self.supply_pressure(X)
         T = (X[:, self.names_.index("supply_temperature_C")] if "supply_temperature_C" in self.names_
              else np.full(len(X), self.fixed_supply_C_))
         rho = np.asarray(self.lubricant_.density(T), float)
-        return self.orifice_CdA_ * np.sqrt(2 * p / rho)
+        return self.orifice_CdA_ * np.sqrt(np.fmax(2 * p / rho, 0.0))  # p < 0: a box from 0
 
     def _transform_of(self, name, v) -> str:
         """The target transform of an output (module docstring); a log only where every
@@ -251,7 +445,12 @@ class ReducedBearing:
         from tpjb.training.space import points_array
 
         self._check()
-        return points_array(points, self.names_, "rom.predict")
+        X = points_array(points, self.names_, "rom.predict")
+        for j, k in enumerate(self.names_):  # they enter as logarithms
+            if self.scales_[k] == "log" and not np.all(X[:, j] > 0):
+                raise ConfigError(f"rom.predict: {k} must be > 0 (a log-scale parameter), got "
+                                  f"{X[:, j].min():g}")
+        return X
 
     def out_of_domain(self, X) -> np.ndarray:
         span = self.high_ - self.low_
@@ -268,12 +467,13 @@ class ReducedBearing:
             warnings.warn(f"rom.predict: {bad} of {len(X)} points lie outside the training box "
                           f"{dict(zip(self.names_, zip(self.low_, self.high_)))}; their values are "
                           "extrapolated and flagged in out_of_domain", stacklevel=2)
-        Z = self._features(X)
-        T, S = _predict_block(self.scalar_models_, Z, std)
+        x, z = self._guarded(list(X.T))
+        Xg, Zg = np.column_stack(x), np.column_stack(z)
+        T, S = self._scalars(Zg, std)
         out, err = {}, {}
         for k, sl in self.columns_.items():
             kind = self.transforms_[k]
-            v = self._inverse(kind, T[:, sl], X)
+            v = self._inverse(kind, T[:, sl], Xg)
             shape = self.output_shapes_[k]
             out[k] = v.reshape((len(X),) + shape)
             if S is None:
@@ -281,17 +481,39 @@ class ReducedBearing:
             else:
                 # the std of the transformed target, carried through the transform's slope
                 s = S[:, sl]
-                up = self._inverse(kind, T[:, sl] + s, X)
+                up = self._inverse(kind, T[:, sl] + s, Xg)
                 err[k] = np.abs(up - v).reshape(out[k].shape)
-        pred = Prediction(out, err, ood, self._tree.query(self._unit(Z))[0])
+        pred = Prediction(out, err, ood, self._tree.query(self._unit(self._features(Xg)))[0],
+                          self.out_of_box(list(X.T)))
+        self._warn_drained(out)
         if fields:
             pred.fields = self.fields(X, _checked=True)
         return pred
 
+    def _scalars(self, Zg, std: bool):
+        """(values, std or None) of every scalar column (``columns_``) at the guarded features
+        ``Zg``: the scalar regressions', then the sump fractions'."""
+        if not self.sump_models_:
+            return _predict_block(self.scalar_models_, Zg, std)
+        Ts, Ss = _predict_block(self.sump_models_, Zg, std)
+        T, S = _predict_block(self.scalar_models_, self._regression_inputs(Zg, Ts), std)
+        return np.hstack([T, Ts]), None if S is None or Ss is None else np.hstack([S, Ss])
+
+    def _warn_drained(self, out: dict) -> None:
+        """A warning where a predicted sump fraction is <= 0 and the other outputs were fitted
+        on the pressurised runs only: they extrapolate there."""
+        if self.region != "pressurised" or not self.sump_names_:
+            return
+        drained = np.any(np.column_stack([out[k] for k in self.sump_names_]) <= 0.0, axis=1)
+        if drained.any():
+            warnings.warn(f"rom.predict: at {int(drained.sum())} of {len(drained)} points a sump "
+                          "drains (a sump<i>_fraction <= 0); the other outputs are fitted where "
+                          "every sump holds pressure and extrapolate there", stacklevel=3)
+
     def fields(self, points, _checked=False) -> dict:
         """Reconstructed fields (n, pads, n_theta, n_z) per name at ``points``."""
         X = points if _checked else self.inputs(points)
-        Z = self._features(X)
+        Z = self._regression_inputs(np.column_stack(self._guarded(list(X.T))[1]))
         out = {}
         for k, pod in self.pods_.items():
             cm = self.coef_models_[k]
@@ -303,11 +525,14 @@ class ReducedBearing:
     def to_casadi(self, outputs=None, name: str = "bearing", fields=()):
         """A ``casadi.Function`` with one named scalar input per parameter (in its unit) and one
         named output per scalar output (vectors as columns), the same map as ``predict``: the
-        regression's SX expression wrapped in the same input and output transforms. ``fields``
+        regression's SX expression wrapped in the same input and output transforms (the sump
+        fractions among them, in the default outputs, for an optimiser's margin). ``fields``
         adds the POD reconstruction of those fields, each one output column (pads x n_theta x
-        n_z, C order, as ``fields()`` gives it). Smooth wherever the parameters are positive.
-        Save it with ``Function.save`` and read it back with ``casadi.Function.load``. Needs
-        an estimator with ``to_casadi`` (the toolkit's regressions)."""
+        n_z, C order, as ``fields()`` gives it). ``out_of_box``, an output by default, is the
+        L1 distance outside the training box (as the method gives it). Smooth inside the
+        generous box the inputs are clipped to, finite at any input (module docstring). Save
+        it with ``Function.save`` and read it back with ``casadi.Function.load``. Needs an
+        estimator with ``to_casadi`` (the toolkit's regressions)."""
         import casadi as ca
 
         self._check()
@@ -315,20 +540,29 @@ class ReducedBearing:
             raise ConfigError(f"rom.to_casadi: the estimator {type(self.estimator).__name__} has no "
                               "to_casadi export (GaussianProcess, RBFInterpolant and MLP of "
                               "tpjb.rom.regression have one)")
-        names = list(self.columns_) if outputs is None else list(outputs)
-        bad = [k for k in names if k not in self.columns_]
+        available = list(self.columns_) + ["out_of_box"]
+        names = available if outputs is None else list(outputs)
+        bad = [k for k in names if k not in available]
         bad += [k for k in fields if k not in self.pods_]
         if bad:
             raise ConfigError(f"rom.to_casadi: unknown output(s) {bad} (available: "
-                              f"{', '.join(self.columns_)}; fields: {', '.join(self.pods_)})")
+                              f"{', '.join(available)}; fields: {', '.join(self.pods_)})")
         xs = [ca.SX.sym(k) for k in self.names_]
-        z = ca.vertcat(*[ca.log(x) if self.scales_[k] == "log" else x
-                         for k, x in zip(self.names_, xs)])
-        t = _casadi_block(self.scalar_models_, z, "inner")
+        xg, zg = self._guarded(xs, ca)
+        z = ca.vertcat(*zg)
+        if self.sump_models_:
+            ts = _casadi_block(self.sump_models_, z, "sump")
+            z = self._regression_inputs(z, ts, ca)
+            t = ca.vertcat(_casadi_block(self.scalar_models_, z, "inner"), ts)
+        else:
+            t = _casadi_block(self.scalar_models_, z, "inner")
         outs = []
         for k in names:
+            if k == "out_of_box":
+                outs.append(self.out_of_box(xs, ca))
+                continue
             sl = self.columns_[k]
-            outs.append(self._inverse_sx(self.transforms_[k], t[sl.start:sl.stop], xs))
+            outs.append(self._inverse_sx(self.transforms_[k], t[sl.start:sl.stop], xg))
         for k in fields:
             pod, cm = self.pods_[k], self.coef_models_[k]
             a = _casadi_block(cm, z, "coef") if cm else ca.DM.zeros(0, 1)
@@ -344,7 +578,7 @@ class ReducedBearing:
             T = val.get("supply_temperature_C", self.fixed_supply_C_)
             lub = self.lubricant_
             rho = lub.density15_kg_m3 * (1.0 - lub.expansion_1_K * (T - 15.0))
-            return t * self.orifice_CdA_ * ca.sqrt(2 * p / rho)
+            return t * self.orifice_CdA_ * ca.sqrt(ca.fmax(2 * p / rho, 0.0))
         if kind == "log":
             return ca.exp(t)
         if kind == "kelvin":

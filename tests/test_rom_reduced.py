@@ -12,6 +12,7 @@ from conftest import TEST_RIG, case_dict, train_test_stores
 
 from tpjb.cli import main
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.validation import STEP1_CASE
 from tpjb.rom.reduced import ReducedBearing, load
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 from tpjb.rom.report import held_out
@@ -174,6 +175,10 @@ def _edit(src, dst, edit):
     (lambda h, a: h.pop("pods"), "header: missing 'pods'"),
     (lambda h, a: h.update(version=7), "format version 7"),
     (lambda h, a: a.update(features=np.array(["a", "b"])), "features: must be a finite float array"),
+    (lambda h, a: h["inputs"].update(load_N="exp"), "inputs.load_N: 'exp' is not one of"),
+    (lambda h, a: h["settings"].update(region="dry"), "settings.region: must be one of"),
+    (lambda h, a: h.update(n_fed=1), r"n_fed: must be in 2..40"),
+    (lambda h, a: h.update(sump_outputs=["sump2_fraction"]), "sump_outputs: must be sump1_fraction"),
 ])
 def test_a_damaged_model_file_is_one_line_naming_what_is_wrong(models, tmp_path, edit, message):
     src = models["rbf"].save(tmp_path / "m.npz")
@@ -181,6 +186,29 @@ def test_a_damaged_model_file_is_one_line_naming_what_is_wrong(models, tmp_path,
     with pytest.raises(ConfigError, match=message) as e:
         load(bad)
     assert str(e.value).startswith(f"rom: {bad}") and "\n" not in str(e.value)
+
+
+def test_a_version_1_file_loads_as_it_was_fitted(stores, tmp_path, monkeypatch):
+    """A file of the first format (before the regimes and the input transforms: every output
+    on every run, only log-scale parameters as logarithms) predicts what its model did."""
+    monkeypatch.setattr(ReducedBearing, "_default_input_transforms", lambda self: {
+        p.name: "log" if p.scale == "log" else "linear" for p in self.space_.parameters})
+    m = ReducedBearing(RBFInterpolant(), region="all").fit(stores[0])
+    assert m.input_transforms_ == {"speed_rpm": "log", "load_N": "linear"}
+
+    def to_v1(h, a):
+        for k in ("inputs", "sump_outputs", "weakest_sump_input", "n_fed"):
+            h.pop(k)
+        h["settings"].pop("region")
+        h["estimators"].pop("sump")
+        h["version"] = 1
+    old = load(_edit(m.save(tmp_path / "m.npz"), tmp_path / "v1.npz", to_v1))
+    assert (old.region, old.n_fed_, old.sump_names_, old.input_transforms_) == \
+        ("all", 40, [], m.input_transforms_)
+    X = stores[1].to_arrays()["inputs"]
+    a, b = m.predict(X, fields=True), old.predict(X, fields=True)
+    assert all(np.array_equal(a.outputs[k], b.outputs[k]) for k in a.outputs)
+    assert all(np.array_equal(a.fields[k], b.fields[k]) for k in a.fields)
 
 
 def test_other_files_and_an_object_array_are_refused_without_unpickling(models, tmp_path):
@@ -244,6 +272,8 @@ def test_bad_input_is_refused_with_the_field_named(gp, tmp_path):
     for bad in ("kriging", RBFInterpolant, object()):
         with pytest.raises(ConfigError, match="rom.estimator: must be an instance of a scikit-learn"):
             ReducedBearing(bad)
+    with pytest.raises(ConfigError, match="rom.region: must be one of pressurised, all, got 'dry'"):
+        ReducedBearing(region="dry")
 
 
 def test_cli_fit_report_predict(stores, tmp_path, capsys):
@@ -349,3 +379,151 @@ def test_casadi_export_of_pod_field_reconstructions(stores):
                                atol=1e-6 * np.abs(fd).max())
     with pytest.raises(ConfigError, match="unknown output"):
         m.to_casadi(fields=["no_field"])
+
+
+# -- a bearing fed through sumps: the regimes ---------------------------------------------------
+STEP1_SPACE = {"base": case_dict(STEP1_CASE, solver={"n_theta": 12, "n_z": 4}),
+               "parameters": {"speed_rpm": {"low": 2000.0, "high": 6000.0},
+                              "load_N": {"low": 400.0, "high": 2000.0, "scale": "log"},
+                              "supply_pressure_Pa": {"low": 1e5, "high": 1.2e6},
+                              "supply_temperature_C": {"low": 40.0, "high": 70.0}}}
+
+
+def _fractions(arrays):
+    """(n, n_sumps) each sump's full-model pressure over the supply pressure, clipped at 0."""
+    p = np.asarray(arrays["outputs"]["sump_pressure_Pa"], float)
+    return np.maximum(p, 0.0) / arrays["inputs"][:, [2]]
+
+
+@pytest.fixture(scope="module")
+def step1(tmp_path_factory):
+    """48 Sobol training and 16 LHS test runs of the Step-1 bearing on its sumps (coarse mesh;
+    9 training and 3 test runs drain a sump), and its reduced models: the default region
+    (pressurised) and region='all'."""
+    train, test = train_test_stores(tmp_path_factory.mktemp("rom_step1"), STEP1_SPACE, 48, 16)
+    return {"pressurised": ReducedBearing().fit(train),
+            "all": ReducedBearing(region="all").fit(train),
+            "train": train.to_arrays(), "test": test.to_arrays(), "test_store": test}
+
+
+def test_sump_fractions_agree_with_the_full_model_on_held_out_runs(step1):
+    """Each sump's pressure over the supply pressure, fitted on every run (drained ones too),
+    within 2 % of the supply pressure on the held-out runs, drained sumps included."""
+    m, test = step1["pressurised"], step1["test"]
+    assert m.sump_names_ == ["sump1_fraction", "sump2_fraction", "sump3_fraction", "sump4_fraction"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the drained test runs
+        pred = m.predict(test["inputs"]).outputs
+    truth = _fractions(test)
+    assert (truth.min(axis=1) == 0).any() and (truth.min(axis=1) > 0.02).any()  # both regimes
+    P = np.column_stack([pred[k] for k in m.sump_names_])
+    assert np.abs(P - truth).max() < 0.02
+    # and on the training runs, which the interpolant reproduces
+    assert m.sump_models_[0].centers_.shape[0] == len(step1["train"]["inputs"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        P = m.predict(step1["train"]["inputs"]).outputs
+    np.testing.assert_allclose(np.column_stack([P[k] for k in m.sump_names_]),
+                               _fractions(step1["train"]), atol=1e-9)
+    with pytest.warns(UserWarning, match="a sump drains"):
+        m.predict(test["inputs"])
+
+
+def test_the_other_outputs_are_fitted_on_the_pressurised_runs_only(step1):
+    """n_fed_ is the number of training runs whose sumps all hold pressure, the regressions
+    and the POD bases saw those alone, and on the held-out runs whose sumps all hold pressure
+    the eccentricity and the cross-coupled stiffness, which step at the drained front, are
+    more accurate than the fit over every run: Kxy twice, the eccentricity five times where
+    every sump holds >= 2 % (measured: 1.4 % against 4.1 %, 0.7 % against 5.0 %)."""
+    m, every, train = step1["pressurised"], step1["all"], step1["train"]
+    pressurised = _fractions(train).min(axis=1) > 0
+    assert 0 < pressurised.sum() < len(pressurised)
+    assert m.n_fed_ == pressurised.sum() and m.fed_fraction_ == pressurised.mean()
+    assert m.scalar_models_[0].centers_.shape[0] == m.n_fed_
+    assert m.weakest_sump_input_ and m.scalar_models_[0].n_features_in_ == len(m.names_) + 1
+    assert all(c.centers_.shape[0] == m.n_fed_ for cm in m.coef_models_.values() for c in cm)
+    assert every.n_fed_ == len(pressurised) and not every.weakest_sump_input_
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        P = m.predict(train["inputs"][pressurised]).outputs  # the interpolant's own runs
+    np.testing.assert_allclose(P["Kxx_N_m"], train["outputs"]["Kxx_N_m"][pressurised], rtol=1e-7)
+    test = step1["test"]
+    wet = _fractions(test).min(axis=1) > 0
+
+    regions = {k: held_out(model, test)["by_regime"]["regions"] for k, model in
+               (("pressurised", m), ("all", every))}
+
+    def p95(fit, regime, name):
+        return regions[fit][regime]["outputs"][name]["rel"]["p95"]
+    assert regions["pressurised"]["pressurised"]["n"] == wet.sum()
+    assert p95("pressurised", "pressurised", "Kxy_N_m") < 0.5 * p95("all", "pressurised", "Kxy_N_m")
+    assert p95("pressurised", "pressurised", "eccentricity_ratio") < \
+        p95("all", "pressurised", "eccentricity_ratio")
+    assert p95("pressurised", "above_margin", "eccentricity_ratio") < \
+        0.2 * p95("all", "above_margin", "eccentricity_ratio")
+
+
+def test_the_region_and_sump_outputs_survive_save_and_load(step1, tmp_path):
+    X = step1["test"]["inputs"]
+    for region in ("pressurised", "all"):
+        m = step1[region]
+        back = load(m.save(tmp_path / f"{region}.npz"))
+        assert (back.region, back.n_fed_, back.sump_names_, back.weakest_sump_input_,
+                back.input_transforms_) == (m.region, m.n_fed_, m.sump_names_,
+                                            m.weakest_sump_input_, m.input_transforms_)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            a, b = m.predict(X, fields=True), back.predict(X, fields=True)
+        assert all(np.array_equal(a.outputs[k], b.outputs[k]) for k in a.outputs)
+        assert all(np.array_equal(a.fields[k], b.fields[k]) for k in a.fields)
+
+
+def test_casadi_export_has_the_sump_fractions_equal_to_numpy(step1):
+    """In the default outputs (the network optimiser holds each above its margin), the same
+    numbers as predict, and a Jacobian that matches central differences."""
+    import casadi as ca
+
+    m = step1["pressurised"]
+    f = m.to_casadi()
+    assert set(m.sump_names_) <= set(f.name_out())
+    X = step1["test"]["inputs"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pred = m.predict(X, std=False).outputs
+    for i, x in enumerate(X):
+        out = f(**dict(zip(m.names_, x)))
+        for k in m.sump_names_ + ["eccentricity_ratio", "Kxy_N_m"]:
+            assert float(out[k]) == pytest.approx(float(pred[k][i]), rel=1e-10, abs=1e-12), k
+    p = ca.SX.sym("p")
+    x0 = dict(zip(m.names_, X[0]))
+    s = f(**{**x0, "supply_pressure_Pa": p})["sump1_fraction"]
+    g, J = ca.Function("g", [p], [s]), ca.Function("J", [p], [ca.jacobian(s, p)])
+    h = 1e-4 * x0["supply_pressure_Pa"]
+    fd = (float(g(x0["supply_pressure_Pa"] + h)) - float(g(x0["supply_pressure_Pa"] - h))) / (2 * h)
+    assert float(J(x0["supply_pressure_Pa"])) == pytest.approx(fd, rel=1e-5, abs=1e-14)
+
+
+def test_report_states_the_errors_per_regime_and_the_leakage_against_the_supply_flow(step1, capsys):
+    """The JSON's by_regime: the four regimes with their sizes (by the full model's weakest
+    sump), each output's errors; the leakage flow, 0 where the sumps drain, relative to the
+    supply flow (a finite share, not a division by zero)."""
+    m, test = step1["pressurised"], step1["test"]
+    rep = held_out(m, test)
+    weakest = _fractions(test).min(axis=1)
+    reg = rep["by_regime"]["regions"]
+    assert [reg[k]["n"] for k in ("whole", "above_margin", "pressurised", "drained")] == \
+        [len(weakest), (weakest >= 0.02).sum(), (weakest > 0).sum(), (weakest <= 0).sum()]
+    assert rep["by_regime"]["training"] == {"region": "pressurised", "n_fed": m.n_fed_,
+                                            "fraction": m.fed_fraction_}
+    assert reg["above_margin"]["targets"] and all(c["met"] for c in reg["above_margin"]["targets"])
+    leak, supply = (np.asarray(test["outputs"][k], float) for k in ("leakage_flow_m3_s",
+                                                                    "supply_flow_m3_s"))
+    pred = rep["_pred"].outputs["leakage_flow_m3_s"]
+    assert rep["outputs"]["leakage_flow_m3_s"]["rel"]["max"] == pytest.approx(
+        np.max(np.abs(pred - leak) / supply), rel=1e-12)
+    assert rep["outputs"]["leakage_flow_m3_s"]["rel"]["max"] < 1.0
+    assert reg["drained"]["outputs"]["sump1_fraction"]["rel"]["max"] < 0.02
+    assert main(["rom", "report", str(m.save(step1["test_store"].path.parent / "m.npz")),
+                 "--test", str(step1["test_store"].path)]) == 0
+    out = capsys.readouterr()
+    assert "every sump >= 2 %" in out.out and "targets: all met" in out.out and not out.err
