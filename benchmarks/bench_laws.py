@@ -42,7 +42,8 @@ def main():
     warnings.filterwarnings("ignore", "laws.predict: at .* drain a sump")
     rng = np.random.default_rng(0)
     X = laws.low_ + (laws.high_ - laws.low_) * rng.random((10_000, len(laws.names_)))
-    print(f"laws {args.laws}: {len(laws.outputs_)} outputs over {', '.join(laws.names_)}")
+    print(f"laws {args.laws}: {len(laws.outputs_)} outputs ({len(laws.validity_outputs_)} of "
+          f"them validity outputs) over {', '.join(laws.names_)}")
     sets = [("flow law", ["supply_flow_m3_s", "sump_pressure_Pa"]), ("every law", laws.outputs_)]
     for label, outs in sets:
         if laws.flow_ is None and label == "flow law":

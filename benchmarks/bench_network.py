@@ -71,6 +71,9 @@ def main():
                 b.update(model="surrogate", file=str(model), restrictor_diameter_m=0.010,
                          load_N=981.0)
             data["optimise"]["diameter_bounds_m"] = [4.0e-3, 1.6e-2]
+            # a timing of the NLP, not a design: the hot case has no design with every sump
+            # of these bearings held (benchmarks/bench_verify.py), so the margin is relaxed
+            data["optimise"]["min_sump_pressure_fraction"] = 0.0
         t0 = time.perf_counter()
         net = make_network(data, ROOT / "examples")
         asm = net.assembly
@@ -95,6 +98,9 @@ def main():
         print(f"optimisation over {len(res.cases)} cases ({', '.join(res.cases)}), {len(res.variables)} "
               f"variables: {total:.2f} s in all (target <= 2 s; NLP build {res.build_time_s:.2f} s, "
               f"IPOPT {res.solve_time_s:.2f} s, {res.iterations} iterations, {res.ipopt_status})")
+        if res.validity.get("relaxed") or res.validity.get("unconstrained"):
+            print(f"  validity constraints relaxed: {res.validity['relaxed']}, not applied: "
+                  f"{res.validity['unconstrained']} (a timing, not a confirmed design)")
         print(f"  mean pump flow {res.objective_start:.1f} -> {res.objective_optimum:.1f} l/min; "
               f"{len(res.active)} active: {'; '.join(res.active[:4])}{' ...' if len(res.active) > 4 else ''}")
         print(f"  re-solved at the optimum: max state difference "

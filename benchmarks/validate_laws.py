@@ -76,8 +76,10 @@ def main():
             {"held_out": {k: v for k, v in h.items() if k != "predictions"}, "measured": m},
             indent=1))
         plot(laws, h, m, arrays, out)
+        laws_file = (out / "laws.json").resolve()  # named from the repository: no machine path
+        shown = laws_file.relative_to(ROOT) if laws_file.is_relative_to(ROOT) else laws_file
         bench = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_laws.py"),
-                                str(out / "laws.json")], capture_output=True, text=True,
+                                str(shown)], capture_output=True, text=True, cwd=ROOT,
                                env={**os.environ, "PYTHONPATH": str(ROOT)})
         (out / "bench.txt").write_text(bench.stdout)
         print(bench.stdout, bench.stderr, end="")

@@ -60,7 +60,8 @@ def _fit(args) -> int:
     n = laws.provenance_["n_samples"]
     fed = "" if laws.n_fed_ == n else (f"; response surfaces on the {laws.n_fed_} with every sump "
                                        f"pressurised, groups {', '.join(laws.surface_features_)}")
-    print(f"fitted {len(laws.outputs_)} laws on {n} samples over {', '.join(laws.names_)} "
+    n_laws = len(laws.outputs_) - len(laws.validity_outputs_)
+    print(f"fitted {n_laws} laws on {n} samples over {', '.join(laws.names_)} "
           f"(groups {', '.join(laws.features_)}{fed}) -> {path}")
     return 0
 

@@ -9,7 +9,8 @@
    measured Table 6.1 flows next to the full model and the lumped formulas;
 4. plant: the seed's test plant (``examples/network_test_plant_laws.toml``) with both
    bearings as the laws just fitted, solved at every case, simulated through a pump trip, and
-   its supply restrictors and pressure set-point optimised with IPOPT.
+   its supply restrictors and pressure set-point optimised with IPOPT, every sump held above
+   its margin, and the optimum re-solved with the full model (``network.verify``).
 
 Everything is written into one folder (stores, models, reports, plots, ``summary.json``);
 a run into an existing folder resumes its stores.
@@ -22,7 +23,7 @@ import sys
 import time
 
 from tpjb.examples import path as example
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.errors import read_toml
 from tpjb.fullmodel.output import check_output_dir, write_text
 
@@ -49,6 +50,7 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     from .network.dynamics import simulate
     from .network.network import make_network
     from .network.optimise import optimise
+    from .network.verify import verify_optimum
 
     if n_train < 16 or n_test < 4:
         raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "
@@ -74,9 +76,13 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     rom.save(out / "rom.npz")
     rep = rom_held_out(rom, test_arrays)
     write_text(out / "rom_report.txt", format_rom(rep) + "\n", "demo")
-    summary["rom"] = {k: rep["outputs"][k]["rel"]["max"] for k in
+    # the claimed region (every sump pressurised in the full model), as for the laws
+    reg = rep.get("by_regime", {}).get("regions", {}).get("pressurised")
+    claimed = reg["outputs"] if reg and reg["n"] else rep["outputs"]
+    summary["rom"] = {k: claimed[k]["rel"]["max"] for k in
                       ("supply_flow_m3_s", "eccentricity_ratio", "power_loss_W", "Kxx_N_m")
-                      if k in rep["outputs"]}
+                      if k in claimed}
+    summary["rom_claimed"] = {"n": reg["n"] if reg else rep["n_test"], "n_test": rep["n_test"]}
 
     _say("[3/4] heuristic laws: fit, held-out runs, measured flows (Table 6.1)")
     laws = BearingLaws().fit(stores[0])
@@ -102,18 +108,27 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     sim = simulate(net)
     sim.to_csv(out / "network_transient.csv")
     sim.plot(out, net)
-    opt = optimise(net)
-    write_text(out / "network_optimum.txt", format_optimum(opt) + "\n", "demo")
-    write_text(out / "network_optimum.json", json.dumps(opt.to_dict(), indent=1), "demo")
-    plot_optimum(opt, net, out)
     summary["plant"] = {
         "steady": {r.case: {b.name: r.values[f"{b.name}.flow_l_min"] for b in net.bearings}
                    | {"pump_flow_l_min": r.values["total.pump_flow_m3_s"] * 6e4}
                    for r in cases},
-        "trip": sim.bearings,
-        "optimum": {"objective": opt.objective, "start": opt.objective_start,
-                    "optimum": opt.objective_optimum, "unit": opt.objective_unit,
-                    "active": opt.active, "status": opt.ipopt_status}}
+        "trip": sim.bearings}
+    try:
+        opt = optimise(net)
+    except ConvergenceError as e:  # an answer too: laws from few runs may see no valid design
+        write_text(out / "network_optimum.txt", f"no optimum: {e}\n", "demo")
+        summary["plant"]["optimum"] = {"status": "no optimum", "message": str(e)}
+    else:
+        _say(f"      verifying the optimum with the full model ({len(opt.cases)} cases)")
+        opt.full_model = verify_optimum(net, opt)
+        write_text(out / "network_optimum.txt", format_optimum(opt) + "\n", "demo")
+        write_text(out / "network_optimum.json", json.dumps(opt.to_dict(), indent=1), "demo")
+        plot_optimum(opt, net, out)
+        summary["plant"]["optimum"] = {
+            "objective": opt.objective, "start": opt.objective_start,
+            "optimum": opt.objective_optimum, "unit": opt.objective_unit, "active": opt.active,
+            "status": opt.ipopt_status, "validity": opt.validity,
+            "full_model": {k: opt.full_model[k] for k in ("passed", "failures", "runs", "wall_s")}}
     summary["wall_s"] = time.perf_counter() - t0
     write_text(out / "summary.json", json.dumps(summary, indent=1, default=float), "demo")
     return summary
@@ -125,7 +140,9 @@ def format_summary(s: dict, out) -> str:
              f"  full model: {sw['train']['ok']} training + {sw['test']['ok']} test runs "
              f"(failed {sw['train']['failed'] + sw['test']['failed']})",
              "  reduced model (RBF + POD), max held-out error: " + ", ".join(
-                 f"{k} {100 * v:.2f} %" for k, v in s["rom"].items()),
+                 f"{k} {100 * v:.2f} %" for k, v in s["rom"].items())
+             + f" (over the {s['rom_claimed']['n']} of {s['rom_claimed']['n_test']} runs with "
+               "every sump pressurised)",
              "  heuristic laws, max held-out error: " + ", ".join(
                  f"{k} {100 * v:.2f} %" for k, v in laws["held_out_max"].items()
                  if k in ("supply_flow_m3_s", "power_loss_W", "Kxx_N_m", "Cxx_N_s_m"))
@@ -141,6 +158,13 @@ def format_summary(s: dict, out) -> str:
                      f"{r['t_min_flow_s']:.2f} s, below its minimum for "
                      f"{r['time_below_min_s']:.2f} s")
     o = plant["optimum"]
+    if "message" in o:
+        lines.append(f"  {o['message']}")
+        return "\n".join(lines)
     lines.append(f"  optimum ({o['status']}): {o['objective']} {o['start']:.2f} -> "
                  f"{o['optimum']:.2f} {o['unit']}; active: {'; '.join(o['active'])}")
+    fm = o["full_model"]
+    lines.append(f"  optimum in the full model ({fm['runs']} runs, network_optimum.txt): "
+                 + ("confirmed" if fm["passed"] else f"NOT confirmed, {len(fm['failures'])} "
+                    f"failure(s), first: {fm['failures'][0]}"))
     return "\n".join(lines)

@@ -30,6 +30,10 @@ Two kinds of law, both in dimensionless groups (SI units in and out):
 definitions, the base case's constants, the fitted range and the provenance. ``predict``
 is vectorised numpy; ``to_casadi`` gives the same map as a ``casadi.Function`` with named
 inputs and outputs (one expression, written once for both backends through ``oil.Ops``).
+Both carry the domain as outputs (``validity_outputs_``): ``out_of_box``, the L1 distance
+outside the fitted box in spans of each input (0 inside), and ``sump<i>_fraction``, each
+sump's pressure over the supply pressure; and both are finite at any input (the guards of
+``GENEROUS``, the identity inside the box).
 Viscosity is the lubricant's law at the supply temperature; mu, rho and cp at the supply
 temperature enter the groups. Files are JSON, readable and spreadsheet-friendly, and checked
 on load against one schema (``LAWS_FILE``: keys, types, physical bounds, sizes, relations)
@@ -38,6 +42,7 @@ and by evaluating the laws over their box; a bad file is one ConfigError line.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -48,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
+from tpjb.fullmodel.lubricant import _T_MAX_C, _T_MIN_C
 from tpjb.fullmodel.output import write_text
 from tpjb.training.space import PARAMETERS
 
@@ -57,9 +63,31 @@ FORMAT = "tpjb-laws-3"
 # Q0 floor [m3/s] in lambda = d / sqrt(Q0^2 + eps^2): finite derivatives at zero supply pressure
 FLOW_EPS_M3_S = 1e-12
 OPERATING = ("speed_rpm", "load_N", "supply_pressure_Pa", "supply_temperature_C")
+# Far outside the fitted box the laws are still evaluated, finite, for an optimiser's trial
+# points (with ``out_of_box`` > 0 there); the guards below are the identity inside the box:
+# * the inputs are clipped to a generous box: the positive ones (they enter as logarithms or
+#   factors of the groups) to [low / GENEROUS, high * GENEROUS], the supply temperature to the
+#   full model's lubricant range (fullmodel.lubricant, where every fitted box lies), the
+#   others to GENEROUS spans beyond the box;
+# * each normalised feature xi is saturated beyond |xi| = XI_LINEAR (a fitted range beyond the
+#   fitted range; in the box |xi| <= 1.75 for examples/gejb200m05_laws.json), bounded by
+#   XI_MAX, so that no polynomial grows without bound;
+# * the exponent of a log law is saturated beyond EXP_LINEAR (in the box it is a few units:
+#   the logarithm of a dimensionless group), bounded by EXP_MAX: exp stays far from overflow.
+GENEROUS = 1e3
+POSITIVE_INPUTS = ("speed_rpm", "load_N", "clearance_m", "L_over_D", "n_pads")
+XI_LINEAR, XI_MAX = 3.0, 5.0
+EXP_LINEAR, EXP_MAX = 50.0, 100.0
 
 
 # ---------------------------------------------------------------------------------------------
+def saturate(x, a, c, ops=NP):
+    """x for |x| <= a, a + (c - a) tanh((x - a) / (c - a)) beyond (and its mirror below -a):
+    exactly the identity inside, C2 at +-a, bounded by c in magnitude (0 < a < c)."""
+    inner = ops.fmin(ops.fmax(x, -a), a)
+    return inner + (c - a) * ops.tanh((x - inner) / (c - a))
+
+
 def smooth_sqrt(x, delta, ops=NP):
     """Odd, smooth sqrt: x / (x^2 + delta^2)^(1/4) (sign(x) sqrt|x| for |x| >> delta)."""
     return x / ops.sqrt(ops.sqrt(x * x + delta * delta))
@@ -100,7 +128,7 @@ class GroupLaw:
 
     def _xi(self, Z):
         mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
-        return (Z - mid) / np.where(half > 0, half, 1.0)
+        return saturate((Z - mid) / np.where(half > 0, half, 1.0), XI_LINEAR, XI_MAX)
 
     def fit(self, Z, y) -> "GroupLaw":
         Z = _check_2d(Z, None, "Z")
@@ -128,13 +156,14 @@ class GroupLaw:
         if not hasattr(self, "coef_"):
             raise ConfigError("GroupLaw: not fitted")
         t = self._vandermonde(self._xi(_check_2d(Z, len(self.low_), "Z"))) @ self.coef_
-        return np.exp(t) if self.transform == "log" else t
+        return np.exp(saturate(t, EXP_LINEAR, EXP_MAX)) if self.transform == "log" else t
 
-    def monomial_values(self, z):
-        """The monomials of ``powers_`` at the feature list ``z`` (numpy arrays or casadi SX),
-        each built from a lower one by one product."""
+    def monomial_values(self, z, ops=NP):
+        """The monomials of ``powers_`` at the feature list ``z`` (numpy arrays or casadi SX,
+        ``ops`` to match), each built from a lower one by one product."""
         mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
-        xi = [(zi - m) / (h if h > 0 else 1.0) for zi, m, h in zip(z, mid, half)]
+        xi = [saturate((zi - m) / (h if h > 0 else 1.0), XI_LINEAR, XI_MAX, ops)
+              for zi, m, h in zip(z, mid, half)]
         done = {(0,) * len(xi): 1.0}
         for p in self.powers_[1:]:  # sorted by total degree: p minus one power is done
             j = next(i for i, k in enumerate(p) if k)
@@ -147,11 +176,11 @@ class GroupLaw:
         """The law as an expression of the feature list ``z`` (numpy arrays or casadi SX);
         ``monomials``: ``monomial_values(z)`` when already at hand (laws fitted on the same
         features and degree share them)."""
-        m = self.monomial_values(z) if monomials is None else monomials
+        m = self.monomial_values(z, ops) if monomials is None else monomials
         t = 0.0
         for c, v in zip(self.coef_, m):
             t = t + float(c) * v
-        return ops.exp(t) if self.transform == "log" else t
+        return ops.exp(saturate(t, EXP_LINEAR, EXP_MAX, ops)) if self.transform == "log" else t
 
     def to_dict(self) -> dict:
         return {"degree": self.degree, "transform": self.transform, "ridge": self.ridge,
@@ -399,7 +428,8 @@ class BearingLaws:
         """Physical quantities (SI) at the inputs X (list of arrays or SX, names_ order)."""
         c = self.constants_
         v = {k: c[k] for k in OPERATING + ("n_pads",) if k in c}
-        v.update(dict(zip(self.names_, X)))
+        v.update({k: ops.fmin(ops.fmax(x, lo), hi) for k, x, (lo, hi) in
+                  zip(self.names_, X, self._generous_box())})
         R = c["R"]
         Cb = v.get("clearance_m", c["Cb"])
         L = v["L_over_D"] * 2 * R if "L_over_D" in v else c["L"]
@@ -423,6 +453,26 @@ class BearingLaws:
                        couette=v["n_pads"] * w * R * L * Cb / 2.0,
                        Pi=p_pos * Cb**2 / (mu * w * R**2))
         return out
+
+    def _generous_box(self):
+        """(low, high) per input, the box the inputs are clipped to (see GENEROUS)."""
+        box = []
+        for k, lo, hi in zip(self.names_, self.low_, self.high_):
+            if k in POSITIVE_INPUTS:
+                box.append((lo / GENEROUS, hi * GENEROUS))
+            elif k == "supply_temperature_C":
+                box.append((min(lo, _T_MIN_C), max(hi, _T_MAX_C)))
+            else:
+                box.append((lo - GENEROUS * (hi - lo), hi + GENEROUS * (hi - lo)))
+        return box
+
+    def out_of_box(self, X, ops=NP):
+        """The L1 distance outside the fitted box, each input in spans of its range:
+        sum_i (max(0, low_i - x_i) + max(0, x_i - high_i)) / (high_i - low_i); 0 inside."""
+        d = 0.0
+        for x, lo, hi in zip(X, self.low_, self.high_):
+            d = d + (ops.fmax(lo - x, 0.0) + ops.fmax(x - hi, 0.0)) / (hi - lo)
+        return d
 
     def _features(self, q, ops=NP, features=None):
         """Feature list: ln S, then ln(speed), ln Pi, supply temperature and the geometry
@@ -493,12 +543,17 @@ class BearingLaws:
             self.sumps_ = SumpLaw(_affordable_degree(n_wet, Z.shape[1], self.degree,
                                                      "the sump laws")).fit(
                 G, np.sqrt(ps / q["p"][:, None]), self.flow_.e_)
-            # the response surfaces: on the runs whose sumps all hold pressure, with the flow
-            # law's sump pressure as one more group (docs/laws.md "Where the laws miss": a drained
-            # sump starves its pad, and K, C then step with the operating point)
+            # the response surfaces: on the runs whose sumps all hold pressure, with two more
+            # groups from the flow and sump laws (docs/laws.md "Where the laws miss": a drained
+            # sump starves its pad, and K, C then step with the operating point): the mean sump
+            # pressure over the load, and the weakest sump's s = sqrt(p_sump / p_s), whose
+            # pad is the next to starve. Both as the laws predict them, never the full model's:
+            # near the front s amplifies the sump laws' small errors, and the surfaces must be
+            # fitted on the feature they will be evaluated on.
             x_law = self.flow_.predict(G)[:, 1]
-            Z = np.column_stack([Z, self._sump_over_load(q, x_law)])
-            self.surface_features_.append("sump_over_load")
+            weakest = np.sqrt(self.sumps_.predict(G).min(axis=1))
+            Z = np.column_stack([Z, self._sump_over_load(q, x_law), weakest])
+            self.surface_features_ += ["sump_over_load", "weakest_sump"]
             fed = np.all(ps > 0.0, axis=1)
         self.n_fed_ = int(fed.sum())
         if self.n_fed_ < 2 * len(monomials(Z.shape[1], 1)):
@@ -571,10 +626,16 @@ class BearingLaws:
     @property
     def outputs_(self) -> list[str]:
         flow = [] if self.flow_ is None else ["supply_flow_m3_s", "sump_pressure_Pa"]
-        return flow + self._sump_names() + list(self.laws_)
+        return flow + self._sump_names() + list(self.laws_) + self.validity_outputs_
 
-    def _sump_names(self) -> list[str]:
-        return [] if self.sumps_ is None else [f"sump{i + 1}_pressure_Pa"
+    @property
+    def validity_outputs_(self) -> list[str]:
+        """The domain as outputs, for an optimiser's constraints: ``out_of_box`` (0 inside the
+        fitted box, > 0 outside) and each sump's pressure over the supply pressure."""
+        return ["out_of_box"] + self._sump_names("fraction")
+
+    def _sump_names(self, what="pressure_Pa") -> list[str]:
+        return [] if self.sumps_ is None else [f"sump{i + 1}_{what}"
                                                for i in range(len(self.sumps_.draws_))]
 
     def inputs(self, points) -> np.ndarray:
@@ -594,24 +655,29 @@ class BearingLaws:
 
     def _evaluate(self, X, names, ops):
         q = self._values(X, ops)
-        out = {}
+        out = {"out_of_box": self.out_of_box(X, ops)}
         z = self._features(q, ops)
         if self.flow_ is not None:
             kappa, Lam = self._flow_groups(q, ops)
             qr, x = self.flow_._model(kappa, Lam, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
-            sumps = self._sump_names()
-            if set(sumps) & set(names):  # four more polynomials: only when asked for
-                for k, s in zip(sumps, self.sumps_.expressions(kappa, Lam, z, ops)):
-                    out[k] = s * s * q["p"]
+            sumps, fractions = self._sump_names(), self._sump_names("fraction")
+            weakest = "weakest_sump" in self.surface_features_ and bool(set(names) & set(self.laws_))
+            if weakest or set(sumps + fractions) & set(names):  # more polynomials: when needed
+                s_i = self.sumps_.expressions(kappa, Lam, z, ops)
+                for k, f, si in zip(sumps, fractions, s_i):
+                    out[f] = si * si
+                    out[k] = out[f] * q["p"]
             z = z + [self._sump_over_load(q, x)]
+            if "weakest_sump" in self.surface_features_:
+                z = z + [functools.reduce(ops.fmin, s_i) if weakest else 0.0]
         shared = {}  # every response surface is fitted on the same features: per degree, one set
         for k in names:
             if k in self.laws_:
                 kind, law = self.kinds_[k], self.laws_[k]
                 if law.degree not in shared:
-                    shared[law.degree] = law.monomial_values(z)
+                    shared[law.degree] = law.monomial_values(z, ops)
                 v = law.expression(z, ops, shared[law.degree]) * self._scale(kind, q)
                 out[k] = v + q["T"] if kind == "temperature" else v
         return out
@@ -761,6 +827,8 @@ class BearingLaws:
                       "and valid there (a drained sump", "  starves its pad and K, C step); "
                       f"features z1 .. z{j - 1} over those runs' ranges and",
                       f"  z{j} = sump_over_load = p_sump L D / W, p_sump of the flow law"]
+            if "weakest_sump" in self.surface_features_:
+                lines.append(f"  z{j + 1} = weakest_sump = min_i s_i, s_i of the sump laws")
             lines += [f"  z{i + 1} range {a:.6g} .. {b:.6g}" for i, (a, b) in
                       enumerate(self.range_["surface_features"].values())]
         for k, law in self.laws_.items():
@@ -1104,12 +1172,16 @@ def _wrong_kind(d):
     return None
 
 
+# groups of the flow and sump laws the response surfaces take after the features (files
+# fitted before weakest_sump have sump_over_load alone)
+SUMP_FEATURES = ("sump_over_load", "weakest_sump")
+
 LAWS_FILE = Obj(
     {"format": Str((FORMAT,)), "degree": Int(ge=1, le=6), "flow_degree": Int(ge=1, le=6),
      "names": List(Str(tuple(k for k in PARAMETERS if k != "sommerfeld_number")), 1, True),
      "low": Vec(), "high": Vec(), "constants": CONSTANTS,
      "features": List(Str(FEATURES), 1, True), "flow": Maybe(FLOW_LAW), "sumps": Maybe(SUMP_LAW),
-     "surface_features": List(Str(FEATURES + ("sump_over_load",)), 1, True),
+     "surface_features": List(Str(FEATURES + SUMP_FEATURES), 1, True),
      "n_fed": Int(ge=1),
      "laws": Map(Obj({"kind": Str(tuple(SYMBOLS)), **GROUP_LAW.fields}, rules=GROUP_LAW.rules),
                  tuple(DIMENSIONLESS)),
@@ -1125,9 +1197,11 @@ LAWS_FILE = Obj(
              lambda d: _feature_needs(d) is None, _feature_needs),
         Rule("range.features", "name the features, in order",
              lambda d: list(d["range"]["features"]) == d["features"]),
-        Rule("surface_features", "be the features, then sump_over_load where there is a flow law",
-             lambda d: d["surface_features"] == d["features"] + ["sump_over_load"] * (
-                 d["flow"] is not None)),
+        Rule("surface_features", "be the features, then sump_over_load (and weakest_sump) "
+                                 "where there is a flow law",
+             lambda d: d["surface_features"] in (
+                 [d["features"] + list(SUMP_FEATURES[:k]) for k in (1, 2)]
+                 if d["flow"] is not None else [d["features"]])),
         Rule("range.surface_features", "name the surface features, in order",
              lambda d: list(d["range"]["surface_features"]) == d["surface_features"]),
         Rule("flow", "come with the sump laws and constants.supply (or all be absent)",

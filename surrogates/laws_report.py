@@ -7,7 +7,9 @@ supply temperature for temperatures (a law of the rise), and the supply pressure
 sump pressures (they are near zero when a sump drains). The issue's targets: flow within
 2 % of the full model over the whole held-out set, K and C within 5 % over the held-out runs
 inside the response surfaces' range (maximum): on sumps, the runs whose sumps all hold
-pressure in the full model. The runs with a drained sump are reported apart.
+pressure in the full model. The runs with a drained sump are reported apart, and every
+error is also stated per regime of the full model's sumps (``REGIMES``): the whole box, every
+sump at or above ``SUMP_MARGIN`` of the supply pressure, every sump pressurised, a sump drained.
 """
 
 from __future__ import annotations
@@ -25,10 +27,22 @@ from .laws import BearingLaws
 
 TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
                                        (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
+# the issue's claimed region: every sump holds at least this share of the supply pressure (a
+# sump just above zero is next to the drained front, where K and C step)
+SUMP_MARGIN = 0.02
+# regime -> (label, test on the smallest sump pressure over the supply pressure of each run)
+REGIMES = {"whole": ("whole box", lambda m: np.ones(len(m), bool)),
+           "above_margin": (f"every sump >= {100 * SUMP_MARGIN:g} %", lambda m: m >= SUMP_MARGIN),
+           "pressurised": ("every sump > 0", lambda m: m > 0.0),
+           "drained": ("a sump drained", lambda m: m <= 0.0)}
+
+
+def _is_sump_pressure(name) -> bool:
+    return name.startswith("sump") and name.endswith("_pressure_Pa")
 
 
 def _errors(name, pred, X, names, truth) -> np.ndarray:
-    if name.startswith("sump") and name.endswith("_pressure_Pa"):
+    if _is_sump_pressure(name):
         t = np.asarray(truth["sump_pressure_Pa"], float)
         t = t.mean(axis=1) if name == "sump_pressure_Pa" else t[:, int(name[4:-12]) - 1]
         return np.abs(pred - t) / X[:, names.index("supply_pressure_Pa")]
@@ -55,11 +69,11 @@ def held_out(laws: BearingLaws, arrays: dict) -> dict:
         pred = laws.predict(X)
     drained = _drained(truth)
     fed = np.ones(len(X), bool) if laws.sumps_ is None else ~drained
-    rows, checks, regimes = {}, [], {}
+    rows, checks, regimes, errs = {}, [], {}, {}
     for k, v in pred.items():
-        if k not in truth and not k.startswith("sump"):
+        if k not in truth and not _is_sump_pressure(k):  # e.g. the validity outputs
             continue
-        err = _errors(k, v, X, names, truth)
+        err = errs[k] = _errors(k, v, X, names, truth)
         sel = fed if k in laws.laws_ else slice(None)
         rows[k] = summary(err[sel])
         if k in TARGETS:
@@ -76,7 +90,27 @@ def held_out(laws: BearingLaws, arrays: dict) -> dict:
         full = np.asarray(truth["sump_pressure_Pa"], float).reshape(law.shape) <= 0.0
         out["by_sump_state"] = {"n_drained": int(drained.sum()), "max": regimes,
                                 "state_right": int(np.all(law == full, axis=1).sum())}
+    if drained is not None:
+        out["by_regime"] = by_regime(errs, truth, X[:, names.index("supply_pressure_Pa")], laws)
     return out
+
+
+def by_regime(errs: dict, truth: dict, supply_Pa, laws: BearingLaws) -> dict:
+    """Per regime of ``REGIMES`` (by the full model's sump pressures over the supply pressure
+    ``supply_Pa`` [Pa]): its size among the held-out runs and each output's errors over it;
+    the training runs' share of the pressurised regime, the one the response surfaces are
+    fitted on."""
+    p = np.asarray(truth["sump_pressure_Pa"], float).reshape(len(supply_Pa), -1)
+    m = p.min(axis=1) / supply_Pa
+    regions = {}
+    for key, (label, test) in REGIMES.items():
+        sel = test(m)
+        regions[key] = {"label": label, "n": int(sel.sum()), "fraction": float(sel.mean()),
+                        "outputs": {k: summary(e[sel]) for k, e in errs.items()} if sel.any()
+                        else {}}
+    n = laws.provenance_["n_samples"]
+    return {"margin": SUMP_MARGIN, "regions": regions,
+            "training_pressurised": {"n": laws.n_fed_, "fraction": laws.n_fed_ / n}}
 
 
 def _drained(truth) -> np.ndarray | None:
@@ -144,6 +178,8 @@ def format_report(h: dict | None, m: dict | None) -> str:
                       f"{b['state_right']} of {h['n_test']} runs)"]
             lines += [f"  {k:24s} {100 * v['pressurised']:8.3f}% / {100 * v['drained']:8.3f}%"
                       for k, v in b["max"].items()]
+        if "by_regime" in h:
+            lines += _regime_lines(h["by_regime"], h["n_test"])
     if m is not None:
         lines += ["", "Supply flow against the measured rows (Table 6.1), l/min",
                   "  row  dp[MPa]  T[K]    measured   law (err)         full model (err)  "
@@ -160,6 +196,24 @@ def format_report(h: dict | None, m: dict | None) -> str:
                          f", max {100 * m[key]['max_abs_rel_error']:5.2f} %")
         lines.append(f"  law vs full model at these rows: max {100 * m['law_vs_model_max_abs_rel']:.2f} %")
     return "\n".join(lines)
+
+
+def _regime_lines(r: dict, n_test: int) -> list[str]:
+    """The per-regime block of ``format_report``: regions with their sizes, then p95 / max."""
+    reg = r["regions"]
+    t = r["training_pressurised"]
+    lines = [f"  p95 / max error per regime of the full model's sumps (pressure over the supply "
+             f"pressure; {n_test} held-out runs):"]
+    for key, g in reg.items():
+        extra = (f"; training runs: {t['n']} ({100 * t['fraction']:.0f} %)"
+                 if key == "pressurised" else "")
+        lines.append(f"    {g['label']:22s} {g['n']:4d} runs ({100 * g['fraction']:.0f} %{extra})")
+    lines.append(f"  {'output':24s} " + " ".join(f"{g['label']:>22s}" for g in reg.values()))
+    for k in reg["whole"]["outputs"]:
+        cells = [f"{100 * g['outputs'][k]['p95']:8.3f} / {100 * g['outputs'][k]['max']:7.3f}%"
+                 if g["outputs"] else f"{'-':>22s}" for g in reg.values()]
+        lines.append(f"  {k:24s} " + " ".join(f"{c:>22s}" for c in cells))
+    return lines
 
 
 def plot(laws: BearingLaws, h: dict | None, m: dict | None, arrays: dict | None, outdir):

@@ -34,9 +34,11 @@ class Ops:
         if casadi:
             import casadi as ca
 
-            self.log, self.exp, self.sqrt, self.fmax = ca.log, ca.exp, ca.sqrt, ca.fmax
+            self.log, self.exp, self.sqrt, self.tanh = ca.log, ca.exp, ca.sqrt, ca.tanh
+            self.fmax, self.fmin = ca.fmax, ca.fmin
         else:
-            self.log, self.exp, self.sqrt, self.fmax = np.log, np.exp, np.sqrt, np.maximum
+            self.log, self.exp, self.sqrt, self.tanh = np.log, np.exp, np.sqrt, np.tanh
+            self.fmax, self.fmin = np.maximum, np.minimum
 
 
 NP = Ops()

@@ -16,15 +16,24 @@ def test_demo_end_to_end(tmp_path, capsys):
     assert s["sweep"]["train"]["ok"] == 24 and s["sweep"]["test"]["ok"] == 6
     # the flow law follows the full model on runs it was not fitted on
     assert s["laws"]["held_out_max"]["supply_flow_m3_s"] < 0.02
-    # the optimum improves on the start and meets every constraint at the re-solve
-    opt = json.loads((out / "network_optimum.json").read_text())
-    assert opt["objective_optimum"] < opt["objective_start"]
-    assert all(c["slack"] >= -1e-8 for c in opt["constraints"])
-    assert opt["verification"]["max_constraint_violation"] <= 1e-8
+    # the plant's answer: an optimum that meets every constraint at the re-solve, sumps
+    # above the margin in the laws, and a full-model verdict; or, where laws fitted on 24
+    # runs see no design that holds the sumps, the constraint that cannot be met
+    o = s["plant"]["optimum"]
+    if "message" in o:
+        assert "Infeasible" in o["message"] and "_fraction >=" in o["message"]
+        assert (out / "network_optimum.txt").read_text().startswith("no optimum: ")
+    else:
+        opt = json.loads((out / "network_optimum.json").read_text())
+        assert all(c["slack"] >= -1e-8 for c in opt["constraints"])
+        assert any("sump4_fraction" in c["name"] for c in opt["constraints"])
+        assert opt["verification"]["max_constraint_violation"] <= 1e-8
+        assert opt["full_model"]["runs"] >= 1
+        assert ("confirmed" if opt["full_model"]["passed"] else "NOT confirmed") in text
     # a pump trip can only lower the bearing flows below their steady values
     steady = s["plant"]["steady"]["design"]
     for name, r in s["plant"]["trip"].items():
         assert r["min_flow_l_min"] <= steady[name] + 1e-9
     for f in ("laws.json", "rom.npz", "laws_parity.png", "laws_flow_measured.png",
-              "network_transient.png", "network_optimum.png", "network_transient.csv"):
+              "network_transient.png", "network_transient.csv", "network_optimum.txt"):
         assert (out / f).exists(), f

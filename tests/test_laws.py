@@ -14,7 +14,7 @@ from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.lubricant import Lubricant
 from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows
 from tpjb.surrogates.laws import BearingLaws, FlowLaw, GroupLaw, SumpLaw, flow_ratio, load, monomials
-from tpjb.surrogates.laws_report import held_out, measured
+from tpjb.surrogates.laws_report import format_report, held_out, measured
 from tpjb.surrogates.oil import Oil
 
 STEP1_SPACE = {"base": STEP1_CASE,
@@ -151,7 +151,7 @@ def test_sump_laws_and_response_surfaces_where_every_sump_holds_pressure(step1):
     sumps all hold pressure, the range the response surfaces are fitted on and claimed for
     (docs/laws.md "Where the laws miss": a drained sump starves its pad and K, C step there)."""
     laws, _, test = step1
-    assert laws.surface_features_ == laws.features_ + ["sump_over_load"]
+    assert laws.surface_features_ == laws.features_ + ["sump_over_load", "weakest_sump"]
     assert laws.n_fed_ < laws.provenance_["n_samples"]  # the training runs drain sumps at times
     rep = held_out(laws, test.to_arrays())
     for i in range(4):
@@ -165,6 +165,31 @@ def test_sump_laws_and_response_surfaces_where_every_sump_holds_pressure(step1):
     assert laws.predict(drained, ["sump4_pressure_Pa"])["sump4_pressure_Pa"][0] == 0.0
     with pytest.warns(UserWarning, match="drain a sump"):
         laws.predict(drained, ["Kxx_N_m"])
+
+
+def test_held_out_errors_are_stated_per_sump_regime(step1):
+    """Whole box, every sump at or above the margin, every sump pressurised, a sump drained
+    (by the full model's sumps): the regions nest as defined, their sizes are stated, the main
+    table's response surfaces are the pressurised region's, and the drained runs are where K
+    and C step (docs/laws.md "Where the laws miss")."""
+    laws, _, test = step1
+    rep = held_out(laws, test.to_arrays())
+    r = rep["by_regime"]["regions"]
+    n = rep["n_test"]
+    assert r["whole"]["n"] == n
+    assert r["above_margin"]["n"] <= r["pressurised"]["n"] == rep["n_in_range"]
+    assert r["pressurised"]["n"] + r["drained"]["n"] == n == r["drained"]["n"] + rep["n_in_range"]
+    for g in r.values():
+        assert g["fraction"] == pytest.approx(g["n"] / n)
+    assert rep["by_regime"]["training_pressurised"]["n"] == laws.n_fed_
+    for k, v in rep["by_sump_state"]["max"].items():
+        if k in laws.laws_:
+            assert r["pressurised"]["outputs"][k] == rep["outputs"][k]
+            assert r["drained"]["outputs"][k]["max"] == v["drained"]
+            assert v["drained"] > r["pressurised"]["outputs"][k]["max"]
+            assert r["whole"]["outputs"][k]["max"] == v["drained"]
+    text = format_report(rep, None)
+    assert all(g["label"] in text for g in r.values())
 
 
 def test_flow_law_against_measured_rows_matches_the_full_model_and_beats_the_orifice(step1):

@@ -156,7 +156,7 @@ def test_mutants_of_a_committed_file_are_refused_in_one_line_or_harmless(tmp_pat
     those of the provenance's optional, informational entries, and a whole law deleted (a
     file of fewer outputs)."""
     counts, loaded = run_mutants(tmp_path, FILES[:1])
-    assert counts == {"error": 921, "harmless": 41, "one law fewer": 11}
+    assert counts == {"error": 928, "harmless": 41, "one law fewer": 11}
     assert all(n.startswith(("delete ('provenance'", "('provenance'", "delete ('laws'"))
                for n in loaded), loaded
 
@@ -176,8 +176,8 @@ def test_the_reported_cases(tmp_path):
                      "laws.Kxx_N_m.coef[3]: must be a finite number, got nan"),
              "short": (_with(d, ("laws", "min_film_thickness_m", "coef"),
                              d["laws"]["min_film_thickness_m"]["coef"][:-1]),
-                       "laws.min_film_thickness_m.coef: must have one entry per monomial, got 34 "
-                       "for 35"),
+                       "laws.min_film_thickness_m.coef: must have one entry per monomial, got 55 "
+                       "for 56"),
              "deleted": (_with(d, ("flow", "e"), delete=True), "flow: missing key 'e'"),
              "array": ([d], 'not a tpjb laws file (no "format": "tpjb-laws-3")')}
     for name, (m, want) in cases.items():

@@ -5,7 +5,8 @@ none), so the CLI costs no more than the layer it uses and no layer imports upwa
 command module fills its own parser through the function named in ``COMMANDS``.
 
 Exit codes: 0 success, 2 bad input (one line naming the field and its admissible range),
-3 numerical failure (no equilibrium or no convergence, with the last residual).
+3 numerical failure (no equilibrium or no convergence, with the last residual), 4 an
+optimum the full model does not confirm (`network optimise --verify`).
 """
 
 from __future__ import annotations

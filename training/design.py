@@ -4,6 +4,9 @@ A design is the list of points in the unit cube and in physical units, with the 
 and the space it belongs to, saved as one JSON file. Designs are reproducible by seed and
 extendable: ``extend`` appends points without changing the earlier ones (the next points of
 the same scrambled Sobol sequence; for LHS a new, independently seeded hypercube batch).
+``append`` adds explicit points instead (adaptive refinement: where an optimiser went, where
+a surrogate is least sure); the design becomes "adaptive", and a sequence can no longer
+extend it (its next points would not follow the earlier ones).
 """
 
 from __future__ import annotations
@@ -21,9 +24,9 @@ from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.output import write_text
 
 from .provenance import provenance
-from .space import Space, make_space
+from .space import PARAMETERS, Space, make_space, points_array
 
-METHODS = ("sobol", "lhs", "grid", "csv")
+METHODS = ("sobol", "lhs", "grid", "csv", "adaptive")
 
 
 @dataclass
@@ -120,7 +123,7 @@ def _unit_points(method: str, d: int, n: int, seed: int, skip: int = 0, batch: i
         k = levels or max(2, round(n ** (1.0 / d)))
         axes = [np.linspace(0.0, 1.0, k) for _ in range(d)]
         return np.array(np.meshgrid(*axes, indexing="ij")).reshape(d, -1).T
-    raise ConfigError(f"design method: must be one of {', '.join(METHODS)}, got {method!r}")
+    raise ConfigError(f"design method: must be one of sobol, lhs, grid, got {method!r}")
 
 
 def _physical(space: Space, unit: np.ndarray) -> np.ndarray:
@@ -139,6 +142,9 @@ def make_design(space: Space, n: int, method: str = "sobol", seed: int = 0,
 
 def extend(design: Design, n: int) -> Design:
     """The design with ``n`` more points; the first ``len(design)`` are unchanged."""
+    if design.method == "adaptive":
+        raise ConfigError("design: an adaptive design (explicit points appended, e.g. by `tpjb "
+                          "network refine`) cannot be extended by a sequence; append points to it")
     if design.method not in ("sobol", "lhs"):
         raise ConfigError(f"design: a {design.method} design cannot be extended (sobol, lhs can)")
     d = len(design.space.parameters)
@@ -146,6 +152,41 @@ def extend(design: Design, n: int) -> Design:
     unit = np.vstack([design.unit, more])
     return Design(design.space, design.method, design.seed, unit,
                   np.vstack([design.points, _physical(design.space, more)]), design.batches + 1)
+
+
+def append(design: Design, points) -> Design:
+    """The design with the explicit ``points`` appended, the first ``len(design)`` unchanged:
+    an (n, d) array in the order of ``design.space.names`` or a list of dicts keyed by those
+    names, physical units. Every point must lie in the space's box (integer parameters at
+    integer values); anything else is a ConfigError naming the parameter and its range."""
+    space = design.space
+    if isinstance(points, (list, tuple)) and points and all(isinstance(p, dict) for p in points):
+        for i, p in enumerate(points):
+            if set(p) != set(space.names):
+                raise ConfigError(f"append: point {i} has parameters {', '.join(sorted(p))}; the "
+                                  f"space's are {', '.join(space.names)}")
+        points = {k: [p[k] for p in points] for k in space.names}
+    pts = points_array(points, space.names, "append")
+    if not len(pts):
+        raise ConfigError("append: no points to append")
+    for k, p in enumerate(space.parameters):
+        if PARAMETERS[p.name].integer and np.any(pts[:, k] != np.round(pts[:, k])):
+            raise ConfigError(f"append: {p.name} must be an integer, got {pts[:, k].tolist()}")
+    unit = to_unit(space, pts, "append")
+    return Design(space, "adaptive", design.seed, np.vstack([design.unit, unit]),
+                  np.vstack([design.points, pts]), design.batches + 1)
+
+
+def to_unit(space: Space, pts: np.ndarray, what: str) -> np.ndarray:
+    """The unit-cube coordinates of physical points (n, d); ConfigError outside the box."""
+    unit = np.empty_like(pts)
+    for k, p in enumerate(space.parameters):
+        x = pts[:, k]
+        if np.any(x < p.low) or np.any(x > p.high):
+            raise ConfigError(f"{what}: {p.name} outside [{p.low:g}, {p.high:g}] {p.unit}")
+        unit[:, k] = (np.log(x / p.low) / np.log(p.high / p.low) if p.scale == "log"
+                      else (x - p.low) / (p.high - p.low))
+    return unit
 
 
 def design_from_csv(space: Space, path) -> Design:
@@ -160,11 +201,4 @@ def design_from_csv(space: Space, path) -> Design:
         raise ConfigError(f"design csv: needs columns {', '.join(space.names)}"
                           + (f" (missing {', '.join(missing)})" if missing else " and rows"))
     pts = np.array([[float(r[nm]) for nm in space.names] for r in rows])
-    unit = np.empty_like(pts)
-    for k, p in enumerate(space.parameters):
-        x = pts[:, k]
-        if np.any(x < p.low) or np.any(x > p.high):
-            raise ConfigError(f"design csv: {p.name} outside [{p.low:g}, {p.high:g}] {p.unit}")
-        unit[:, k] = (np.log(x / p.low) / np.log(p.high / p.low) if p.scale == "log"
-                      else (x - p.low) / (p.high - p.low))
-    return Design(space, "csv", 0, unit, pts)
+    return Design(space, "csv", 0, to_unit(space, pts, "design csv"), pts)

@@ -2,10 +2,16 @@
 
     tpjb network solve NET.toml [--case NAME] [--json]
     tpjb network simulate NET.toml [--csv FILE] [--plot DIR]
-    tpjb network optimise NET.toml [--json] [--plot DIR]
+    tpjb network optimise NET.toml [--verify] [--json] [--plot DIR]
+    tpjb network refine NET.toml --space SPACE.toml --store DIR [--start 32] [--budget 128]
+                        [--per-iteration 8] [--laws-out FILE] [--workers N | --scheduler ADDR]
+                        [--json]
 
 Exit codes (set by the caller's ``main``): 0 done, 2 bad input (ConfigError, one line),
-3 no solution (ConvergenceError).
+3 no solution (ConvergenceError; ``refine``: also a worker died), 4 an optimum that the full
+model does not confirm (``--verify``: the table and JSON are printed, then one line naming the
+worst failure; ``refine``: the run budget spent before the full model confirmed the optimum),
+130 interrupted (``refine``: the finished runs are kept; run it again to resume).
 """
 
 from __future__ import annotations
@@ -28,9 +34,35 @@ def register(pn) -> None:
     d.set_defaults(run=_simulate)
     o = ns.add_parser("optimise", help="size the restrictors and set-points with IPOPT ([optimise])")
     o.add_argument("network", metavar="NET.toml")
+    o.add_argument("--verify", action="store_true",
+                   help="re-solve every surrogate bearing at the optimum with the full model; "
+                        "exit 4 where it disagrees")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", metavar="DIR", help="write network_optimum.png into DIR")
     o.set_defaults(run=_optimise)
+    r = ns.add_parser("refine", help="refit the bearing laws with full-model runs where the "
+                                     "optimum goes, until the full model confirms it")
+    r.add_argument("network", metavar="NET.toml")
+    r.add_argument("--space", required=True, metavar="SPACE.toml",
+                   help="training space of the laws (its base case: the bearings' full-model case)")
+    r.add_argument("--store", required=True, metavar="DIR",
+                   help="dataset store (created, or resumed where it exists)")
+    r.add_argument("--start", type=int, default=32, metavar="N",
+                   help="Sobol runs of a new store (seed 0; default 32)")
+    r.add_argument("--budget", type=int, default=128, metavar="N",
+                   help="most full-model runs in the store (default 128)")
+    r.add_argument("--per-iteration", type=int, default=8, metavar="N",
+                   help="most new runs per iteration (default 8)")
+    r.add_argument("--laws-out", metavar="FILE",
+                   help="fitted laws, rewritten each iteration (default: DIR.laws.json)")
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: the CPUs)")
+    g.add_argument("--scheduler", metavar="ADDR", help="Dask scheduler, e.g. tcp://host:8786")
+    r.add_argument("--json", action="store_true",
+                   help="print the history and the last verification as JSON (iterations on "
+                        "stderr)")
+    r.set_defaults(run=_refine)
 
 
 def _solve(args) -> int:
@@ -98,10 +130,59 @@ def _optimise(args) -> int:
     if args.plot:
         check_output_dir(args.plot, "--plot")
     res = optimise(net)
+    if args.verify:
+        from .verify import verify_optimum
+
+        res.full_model = verify_optimum(net, res, progress=lambda m: print(m, file=sys.stderr))
     print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res))
     if args.plot:
         print(f"wrote {plot_optimum(res, net, args.plot)}", file=sys.stderr)
+    if res.full_model is not None and not res.full_model["passed"]:
+        fails = res.full_model["failures"]
+        print(f"tpjb: not confirmed by the full model: {fails[0]}"
+              + (f" (and {len(fails) - 1} more)" if len(fails) > 1 else ""), file=sys.stderr)
+        return 4
     return 0
+
+
+def _refine(args) -> int:
+    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.fullmodel.output import check_output_dir, check_output_file
+    from tpjb.surrogates.refine import default_laws_path, refine
+    from tpjb.training.space import load_space
+    from tpjb.training.store import Store
+
+    from .verify import format_verification
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
+    for name in ("start", "budget", "per_iteration"):
+        v = getattr(args, name)
+        if v < 1:
+            raise ConfigError(f"--{name.replace('_', '-')}: must be >= 1, got {v}")
+    space = load_space(args.space)
+    store = Store(check_output_dir(args.store, "--store"))
+    laws_out = check_output_file(args.laws_out or default_laws_path(store.path), "--laws-out")
+    out = sys.stderr if args.json else sys.stdout
+    res = refine(args.network, space, store, start=args.start, budget=args.budget,
+                 per_iteration=args.per_iteration, laws_out=laws_out, workers=args.workers,
+                 scheduler=args.scheduler, report=lambda line: print(line, file=out, flush=True))
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    else:
+        if res.full_model is not None:
+            print(format_verification(res.full_model))
+        print(f"{res.runs} full-model runs in the store ({res.verification_runs} more to verify), "
+              f"{res.wall_s:.0f} s; laws: {res.laws}")
+    if res.passed:
+        return 0
+    if res.early:  # as `tpjb train run`: 130 interrupted, 3 a worker died
+        print(f"tpjb: refine stopped: {res.stopped}", file=sys.stderr)
+        return 130 if res.stopped.startswith("interrupted") else 3
+    last = res.history[-1]["failures"] if res.history else []
+    print(f"tpjb: not confirmed by the full model: {res.stopped}"
+          + (f"; last: {last[0]}" if last else ""), file=sys.stderr)
+    return 4
 
 
 def format_optimum(res) -> str:
@@ -120,6 +201,20 @@ def format_optimum(res) -> str:
     lines.append(f"  re-solved at the optimum by the rootfinder: max state difference "
                  f"{ver['max_state_difference_scaled']:.1e} (scaled), max constraint violation "
                  f"{ver['max_constraint_violation']:.1e}")
+    val = res.validity
+    if val.get("surrogate_bearings"):
+        m = val["min_sump_pressure_fraction"]
+        lines.append("  validity: " + (f"every sump >= {100 * m:g} % of its supply pressure"
+                                       if m > 0 else "no sump margin")
+                     + ("; surrogate inputs inside their training box" if val["inside_box"]
+                        else "; surrogates may extrapolate outside their box")
+                     + (f"; RELAXED: {', '.join(val['relaxed'])}" if val["relaxed"] else "")
+                     + (f"; NOT APPLIED ({'; '.join(val['unconstrained'])})"
+                        if val["unconstrained"] else ""))
+    if res.full_model is not None:
+        from .verify import format_verification
+
+        lines.append(format_verification(res.full_model))
     return "\n".join(lines)
 
 

@@ -648,7 +648,8 @@ class SurrogateBearing(Bearing):
     fixed: dict = field(default_factory=dict)
     file: str = ""
     min_pressure_Pa: float = 1e3
-    bounds: dict | None = None   # training box {input: (low, high)} where known (.npz)
+    bounds: dict | None = None   # training box {input: (low, high)} where known (.npz, .json)
+    case: str | None = None      # the full-model case of the bearing (verification of optima)
     kind = "surrogate"
 
     @classmethod
@@ -673,8 +674,14 @@ class SurrogateBearing(Bearing):
         if "supply_flow_m3_s" not in f.name_out():
             raise ConfigError(f"{where}.file: the bearing law {path.name} has no output "
                               f"'supply_flow_m3_s' (outputs: {', '.join(f.name_out())})")
+        case = None
+        if "case" in t.data:
+            case = Path(root) / t.str("case")
+            if not case.is_file():
+                raise ConfigError(f"{where}.case: the full-model case file {case} does not exist")
         b = cls(function=f, fixed=fixed, file=str(path), bounds=bounds,
-                min_pressure_Pa=t.num("min_pressure_Pa", 1e3, 0.0))
+                min_pressure_Pa=t.num("min_pressure_Pa", 1e3, 0.0),
+                case=None if case is None else str(case))
         return b.read_common(t)
 
     def law(self, s, p_supply):
@@ -698,7 +705,7 @@ def load_bearing_function(path, where: str, allow_external: bool = False):
     suffix = path.suffix.lower()
     if not path.exists():
         raise ConfigError(f"{where}: file not found: {path}")
-    bounds = None
+    model = None  # a fitted surrogate, which knows its training box
     if suffix == ".casadi":
         from tpjb.surrogates.casadi_files import load_function
 
@@ -706,15 +713,17 @@ def load_bearing_function(path, where: str, allow_external: bool = False):
     elif suffix in (".npz", ".pkl", ".pickle"):  # a reduced model (a pickle is refused unread)
         from tpjb.rom.reduced import load
 
-        m = load(path, where)
-        f = m.to_casadi()
-        bounds = {k: (lo, hi) for k, lo, hi in zip(m.names_, m.low_, m.high_)}
+        model = load(path, where)
+        f = model.to_casadi()
     elif suffix == ".json":
         from tpjb.surrogates.laws import load as load_law
 
-        f = load_law(path).to_casadi()
+        model = load_law(path)
+        f = model.to_casadi()
     else:
         raise ConfigError(f"{where}: must end in .casadi, .npz or .json, got {path.name!r}")
+    bounds = None if model is None else {
+        k: (float(lo), float(hi)) for k, lo, hi in zip(model.names_, model.low_, model.high_)}
     if f.is_a("MXFunction"):
         f = f.expand()  # the network is assembled in SX
     bad = [f.name_in(i) for i in range(f.n_in()) if f.size_in(i) != (1, 1)]

@@ -8,6 +8,15 @@
                 each bearing's flow          >= its min_flow_l_min
                 max_pad_temperature_C        <= its limit   (when the bearing law gives it)
                 min_film_thickness_m         >= its limit   (when the bearing law gives it)
+                every sump pressure          >= min_sump_pressure_fraction x the bearing's
+                                                supply pressure  (when the law gives sumps)
+                every surrogate input set by the network inside the law's training box
+
+The last two keep every bearing where its surrogate is claimed valid: a drained sump starves
+its pad, where the laws' K and C are not fitted, and outside the box a surrogate extrapolates.
+Both are on by default; a plant relaxes them explicitly (``min_sump_pressure_fraction = 0``,
+``inside_box = false``), and the report says so. The full model confirms the optimum
+(``verify.verify_optimum``).
 
 The network equations are constraints of one NLP (simultaneous approach: IPOPT sees them and
 their exact second derivatives), started from the rootfinder's steady solutions at the
@@ -22,6 +31,11 @@ TOML::
     objective = "pump_flow"              # or "pump_power"
     diameter_bounds_m = [1e-3, 8e-3]     # every bearing's sizing diameter (the default
                                          # variables when there is no [variables] table)
+    min_sump_pressure_fraction = 0.02    # every sump >= 2 % of its bearing's supply pressure
+    sump_backoff_fraction = 0.0025       # ... in the surrogate: >= 2 % + 0.25 % (its error)
+    inside_box = true                    # surrogate inputs inside their training box
+    verify_flow_tolerance = 0.02         # --verify: flow within 2 % of the full model,
+    verify_coefficient_tolerance = 0.05  # K and C within 5 % of their direct terms
     [optimise.variables]                 # more (or overriding) variables: name = [low, high]
     "pcv.setpoint_Pa" = [2e5, 6e5]
     [optimise.limits]                    # defaults for the bearings that do not set their own
@@ -39,9 +53,14 @@ import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError, check_number
 
-from .components import Q_SCALE, Table
+from .components import Q_SCALE, SurrogateBearing, Table
 
 ACTIVE_TOL = 1e-5
+MIN_SUMP_PRESSURE_FRACTION = 0.02
+# the surrogate's sumps are held above the margin plus this backoff (fraction of the supply
+# pressure), so that the full model meets the margin where the constraint is active: twice
+# the largest held-out error of the bundled laws' weakest sump (0.124 %, docs/laws.md)
+SUMP_BACKOFF_FRACTION = 0.0025
 
 
 @dataclass
@@ -49,7 +68,9 @@ class OptimisationResult:
     """``variables`` {name: {start, optimum, low, high}} (SI); objective in its unit
     (``objective_unit``); ``constraints`` every inequality with value, limit, slack and
     multiplier; ``active`` the names of the active constraints and bounds; ``verification``
-    the re-solve at the optimum."""
+    the re-solve at the optimum; ``validity`` the surrogates' validity constraints applied
+    (sump margin, box) and the relaxed ones; ``full_model`` the full-model verification
+    (``verify.verify_optimum``) once run."""
 
     objective: str
     objective_unit: str
@@ -65,9 +86,14 @@ class OptimisationResult:
     solve_time_s: float
     cases: list = field(default_factory=list)
     steady: list = field(default_factory=list)   # SteadyResult per case at the optimum
+    validity: dict = field(default_factory=dict)
+    full_model: dict | None = None
 
     def to_dict(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k != "steady"}
+        out = {k: v for k, v in self.__dict__.items() if k not in ("steady", "full_model")}
+        if self.full_model is not None:
+            out["full_model"] = self.full_model
+        return out
 
 
 def _setup(net, cases, variables, objective):
@@ -102,6 +128,14 @@ def _setup(net, cases, variables, objective):
             raise ConfigError(f"optimise.variables.{k}: unknown parameter (parameters: {', '.join(params)})")
         if not lo < hi:
             raise ConfigError(f"optimise.variables.{k}: low must be < high, got [{lo:g}, {hi:g}]")
+    validity = {"min_sump_pressure_fraction": t.num("min_sump_pressure_fraction",
+                                                    MIN_SUMP_PRESSURE_FRACTION, 0.0, 0.5, True),
+                "sump_backoff_fraction": t.num("sump_backoff_fraction", SUMP_BACKOFF_FRACTION,
+                                               0.0, 0.5, True),
+                "inside_box": t.flag("inside_box", True),
+                "tolerances": {"flow": t.num("verify_flow_tolerance", 0.02, 0.0, 1.0),
+                               "coefficients": t.num("verify_coefficient_tolerance", 0.05, 0.0,
+                                                     1.0)}}
     lt = t.sub("limits") or Table({}, "optimise.limits")
     limits = {"max_pad_temperature_C": lt.data.get("max_pad_temperature_C"),
               "min_film_thickness_m": lt.data.get("min_film_thickness_m")}
@@ -110,13 +144,53 @@ def _setup(net, cases, variables, objective):
             lt.num(k, lo=0.0)
     lt.done()
     t.done()
-    return cs, variables, obj, limits
+    return cs, variables, obj, limits, validity
 
 
-def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None) -> OptimisationResult:
+def _validity_specs(b, case_name, p_case, asm, out_idx, validity, variables) -> list:
+    """The validity constraints of surrogate bearing ``b`` in a case (parameter vector
+    ``p_case``) as (output key, sense,
+    limit, unit factor, unit name) rows: each sump's pressure fraction of the supply pressure
+    above the margin, and each law input the network solves for (the supply pressure and
+    temperature) inside the training box. The inputs a case fixes (speed, load, the
+    ``[bearing.fixed]`` values) cannot move: one outside the box is refused here."""
+    el, specs = b.element, []
+    margin = validity["min_sump_pressure_fraction"]
+    sumps = sorted(k.split(".", 1)[1] for k in out_idx
+                   if k.startswith(f"{b.name}.sump") and k.endswith("_fraction"))
+    if margin > 0:
+        specs += [(k, ">=", margin + validity["sump_backoff_fraction"], 0.01, "% of supply")
+                  for k in sumps]
+    if not (validity["inside_box"] and el.bounds):
+        return specs
+    values = {**el.fixed, **{k.split(".", 1)[1]: v for k, v in
+                             zip(asm.pnames, p_case) if k.startswith(f"{b.name}.")}}
+    for k, (lo, hi) in el.bounds.items():
+        if f"{b.name}.{k}" in out_idx:  # solved by the network: a constraint
+            unit, uname = (1e5, "bar") if k.endswith("_Pa") else (1.0, "C") if k.endswith("_C") \
+                else (hi - lo, f"x {hi - lo:g}")
+            specs += [(k, ">=", lo, unit, uname), (k, "<=", hi, unit, uname)]
+        elif f"{b.name}.{k}" in variables:
+            vlo, vhi = variables[f"{b.name}.{k}"]
+            if vlo < lo or vhi > hi:
+                raise ConfigError(f"optimise.variables.{b.name}.{k}: [{vlo:g}, {vhi:g}] reaches "
+                                  f"outside the training box [{lo:g}, {hi:g}] of {b.name}'s "
+                                  "surrogate (narrow it, or set optimise.inside_box = false)")
+        elif k in values and not lo <= values[k] <= hi:
+            raise ConfigError(f"optimise: bearing {b.name!r} in case {case_name!r}: {k} = "
+                              f"{values[k]:g} outside the training box [{lo:g}, {hi:g}] of its "
+                              "surrogate (change the case, or set optimise.inside_box = false "
+                              "to extrapolate)")
+    return specs
+
+
+def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None,
+             validity=None) -> OptimisationResult:
     """Solve the design problem of the module docstring; arguments left None come from the
-    TOML's ``[optimise]`` table (``variables`` {name: (low, high)})."""
-    cs, variables, obj, limits = _setup(net, cases, variables, objective)
+    TOML's ``[optimise]`` table (``variables`` {name: (low, high)}, ``validity``
+    {min_sump_pressure_fraction, inside_box})."""
+    cs, variables, obj, limits, toml_validity = _setup(net, cases, variables, objective)
+    validity = {**toml_validity, **(validity or {})}
     t0 = time.perf_counter()
     asm = net.assembly
     vnames = list(variables)
@@ -149,13 +223,16 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
                 specs.append(("max_pad_temperature_C", "<=", T_max, 1.0, "C"))
             if h_min is not None and f"{b.name}.min_film_thickness_m" in out_idx:
                 specs.append(("min_film_thickness_m", ">=", h_min, 1e-6, "um"))
+            if isinstance(el, SurrogateBearing):
+                specs += _validity_specs(b, c.name, b0, asm, out_idx, validity, variables)
             for key, sense, limit, unit, uname in specs:
                 if key == "flow_l_min" and limit <= 0:
                     continue
                 g.append(y[out_idx[f"{b.name}.{key}"]] / unit)
                 g_lo.append(limit / unit if sense == ">=" else -np.inf)
                 g_hi.append(np.inf if sense == ">=" else limit / unit)
-                cons.append({"name": f"{b.name}.{key} {sense} {limit:g} [{c.name}]", "unit": uname,
+                shown = f"{limit:g}" if unit == 1.0 else f"{limit / unit:g} {uname}"
+                cons.append({"name": f"{b.name}.{key} {sense} {shown} [{c.name}]", "unit": uname,
                              "sense": sense, "limit_scaled": limit / unit, "unit_factor": unit})
     w = ca.vertcat(u, *zs)
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-10,
@@ -180,8 +257,7 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     solve = time.perf_counter() - t1
     st = solver.stats()
     if not st["success"]:
-        raise ConvergenceError(f"optimise: IPOPT did not converge ({st['return_status']}, "
-                               f"{st['iter_count']} iterations)")
+        raise ConvergenceError(_failure(st, sol, cons, n_eq))
     wopt = np.asarray(sol["x"]).ravel()
     u_opt = wopt[:len(vnames)] * scale
     gv = np.asarray(sol["g"]).ravel()[n_eq:]
@@ -206,7 +282,40 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     return OptimisationResult(obj, "l/min" if obj == "pump_flow" else "kW",
                               float(ff(w0)), float(sol["f"]), var_out, constraints, active,
                               verification, st["return_status"], int(st["iter_count"]), build, solve,
-                              [c.name for c in cs], steady)
+                              [c.name for c in cs], steady, _validity_summary(net, validity))
+
+
+def _failure(st, sol, cons, n_eq) -> str:
+    """IPOPT's failure as one line; where the problem is infeasible, the constraints the last
+    iterate violates most (so the plant engineer sees which requirement cannot be met)."""
+    gv = np.asarray(sol["g"]).ravel()
+    msg = (f"optimise: IPOPT did not converge ({st['return_status']}, {st['iter_count']} "
+           f"iterations; network equations residual {np.abs(gv[:n_eq]).max():.2e})")
+    viol = [(c["limit_scaled"] - v if c["sense"] == ">=" else v - c["limit_scaled"], c, v)
+            for c, v in zip(cons, gv[n_eq:])]
+    worst = sorted((x for x in viol if x[0] > 1e-6), key=lambda x: -x[0])[:3]
+    if worst:
+        msg += "; violated at the last iterate: " + "; ".join(
+            f"{c['name']} (value {v:.4g} {c['unit']})" for _, c, v in worst)
+    return msg
+
+
+def _validity_summary(net, validity) -> dict:
+    """What the surrogates' validity constraints were, which a plant relaxed, and which
+    bearings could not carry one (a surrogate without sump outputs or a known box)."""
+    bearings = [b for b in net.bearings if isinstance(b.element, SurrogateBearing)]
+    outputs = set(net.assembly.output_names)
+    relaxed = []
+    if bearings and validity["min_sump_pressure_fraction"] == 0:
+        relaxed.append("sump margin (min_sump_pressure_fraction = 0)")
+    if bearings and not validity["inside_box"]:
+        relaxed.append("training box (inside_box = false)")
+    no_sumps = [b.name for b in bearings if f"{b.name}.sump1_fraction" not in outputs]
+    no_box = [b.name for b in bearings if not b.element.bounds]
+    unchecked = ([f"no sump outputs, no margin: {', '.join(no_sumps)}"] if no_sumps else []) + \
+        ([f"no training box known: {', '.join(no_box)}"] if no_box else [])
+    return {**validity, "surrogate_bearings": [b.name for b in bearings], "relaxed": relaxed,
+            "unconstrained": unchecked}
 
 
 def _verify(net, cs, base, iv, u_opt, wopt, cons):
