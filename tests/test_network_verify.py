@@ -111,3 +111,19 @@ def test_a_margin_no_design_can_hold_is_an_infeasible_problem_naming_the_sump():
     1.9 % up to 12 bar): no optimum, and the message names the sump constraint."""
     with pytest.raises(ConvergenceError, match=r"Infeasible.*sump4_fraction >= 2.25 % of supply"):
         optimise(plant(min_sump_pressure_fraction=0.02))
+
+
+@pytest.mark.filterwarnings("ignore:laws.predict")
+def test_a_state_outside_the_oil_s_range_or_a_law_s_box_is_never_silent():
+    """A 6 mm, 100 m riser starves the bearings (a few Pa of supply pressure, far below the
+    laws' 1 bar): their oil leaves above 250 C, where the property laws are held at their
+    edge. The steady result says both."""
+    data = read_toml(PLANT, "network")
+    riser = next(b for b in data["branch"] if b["name"] == "riser")
+    riser.update(diameter_m=0.006, length_m=100.0)
+    r = make_network(data, PLANT.parent).solve("design")
+    assert r.values["drain.temperature_C"] > 250.0
+    assert any(w.startswith("node 'drain' at ") and "outside the oil's property range" in w
+               for w in r.warnings)
+    assert any("supply_pressure_Pa" in w and "outside the training range [100000, 1.2e+06]"
+               in w for w in r.warnings)

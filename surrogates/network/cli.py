@@ -201,6 +201,7 @@ def format_optimum(res) -> str:
     lines.append(f"  re-solved at the optimum by the rootfinder: max state difference "
                  f"{ver['max_state_difference_scaled']:.1e} (scaled), max constraint violation "
                  f"{ver['max_constraint_violation']:.1e}")
+    lines += [f"  warning: {w}" for w in ver.get("warnings", [])]
     val = res.validity
     if val.get("surrogate_bearings"):
         m = val["min_sump_pressure_fraction"]

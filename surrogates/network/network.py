@@ -34,7 +34,7 @@ from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
 
 from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
                          Pump, SurrogateBearing, Table, TemperatureControlValve, smax0)
-from .oil import Oil
+from .oil import VALID_C, Oil
 
 # Smoothing of the upwind weights max(m, 0) of the energy balance [m3/s] (0.1 l/min): it keeps
 # stagnant nodes (a closed branch, a stopped pump) well determined, as the mean of their
@@ -380,8 +380,16 @@ class Assembly:
                                                   **dict(zip(self.output_names, y))}))
 
     def domain_warnings(self, values) -> list:
-        """Bearings evaluated outside the training box of their law (where it is known)."""
+        """Node temperatures outside the range where the oil's properties hold, and bearings
+        evaluated outside the training box of their law (where it is known)."""
         out = []
+        lo, hi = VALID_C
+        for n in self.net.nodes:
+            T = values.get(f"{n.name}.temperature_C")
+            if T is not None and not lo <= T <= hi:
+                out.append(f"node {n.name!r} at {T:.1f} C: outside the oil's property range "
+                           f"[{lo:g}, {hi:g}] C (the properties are held near its edge there): "
+                           "not a physical state")
         for b in self.net.bearings:
             el = b.element
             if not isinstance(el, SurrogateBearing) or not el.bounds:

@@ -15,6 +15,7 @@ from ..oil import Oil as _Oil
 from ..oil import Ops
 
 _T_LO, _T_HI, _T_BEND = -30.0, 250.0, 20.0
+VALID_C = (_T_LO, _T_HI)  # where the properties are the oil's own: a state outside is not physical
 _CA = Ops(casadi=True)
 
 

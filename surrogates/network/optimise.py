@@ -340,4 +340,5 @@ def _verify(net, cs, base, iv, u_opt, wopt, cons):
         viol = cdef["limit_scaled"] - v if cdef["sense"] == ">=" else v - cdef["limit_scaled"]
         worst_violation = max(worst_violation, viol)
     return {"max_state_difference_scaled": worst_state, "max_constraint_violation": worst_violation,
-            "pump_flow_l_min": {r.case: r.values["total.pump_flow_m3_s"] / Q_SCALE for r in results}}, results
+            "pump_flow_l_min": {r.case: r.values["total.pump_flow_m3_s"] / Q_SCALE for r in results},
+            "warnings": [f"[{r.case}] {w}" for r in results for w in r.warnings]}, results
