@@ -290,6 +290,23 @@ def test_non_convergence_names_the_worst_equation():
         make_network(d).solve()
 
 
+def test_a_network_with_no_running_pump_is_named_as_the_cause():
+    """Both pumps stopped: no flow anywhere, the energy balances are 0 / 0 (NaN) and the
+    message says why, not only where."""
+    data = read_toml(PLANT, "network")
+    next(b for b in data["branch"] if b["name"] == "pump_A")["speed_rpm"] = 0.0
+    with pytest.raises(ConvergenceError, match=r"residual nan in the energy balance at node "
+                                               r"'tcv_out'; likely cause: no pump runs in this "
+                                               r"case \(pump_A, pump_B at 0 rpm\)"):
+        make_network(data, PLANT.parent).solve("design")
+    # a network driven by a reservoir (no pumps at all) that fails gets no such cause
+    d = series_parallel()
+    d["network"]["max_iter"] = 1
+    with pytest.raises(ConvergenceError) as e:
+        make_network(d).solve()
+    assert "likely cause" not in str(e.value)
+
+
 def test_cli_solve_json(capsys):
     assert main(["network", "solve", str(PLANT), "--case", "design", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

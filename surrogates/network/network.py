@@ -371,13 +371,25 @@ class Assembly:
             raise ConvergenceError(
                 f"network {self.net.name!r}, case {case_name!r}: the steady solve did not converge "
                 f"({iters} Newton iterations); largest scaled residual {r[worst]:.3g} in the "
-                f"{self.equation_labels[worst]}", residual=float(np.abs(r[worst])))
+                f"{self.equation_labels[worst]}{self._likely_cause(p)}",
+                residual=float(np.abs(r[worst])))
         self._anchor = (p.copy(), z.copy())
         y = np.asarray(self.outputs(z, p)).ravel()
         return SteadyResult(case_name, dict(zip(self.output_names, y.tolist())), z, p,
                             iters, float(np.abs(r).max()),
                             self.domain_warnings({**dict(zip(self.pnames, p)),
                                                   **dict(zip(self.output_names, y))}))
+
+    def _likely_cause(self, p) -> str:
+        """A structural reason for a failed solve, where one is plain from the parameters: no
+        pump running, so (unless a reservoir drives it) nothing moves the oil and the energy
+        balances divide zero by zero."""
+        values = dict(zip(self.pnames, p))
+        pumps = self.net.pumps
+        if not pumps or any(values[f"{b.name}.speed_rpm"] > 0 for b in pumps):
+            return ""
+        return (f"; likely cause: no pump runs in this case ({', '.join(b.name for b in pumps)} "
+                "at 0 rpm), so nothing drives a flow")
 
     def domain_warnings(self, values) -> list:
         """Node temperatures outside the range where the oil's properties hold, and bearings
