@@ -78,6 +78,7 @@ def format_table(r) -> str:
     for i in range(K.shape[0]):
         for j in range(K.shape[1]):
             lines.append(f"    K{names[i]}{names[j]} = {K[i, j]:12.5e}   C{names[i]}{names[j]} = {C[i, j]:12.5e}")
+    lines += [f"  WARNING: {w}" for w in r.warnings]
     return "\n".join(lines)
 
 

@@ -99,6 +99,7 @@ class StaticResult:
     pivot_deflection_m: list[float] | None = None
     heat_balance_W: dict | None = None  # dissipation, convected by the oil, into pads, journal
     outer_iterations: int | None = None
+    warnings: list[str] = field(default_factory=list)  # converged, but physically implausible
     equilibrium: Equilibrium | None = field(default=None, repr=False, compare=False)
     bearing: Bearing | None = field(default=None, repr=False, compare=False)
     coupled: CoupledState | None = field(default=None, repr=False, compare=False)
@@ -217,7 +218,32 @@ def _result(case, bearing, eq, misaligned, t0, st=None) -> StaticResult:
         viscosity_Pa_s=case.viscosity, speed_rpm=op.speed_rpm, cavitation=case.solver.cavitation,
         iterations=eq.iterations, residual=eq.residual, solve_time_s=time.perf_counter() - t0,
         pads=pads, equilibrium=eq, bearing=bearing, coupled=st, **_sump_fields(case, eq),
-        **_coupled_fields(case, bearing, st))
+        **_coupled_fields(case, bearing, st),
+        warnings=plausibility_warnings(max(s.max_pressure_Pa for s in eq.films), hmin,
+                                       g.clearance_m))
+
+
+# Tin babbitt (ASTM B23 grade 2, the usual pad lining) yields in compression at 42.0 MPa at
+# 20 C and 20.6 MPa at 100 C (the standard's table of yield points): a film pressure above the
+# cold value would deform the lining plastically, which the model does not include.
+BABBITT_YIELD_PA = 42.0e6
+# A film thinner than this fraction of the bearing clearance is as thin as the surface
+# roughness, misalignment and thermal distortion the model leaves out.
+MIN_FILM_FRACTION = 0.05
+
+
+def plausibility_warnings(max_pressure_Pa: float, min_film_m: float, clearance_m: float) -> list:
+    """Warnings for a converged answer the bearing could not deliver (see the constants)."""
+    out = []
+    if max_pressure_Pa > BABBITT_YIELD_PA:
+        out.append(f"peak film pressure {max_pressure_Pa / 1e6:.4g} MPa is above the compressive "
+                   f"yield point of tin babbitt ({BABBITT_YIELD_PA / 1e6:g} MPa at 20 C, ASTM B23 "
+                   "grade 2): the pad lining would deform plastically, which is not modelled")
+    if min_film_m < MIN_FILM_FRACTION * clearance_m:
+        out.append(f"minimum film {min_film_m * 1e6:.3g} um is below {100 * MIN_FILM_FRACTION:g} "
+                   f"% of the bearing clearance ({clearance_m * 1e6:.3g} um): roughness, "
+                   "misalignment and distortion of that size are not modelled")
+    return out
 
 
 def _coupled_fields(case: Case, bearing: Bearing, st: CoupledState | None) -> dict:

@@ -97,6 +97,28 @@ def test_cli_json_has_the_contract_keys(tmp_path, capsys):
         "film_fraction.png", "film_thickness.png", "pressure.png"]
 
 
+def test_an_answer_the_pads_cannot_carry_is_flagged_in_the_table_and_the_json(tmp_path, capsys):
+    """Converged, but beyond the lining: 100x the load puts the peak film pressure above tin
+    babbitt's compressive yield point (42 MPa); the nominal load does not."""
+    import json
+
+    from tpjb.fullmodel.static import BABBITT_YIELD_PA
+
+    cfg = tmp_path / "case.toml"
+    for factor, flagged in ((1.0, False), (100.0, True)):
+        d = case_dict()
+        d["operating"]["load_N"] = [v * factor for v in d["operating"]["load_N"]]
+        cfg.write_text(_toml(d))
+        assert main(["solve", str(cfg), "--json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert (data["max_pressure_Pa"] > BABBITT_YIELD_PA) == flagged
+        assert bool(data["warnings"]) == flagged
+        if flagged:
+            assert data["warnings"][0].startswith("peak film pressure ")
+            assert main(["solve", str(cfg)]) == 0
+            assert "WARNING: peak film pressure" in capsys.readouterr().out
+
+
 def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(case_dict(operating={"load_N": [0.0, -1.0e8]})))
