@@ -46,7 +46,7 @@ SECTIONS = {
                   "orbit_center_m", "orbit_amplitude_m", "orbit_frequency_Hz", "step_from_m",
                   "step_to_m", "step_time_s", "step_ramp_s"),
     "solver": ("cavitation", "n_theta", "n_z", "cavitation_pressure_Pa", "whirl_ratio", "tol",
-               "max_iter", "min_film_m"),
+               "max_iter", "min_film_m", "max_time_s"),
 }
 
 
@@ -73,6 +73,7 @@ class Solver:
     tol: float = 1e-9
     max_iter: int = 60
     min_film_m: float = 1e-6
+    max_time_s: float = 120.0  # wall-time budget of a static solve (fullmodel.budget)
 
 
 @dataclass(frozen=True)
@@ -194,7 +195,8 @@ def make_case(data: dict) -> Case:
         tol=_num(sv, "tol", "solver", 0.0, 1e-2, default=d.tol),
         max_iter=_int(sv, "max_iter", "solver", 1, 1000, d.max_iter),
         min_film_m=_num(sv, "min_film_m", "solver", 0.0, geometry.clearance_m, lo_ok=True,
-                        default=d.min_film_m))
+                        default=d.min_film_m),
+        max_time_s=_num(sv, "max_time_s", "solver", 0.0, 1e6, default=d.max_time_s))
     if solver.cavitation_pressure_Pa > operating.sump_pressure_Pa:
         raise ConfigError(f"solver.cavitation_pressure_Pa: must be <= operating.sump_pressure_Pa "
                           f"= {operating.sump_pressure_Pa:g}, got {solver.cavitation_pressure_Pa:g}")

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bearing import Bearing
-from .errors import ConvergenceError
+from .budget import check
+from .errors import BudgetExceeded, ConvergenceError
 from .geometry import N_JOURNAL, film_profile, film_sensitivities
 from .reynolds import PadSolution
 from .supply import SumpFlows, SumpNetwork
@@ -203,6 +204,8 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
         coords0 = initial_tilts(bearing, coords0)
     try:
         coords, p, sols, it, res = attempt(applied, coords0, p0, warm0)
+    except BudgetExceeded:
+        raise
     except ConvergenceError as first:
         if not continuation:
             raise EquilibriumError(str(first), first.residual) from None
@@ -213,6 +216,8 @@ def solve_equilibrium(bearing: Bearing, applied: np.ndarray, coords0: np.ndarray
             try:
                 coords, p, sols, k, res = attempt(applied * frac, coords, p,
                                                   sols and [x.full for x in sols])
+            except BudgetExceeded:
+                raise
             except ConvergenceError as e:
                 inc /= 2
                 if inc < 1e-3:
@@ -234,6 +239,7 @@ def _newton(system, coords, p, tol, max_iter, warm, stall_tol=STALL_TOL):
     for it in range(1, max_iter + 1):
         if norm < tol:
             return x, p, sols, it - 1, norm
+        check("static equilibrium", norm)
         J = system.jacobian(sols, p)
         # Newton first; where the cavitation set changes along the step the frozen-set
         # Jacobian may not give descent, then Levenberg-Marquardt steps of growing damping

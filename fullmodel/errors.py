@@ -16,6 +16,10 @@ class ConvergenceError(RuntimeError):
         self.residual = residual
 
 
+class BudgetExceeded(ConvergenceError):
+    """A solve ran past its wall-time budget (``fullmodel.budget``)."""
+
+
 def check_number(value, field: str, lo: float = -math.inf, hi: float = math.inf, lo_ok: bool = False) -> float:
     """``value`` as a finite float with lo < value < hi (lo <= value if lo_ok), else ConfigError."""
     try:

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from .bearing import Bearing, MeshSettings
+from .budget import time_budget
 from .coefficients import dynamic_coefficients
 from .config import Case
 from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initial_tilts,
@@ -149,7 +150,9 @@ def solve_static(case: Case, progress=None) -> StaticResult:
     if misaligned:
         applied[2:4] = op.moment_Nm
     free = free_coordinates(bearing, True, misaligned)
-    bearing, eq, st = _equilibrium(case, bearing, applied, np.zeros(bearing.n_coords), free, progress)
+    with time_budget(case.solver.max_time_s):
+        bearing, eq, st = _equilibrium(case, bearing, applied, np.zeros(bearing.n_coords), free,
+                                       progress)
     return _result(case, bearing, eq, misaligned, t0, st)
 
 
@@ -172,7 +175,8 @@ def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> St
     if bearing.min_film(coords) <= 0:
         raise EquilibriumError(f"journal position {list(position_m)} m lies outside the film", 0.0)
     free = free_coordinates(bearing, False, False)
-    bearing, eq, st = _equilibrium(case, bearing, np.zeros(bearing.n_coords), coords, free)
+    with time_budget(case.solver.max_time_s):
+        bearing, eq, st = _equilibrium(case, bearing, np.zeros(bearing.n_coords), coords, free)
     return _result(case, bearing, eq, any(misalignment_rad), t0, st)
 
 

@@ -35,8 +35,9 @@ import numpy as np
 
 from .bearing import Bearing
 from .energy import OilHeat, PadEnergy, thermal_factors
+from .budget import check
 from .equilibrium import Equilibrium, solve_equilibrium
-from .errors import ConvergenceError
+from .errors import BudgetExceeded, ConvergenceError
 from .pad_cache import condensed_pad
 from .pad_fem import CondensedPad, PadMaterial
 from .pivot import Pivot
@@ -178,6 +179,8 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
         kw.update(continuation=False, stall_tol=OUTER_STALL_TOL)
         try:
             return solve_equilibrium(b, applied, coords0, free, start=start, **kw)
+        except BudgetExceeded:
+            raise
         except ConvergenceError:
             # a warm start from across a switch of the sumps' regime can stall Newton
             return solve_equilibrium(b, applied, coords0, free, **kw)
@@ -195,8 +198,12 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
                 raise ConvergenceError(
                     f"coupled {physics.physics} solve not converged in {th.max_iter} outer "
                     f"iterations (last change {dT:.3g} K, {dm:.3g} m)", residual=dT)
+            check(f"coupled {physics.physics} solve, outer iteration {it}",
+                  history[-1][0] if history else float("nan"))
             try:
                 b, eq, heat, gx = c.map(x, lambda b_: solve(b_, eq))
+            except BudgetExceeded:
+                raise
             except ConvergenceError as e:  # EquilibriumError included: the step went too far
                 if good is None:
                     raise

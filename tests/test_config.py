@@ -119,6 +119,27 @@ def test_an_answer_the_pads_cannot_carry_is_flagged_in_the_table_and_the_json(tm
             assert "WARNING: peak film pressure" in capsys.readouterr().out
 
 
+def test_a_solve_past_its_wall_time_budget_ends_with_exit_3_naming_it(tmp_path, capsys):
+    """[solver] max_time_s bounds the solve: a budget shorter than one Newton iteration stops
+    it at the first check, with the budget and the last residual; the retries (load
+    continuation) do not swallow it."""
+    import time
+
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(case_dict(solver={"max_time_s": 1e-6})))
+    t0 = time.perf_counter()
+    assert main(["solve", str(cfg)]) == 3
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith("tpjb: no solution: static equilibrium: stopped at "
+                                             "the wall-time budget of 1e-06 s ([solver] "
+                                             "max_time_s), last scaled residual ")
+    assert time.perf_counter() - t0 < 5.0
+    assert make_case(case_dict()).solver.max_time_s == 120.0
+    for bad in (0.0, -1.0, 1e7):
+        with pytest.raises(ConfigError, match="solver.max_time_s: must be > 0"):
+            make_case(case_dict(solver={"max_time_s": bad}))
+
+
 def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(case_dict(operating={"load_N": [0.0, -1.0e8]})))

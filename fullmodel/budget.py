@@ -1,0 +1,39 @@
+"""Wall-time budget of a solve (``[solver] max_time_s``).
+
+``time_budget(seconds)`` opens the budget around a solve; every Newton iteration and every
+outer (thermal, elastic) iteration calls ``check``, and past the budget the solve ends with
+``BudgetExceeded``, a ``ConvergenceError`` (exit 3) naming the budget and the last scaled
+residual. The retries inside a solve (load continuation, halved outer steps) let it through:
+more time is what is spent. A budget opened inside another keeps the earlier deadline.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+import time
+
+from .errors import BudgetExceeded
+
+_DEADLINE = contextvars.ContextVar("tpjb_solve_deadline", default=None)
+
+
+@contextlib.contextmanager
+def time_budget(seconds: float):
+    now = time.perf_counter()
+    outer = _DEADLINE.get()
+    mine = (now + seconds, seconds)
+    token = _DEADLINE.set(mine if outer is None or mine[0] < outer[0] else outer)
+    try:
+        yield
+    finally:
+        _DEADLINE.reset(token)
+
+
+def check(what: str, residual: float) -> None:
+    """Raise ``BudgetExceeded`` once the open budget is spent (no budget open: nothing)."""
+    d = _DEADLINE.get()
+    if d is not None and time.perf_counter() > d[0]:
+        raise BudgetExceeded(f"{what}: stopped at the wall-time budget of {d[1]:g} s "
+                             f"([solver] max_time_s), last scaled residual {residual:.3e}",
+                             residual)
