@@ -12,6 +12,7 @@ applied by continuation from a fraction of it.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -85,6 +86,13 @@ def initial_tilts(bearing: Bearing, coords: np.ndarray) -> np.ndarray:
     return x
 
 
+def force_reference(bearing: Bearing, applied: np.ndarray) -> float:
+    """The force [N] the residual is scaled by: the applied load, or at light load a
+    thousandth of the hydrodynamic force scale P0 R L."""
+    g = bearing.geometry
+    return max(math.hypot(*applied[:2]), bearing.films[0].P0 * g.radius_m * g.length_m * 1e-3)
+
+
 def _scales(bearing: Bearing) -> np.ndarray:
     """Coordinate scales that move the film by about one bearing clearance."""
     g = bearing.geometry
@@ -104,8 +112,7 @@ class _System:
         self.bearing, self.applied, self.free, self.net = bearing, applied, free, network
         self.p_supply = p_supply
         self.s = _scales(bearing)
-        W = float(np.linalg.norm(applied[:2]))
-        fref = force_scale or max(W, bearing.films[0].P0 * g.radius_m * g.length_m * 1e-3)
+        fref = force_scale or force_reference(bearing, applied)
         self.rscale = fref * g.clearance_m / self.s  # same virtual work per coordinate
         self.n_s = 0 if network is None else network.n
         if network is not None:
