@@ -178,7 +178,7 @@ def make_case(data: dict) -> Case:
     lubricant = make_lubricant(data["lubricant"])
     op = data["operating"]
     operating = Operating(
-        speed_rpm=_num(op, "speed_rpm", "operating", 0.0, 1e6),
+        speed_rpm=_num(op, "speed_rpm", "operating", 1.0, 1e6, lo_ok=True),  # no film below 1 rpm
         load_N=_vector(op, "load_N", "operating", 2, [0.0, 0.0]),
         moment_Nm=_vector(op, "moment_Nm", "operating", 2),
         temperature_C=_num(op, "temperature_C", "operating", -50.0, 300.0, default=40.0),
@@ -323,7 +323,7 @@ def _supply(t: dict, density: float, viscosity: float) -> Supply:
     """``[supply]``; ``density`` [kg/m3] is the default of ``density_kg_m3`` and ``viscosity``
     [Pa s] the oil's at the supply temperature (for the viscous laws)."""
     s = "supply"
-    d = _num(t, "orifice_diameter_m", s, 0.0, 1.0)
+    d = _num(t, "orifice_diameter_m", s, 1e-5, 1.0, lo_ok=True)
     cd_law = _choice(t, "orifice_Cd_law", s, ORIFICE_CD_LAWS, "constant")
     if cd_law == "lichtarowicz":
         lo, hi = LICHTAROWICZ_LD
@@ -336,11 +336,11 @@ def _supply(t: dict, density: float, viscosity: float) -> Supply:
             raise ConfigError(f"supply.orifice_length_m: must be in [{lo * d:g}, {hi * d:g}] m "
                               f"({lo:g} to {hi:g} orifice diameters, the range of the "
                               f"Lichtarowicz correlation), got {length:g}")
-        cd = _num(t, "orifice_Cd", s, 0.0, 1.0, default=lichtarowicz_cd_u(length / d))
+        cd = _num(t, "orifice_Cd", s, 1e-4, 1.0, lo_ok=True, default=lichtarowicz_cd_u(length / d))
     else:
         if "orifice_length_m" in t:
             raise ConfigError("supply.orifice_length_m: only with orifice_Cd_law = 'lichtarowicz'")
-        length, cd = 0.0, _num(t, "orifice_Cd", s, 0.0, 1.0, default=0.61)
+        length, cd = 0.0, _num(t, "orifice_Cd", s, 1e-4, 1.0, lo_ok=True, default=0.61)
     leak_law = _choice(t, "leakage_law", s, LEAKAGE_LAWS, "orifice")
     if leak_law == "laminar":
         for key in ("leakage_area_m2", "leakage_Cd"):
@@ -351,7 +351,9 @@ def _supply(t: dict, density: float, viscosity: float) -> Supply:
     else:
         if "leakage_conductance_m3" in t:
             raise ConfigError("supply.leakage_conductance_m3: only with leakage_law = 'laminar'")
-        area, cd_l = _num(t, "leakage_area_m2", s, 0.0, 1.0), _num(t, "leakage_Cd", s, 0.0, 1.0)
+        # a discharge coefficient below 1e-4 is no orifice (the bundled sump leakage: 0.0178)
+        area, cd_l = (_num(t, "leakage_area_m2", s, 1e-12, 1.0, lo_ok=True),
+                      _num(t, "leakage_Cd", s, 1e-4, 1.0, lo_ok=True))
         conductance = 0.0
     return Supply(
         supply_pressure_Pa=_num(t, "supply_pressure_Pa", s, 0.0, 1e8, lo_ok=True),
@@ -371,9 +373,11 @@ def _supply(t: dict, density: float, viscosity: float) -> Supply:
 def _bearing(b: dict):
     s = "bearing"
     kind = _choice(b, "kind", s, KINDS, "tilting_pad")
-    R = _num(b, "journal_radius_m", s, 0.0, 10.0)
-    L = _num(b, "length_m", s, 0.0, 10.0)
-    Cb = _num(b, "bearing_clearance_m", s, 0.0, 0.05 * R)
+    # physical bounds: a bearing from a millimetre to 10 m, a clearance above 0.1 um (below
+    # it the film is thinner than a polished surface's roughness)
+    R = _num(b, "journal_radius_m", s, 1e-3, 10.0, lo_ok=True)
+    L = _num(b, "length_m", s, 1e-3, 10.0, lo_ok=True)
+    Cb = _num(b, "bearing_clearance_m", s, 1e-7, 0.05 * R, lo_ok=True)
     if kind == "plain":
         for key in ("n_pads", "preload", "pad_clearance_m", "pad_arc_deg", "pivot_offset",
                     "pivot_angles_deg", "pivot", "pad_thickness_m", "pad_inertia_kg_m2", "load_on"):

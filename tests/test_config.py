@@ -28,6 +28,12 @@ BAD = [
     ({"bearing": {"kind": "foil"}}, "bearing.kind"),
     ({"bearing": {"pivot_angles_deg": [0.0, 30.0, 144.0, 216.0, 288.0]}}, "bearing.pivot_angles_deg"),
     ({"operating": {"load_N": [0.0, -10**400]}}, "operating.load_N"),  # TOML integers are exact
+    # physical bounds: 1e-300 of these ended in LinAlgError / OverflowError tracebacks
+    ({"operating": {"speed_rpm": 0.5}}, "operating.speed_rpm: must be >= 1"),
+    ({"operating": {"speed_rpm": 1e-300}}, "operating.speed_rpm: must be >= 1"),
+    ({"bearing": {"length_m": 1e-300}}, "bearing.length_m: must be >= 0.001"),
+    ({"bearing": {"journal_radius_m": 1e-4}}, "bearing.journal_radius_m: must be >= 0.001"),
+    ({"bearing": {"bearing_clearance_m": 1e-9}}, "bearing.bearing_clearance_m: must be >= 1e-07"),
 ]
 
 
@@ -169,6 +175,9 @@ SUPPLY = {"supply_pressure_Pa": 5e5, "orifice_diameter_m": 0.004, "leakage_area_
           "leakage_Cd": 0.0178, "sump_volume_m3": 1.5e-4}
 BAD_SUPPLY = [
     ({"supply": {"orifice_Cd": 1.5}}, "supply.orifice_Cd"),
+    ({"supply": {"orifice_Cd": 1e-300}}, "supply.orifice_Cd: must be >= 0.0001"),
+    ({"supply": {"leakage_Cd": 1e-300}}, "supply.leakage_Cd: must be >= 0.0001"),
+    ({"supply": {"orifice_diameter_m": 1e-300}}, "supply.orifice_diameter_m: must be >= 1e-05"),
     ({"supply": {"leakage_Cd": None}}, "supply.leakage_Cd"),
     ({"supply": {"supply_pressure_Pa": -1.0}}, "supply.supply_pressure_Pa"),
     ({"supply": {"orifices_per_sump": 0}}, "supply.orifices_per_sump"),

@@ -77,6 +77,12 @@ def synopsis() -> str:
     return "\n".join(lines)
 
 
+def _numpy_linalg_error():
+    """numpy's LinAlgError, or a class nothing raises where numpy was never loaded."""
+    np = sys.modules.get("numpy")
+    return np.linalg.LinAlgError if np is not None else ArithmeticError
+
+
 def main(argv=None) -> int:
     from tpjb.threads import pin_environment
 
@@ -93,6 +99,12 @@ def main(argv=None) -> int:
         return 2
     except ConvergenceError as e:
         print(f"tpjb: no solution: {e}", file=sys.stderr)
+        return 3
+    except (ArithmeticError, _numpy_linalg_error()) as e:  # a solver broke down on its numbers
+        if os.environ.get("TPJB_DEBUG"):
+            raise
+        print(f"tpjb: no solution: numerical breakdown ({type(e).__name__}: {e}); the inputs are "
+              "likely far outside a bearing's range (TPJB_DEBUG=1 shows where)", file=sys.stderr)
         return 3
     except BrokenPipeError:  # output piped into head & co. that stopped reading: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
