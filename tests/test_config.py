@@ -272,3 +272,27 @@ def test_cli_reports_thermal_runaway_with_exit_3(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 3 and "Traceback" not in p.stderr
     assert "no steady tehd state" in p.stderr and "runaway" in p.stderr
+
+
+@pytest.mark.parametrize("error", ["LinAlgError", "OverflowError"])
+def test_a_numerical_breakdown_left_in_a_solver_is_exit_3_in_one_line(tmp_path, capsys,
+                                                                        monkeypatch, error):
+    import numpy as np
+
+    import tpjb.fullmodel.static as static
+
+    exc = np.linalg.LinAlgError("SVD did not converge") if error == "LinAlgError" else \
+        OverflowError(34, "Numerical result out of range")
+
+    def broken(case, progress=None):
+        raise exc
+
+    monkeypatch.setattr(static, "solve_static", broken)
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(case_dict()))
+    assert main(["solve", str(cfg)]) == 3
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith(f"tpjb: no solution: numerical breakdown ({error}")
+    monkeypatch.setenv("TPJB_DEBUG", "1")
+    with pytest.raises(type(exc)):
+        main(["solve", str(cfg)])
