@@ -18,6 +18,7 @@ import numpy as np
 
 from .bearing import Bearing, MeshSettings
 from .budget import time_budget
+from .resources import check_mesh_memory
 from .coefficients import dynamic_coefficients
 from .config import Case
 from .equilibrium import (Equilibrium, EquilibriumError, force_reference, free_coordinates,
@@ -117,6 +118,7 @@ class StaticResult:
 
 def build_bearing(case: Case) -> Bearing:
     s = case.solver
+    check_mesh_memory(len(case.geometry.pads), s.n_theta, s.n_z)
     return Bearing(case.geometry, case.viscosity, case.operating.omega,
                    mesh=MeshSettings(s.n_theta, s.n_z), sump_pressure=case.operating.sump_pressure_Pa,
                    cavitation=s.cavitation, cavitation_pressure=s.cavitation_pressure_Pa,

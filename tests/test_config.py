@@ -296,3 +296,43 @@ def test_a_numerical_breakdown_left_in_a_solver_is_exit_3_in_one_line(tmp_path, 
     monkeypatch.setenv("TPJB_DEBUG", "1")
     with pytest.raises(type(exc)):
         main(["solve", str(cfg)])
+
+
+def test_a_mesh_that_cannot_fit_in_memory_is_refused_before_any_work(tmp_path, capsys,
+                                                                      monkeypatch):
+    import time
+
+    import tpjb.fullmodel.resources as resources
+
+    monkeypatch.setattr(resources, "available_bytes", lambda: 2e9)
+    cfg = tmp_path / "case.toml"
+    cfg.write_text(_toml(case_dict(solver={"n_theta": 2000, "n_z": 1000})))
+    t0 = time.perf_counter()
+    assert main(["solve", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith("tpjb: error: solver.n_theta, solver.n_z: a 2000 x "
+                                             "1000 mesh on 5 pad(s) needs about 720 GB")
+    assert "more than the 2 GB available" in err and time.perf_counter() - t0 < 2.0
+
+
+def test_the_memory_estimate_covers_what_a_solve_takes():
+    """Peak resident memory of a 240 x 80 solve over the interpreter's (ru_maxrss, in a fresh
+    process; the modules the solve loads included) is within the estimate the refusal uses,
+    and more than half of it: the estimate neither misses nor refuses twice too early."""
+    code = ("import resource, tpjb\n"
+            "from conftest import case_dict\n"
+            "d = case_dict(solver={'n_theta': 240, 'n_z': 80})\n"
+            "case = tpjb.make_case(d)\n"
+            "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+            "tpjb.solve(case)\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before)\n")
+    from pathlib import Path
+
+    from tpjb.fullmodel.resources import film_memory_bytes
+
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=Path(__file__).parent, timeout=120)
+    assert p.returncode == 0, p.stderr[-500:]
+    grown = float(p.stdout.split()[-1]) * 1024.0  # ru_maxrss: kB on Linux
+    estimate = film_memory_bytes(5, 240, 80)
+    assert 0.5 * estimate < grown <= estimate, (grown, estimate)
