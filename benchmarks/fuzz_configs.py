@@ -1,0 +1,18 @@
+"""The long profile of the case fuzz test (tests/test_fuzz.py): 500 mutants of the bundled
+cases, each one numeric value made absurd, solved through the CLI with a 5 s budget. Prints
+the counts (answer, bad input, no solution; any traceback or run past its budget fails).
+
+    python benchmarks/fuzz_configs.py
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+if __name__ == "__main__":
+    env = {**os.environ, "TPJB_FUZZ": "long", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    sys.exit(subprocess.call([sys.executable, "-m", "pytest", "-q", "-s", "-p", "no:cacheprovider",
+                              str(ROOT / "tests" / "test_fuzz.py")], cwd=ROOT, env=env))
