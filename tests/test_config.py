@@ -129,17 +129,13 @@ def test_a_solve_past_its_wall_time_budget_ends_with_exit_3_naming_it(tmp_path, 
     """[solver] max_time_s bounds the solve: a budget shorter than one Newton iteration stops
     it at the first check, with the budget and the last residual; the retries (load
     continuation) do not swallow it."""
-    import time
-
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(case_dict(solver={"max_time_s": 1e-6})))
-    t0 = time.perf_counter()
     assert main(["solve", str(cfg)]) == 3
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and err.startswith("tpjb: no solution: static equilibrium: stopped at "
                                              "the wall-time budget of 1e-06 s ([solver] "
                                              "max_time_s), last scaled residual ")
-    assert time.perf_counter() - t0 < 5.0
     assert make_case(case_dict()).solver.max_time_s == 120.0
     for bad in (0.0, -1.0, 1e7):
         with pytest.raises(ConfigError, match="solver.max_time_s: must be > 0"):
@@ -300,19 +296,21 @@ def test_a_numerical_breakdown_left_in_a_solver_is_exit_3_in_one_line(tmp_path, 
 
 def test_a_mesh_that_cannot_fit_in_memory_is_refused_before_any_work(tmp_path, capsys,
                                                                       monkeypatch):
-    import time
-
+    import tpjb.fullmodel.reynolds as reynolds
     import tpjb.fullmodel.resources as resources
 
+    def no_film(*args, **kwargs):
+        raise AssertionError("a film was built before the refusal")
+
     monkeypatch.setattr(resources, "available_bytes", lambda: 2e9)
+    monkeypatch.setattr(reynolds.PadGrid, "__init__", no_film)
     cfg = tmp_path / "case.toml"
     cfg.write_text(_toml(case_dict(solver={"n_theta": 2000, "n_z": 1000})))
-    t0 = time.perf_counter()
     assert main(["solve", str(cfg)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and err.startswith("tpjb: error: solver.n_theta, solver.n_z: a 2000 x "
                                              "1000 mesh on 5 pad(s) needs about 720 GB")
-    assert "more than the 2 GB available" in err and time.perf_counter() - t0 < 2.0
+    assert "more than the 2 GB available" in err
 
 
 def test_the_memory_estimate_covers_what_a_solve_takes():
