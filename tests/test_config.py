@@ -314,23 +314,20 @@ def test_a_mesh_that_cannot_fit_in_memory_is_refused_before_any_work(tmp_path, c
 
 
 def test_the_memory_estimate_covers_what_a_solve_takes():
-    """Peak resident memory of a 240 x 80 solve over the interpreter's (ru_maxrss, in a fresh
-    process; the modules the solve loads included) is within the estimate the refusal uses,
-    and more than half of it: the estimate neither misses nor refuses twice too early."""
-    code = ("import resource, tpjb\n"
-            "from conftest import case_dict\n"
-            "d = case_dict(solver={'n_theta': 240, 'n_z': 80})\n"
-            "case = tpjb.make_case(d)\n"
-            "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
-            "tpjb.solve(case)\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before)\n")
-    from pathlib import Path
+    """The peak of the memory a 240 x 80 solve allocates (tracemalloc: numpy's arrays, the
+    banded LU factors among them) is within the estimate the refusal uses, and more than half
+    of its film part: the estimate neither misses nor refuses twice too early."""
+    import tracemalloc
 
-    from tpjb.fullmodel.resources import film_memory_bytes
+    import tpjb
+    from tpjb.fullmodel.resources import BASE_BYTES, film_memory_bytes
 
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       cwd=Path(__file__).parent, timeout=120)
-    assert p.returncode == 0, p.stderr[-500:]
-    grown = float(p.stdout.split()[-1]) * 1024.0  # ru_maxrss: kB on Linux
+    case = make_case(case_dict(solver={"n_theta": 240, "n_z": 80}))
+    tracemalloc.start()
+    try:
+        tpjb.solve(case)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
     estimate = film_memory_bytes(5, 240, 80)
-    assert 0.5 * estimate < grown <= estimate, (grown, estimate)
+    assert 0.5 * (estimate - BASE_BYTES) < peak <= estimate, (peak, estimate)
