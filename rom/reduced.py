@@ -80,8 +80,8 @@ from sklearn.base import clone
 
 from tpjb.fullmodel.config import make_case
 from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.lubricant import _T_MAX_C, _T_MIN_C
 
+from .guards import generous_box, saturate
 from .pod import POD
 from .regression import RBFInterpolant
 
@@ -102,19 +102,6 @@ INPUT_TRANSFORMS = ("linear", "log", "ln_viscosity")
 # inputs the outputs follow near power laws of: logarithms where the box is positive
 POWER_LAW_INPUTS = ("speed_rpm", "load_N", "supply_pressure_Pa")
 OUT_OF_DOMAIN_TOL = 1e-9
-GENEROUS = 1e3  # the clip box of the inputs, in ratios (positive inputs) or spans of the box
-# a feature's centred coordinate xi (+-1 at the training range's ends) is saturated beyond
-# XI_LINEAR, bounded by XI_MAX: the regressions (a polynomial tail, a network) stay bounded
-XI_LINEAR, XI_MAX = 3.0, 5.0
-
-
-def _saturate(x, lib):
-    """x for |x| <= XI_LINEAR, then XI_LINEAR + w tanh((x - XI_LINEAR) / w), w = XI_MAX -
-    XI_LINEAR (and its mirror): exactly the identity inside, C2, bounded by XI_MAX. ``lib``:
-    numpy or casadi."""
-    w = XI_MAX - XI_LINEAR
-    inner = lib.fmin(lib.fmax(x, -XI_LINEAR), XI_LINEAR)
-    return inner + w * lib.tanh((x - inner) / w)
 
 
 @dataclass
@@ -350,13 +337,7 @@ class ReducedBearing:
 
     def _generous_box(self):
         """(low, high) arrays of the box the inputs are clipped to (module docstring)."""
-        pos, span = self.low_ > 0, self.high_ - self.low_
-        lo = np.where(pos, self.low_ / GENEROUS, self.low_ - GENEROUS * span)
-        hi = np.where(pos, self.high_ * GENEROUS, self.high_ + GENEROUS * span)
-        if "supply_temperature_C" in self.names_:  # the density and viscosity laws' range
-            j = self.names_.index("supply_temperature_C")
-            lo[j], hi[j] = min(self.low_[j], _T_MIN_C), max(self.high_[j], _T_MAX_C)
-        return lo, hi
+        return generous_box(self.names_, self.low_, self.high_, self.low_ > 0)
 
     def _guarded(self, cols, lib=np):
         """(inputs, features) where the model is evaluated for the inputs ``cols`` (one
@@ -370,7 +351,7 @@ class ReducedBearing:
         for k, v, m, h in zip(self.names_, x, mid, np.where(half > 0, half, 1.0)):
             f = self._feature(k, v, lib)
             xi = (f - m) / h
-            z.append(f + h * (_saturate(xi, lib) - xi))  # exactly f where |xi| <= XI_LINEAR
+            z.append(f + h * (saturate(xi, lib=lib) - xi))  # exactly f where |xi| <= guards.XI_LINEAR
         return x, z
 
     def out_of_box(self, cols, lib=np):

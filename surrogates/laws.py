@@ -33,7 +33,7 @@ inputs and outputs (one expression, written once for both backends through ``oil
 Both carry the domain as outputs (``validity_outputs_``): ``out_of_box``, the L1 distance
 outside the fitted box in spans of each input (0 inside), and ``sump<i>_fraction``, each
 sump's pressure over the supply pressure; and both are finite at any input (the guards of
-``GENEROUS``, the identity inside the box).
+``rom.guards``, the identity inside the box).
 Viscosity is the lubricant's law at the supply temperature; mu, rho and cp at the supply
 temperature enter the groups. Files are JSON, readable and spreadsheet-friendly, and checked
 on load against one schema (``LAWS_FILE``: keys, types, physical bounds, sizes, relations)
@@ -53,8 +53,8 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.lubricant import _T_MAX_C, _T_MIN_C
 from tpjb.fullmodel.output import write_text
+from tpjb.rom.guards import XI_LINEAR, XI_MAX, generous_box, saturate
 from tpjb.training.space import PARAMETERS
 
 from .oil import NP, Oil, Ops
@@ -64,30 +64,17 @@ FORMAT = "tpjb-laws-3"
 FLOW_EPS_M3_S = 1e-12
 OPERATING = ("speed_rpm", "load_N", "supply_pressure_Pa", "supply_temperature_C")
 # Far outside the fitted box the laws are still evaluated, finite, for an optimiser's trial
-# points (with ``out_of_box`` > 0 there); the guards below are the identity inside the box:
-# * the inputs are clipped to a generous box: the positive ones (they enter as logarithms or
-#   factors of the groups) to [low / GENEROUS, high * GENEROUS], the supply temperature to the
-#   full model's lubricant range (fullmodel.lubricant, where every fitted box lies), the
-#   others to GENEROUS spans beyond the box;
-# * each normalised feature xi is saturated beyond |xi| = XI_LINEAR (a fitted range beyond the
-#   fitted range; in the box |xi| <= 1.75 for examples/gejb200m05_laws.json), bounded by
-#   XI_MAX, so that no polynomial grows without bound;
-# * the exponent of a log law is saturated beyond EXP_LINEAR (in the box it is a few units:
-#   the logarithm of a dimensionless group), bounded by EXP_MAX: exp stays far from overflow.
-GENEROUS = 1e3
+# points (with ``out_of_box`` > 0 there); the guards are the identity inside the box: the
+# inputs clipped to ``rom.guards.generous_box`` (the positive ones, entering as logarithms or
+# factors of the groups, by ratio), each normalised feature xi saturated beyond |xi| =
+# XI_LINEAR (in the box |xi| <= 1.75 for examples/gejb200m05_laws.json), and the exponent of a
+# log law saturated beyond EXP_LINEAR (in the box it is a few units: the logarithm of a
+# dimensionless group), bounded by EXP_MAX: exp stays far from overflow.
 POSITIVE_INPUTS = ("speed_rpm", "load_N", "clearance_m", "L_over_D", "n_pads")
-XI_LINEAR, XI_MAX = 3.0, 5.0
 EXP_LINEAR, EXP_MAX = 50.0, 100.0
 
 
 # ---------------------------------------------------------------------------------------------
-def saturate(x, a, c, ops=NP):
-    """x for |x| <= a, a + (c - a) tanh((x - a) / (c - a)) beyond (and its mirror below -a):
-    exactly the identity inside, C2 at +-a, bounded by c in magnitude (0 < a < c)."""
-    inner = ops.fmin(ops.fmax(x, -a), a)
-    return inner + (c - a) * ops.tanh((x - inner) / (c - a))
-
-
 def smooth_sqrt(x, delta, ops=NP):
     """Odd, smooth sqrt: x / (x^2 + delta^2)^(1/4) (sign(x) sqrt|x| for |x| >> delta)."""
     return x / ops.sqrt(ops.sqrt(x * x + delta * delta))
@@ -128,7 +115,7 @@ class GroupLaw:
 
     def _xi(self, Z):
         mid, half = (self.high_ + self.low_) / 2, (self.high_ - self.low_) / 2
-        return saturate((Z - mid) / np.where(half > 0, half, 1.0), XI_LINEAR, XI_MAX)
+        return saturate((Z - mid) / np.where(half > 0, half, 1.0), XI_LINEAR, XI_MAX, NP)
 
     def fit(self, Z, y) -> "GroupLaw":
         Z = _check_2d(Z, None, "Z")
@@ -156,7 +143,7 @@ class GroupLaw:
         if not hasattr(self, "coef_"):
             raise ConfigError("GroupLaw: not fitted")
         t = self._vandermonde(self._xi(_check_2d(Z, len(self.low_), "Z"))) @ self.coef_
-        return np.exp(saturate(t, EXP_LINEAR, EXP_MAX)) if self.transform == "log" else t
+        return np.exp(saturate(t, EXP_LINEAR, EXP_MAX, NP)) if self.transform == "log" else t
 
     def monomial_values(self, z, ops=NP):
         """The monomials of ``powers_`` at the feature list ``z`` (numpy arrays or casadi SX,
@@ -455,16 +442,10 @@ class BearingLaws:
         return out
 
     def _generous_box(self):
-        """(low, high) per input, the box the inputs are clipped to (see GENEROUS)."""
-        box = []
-        for k, lo, hi in zip(self.names_, self.low_, self.high_):
-            if k in POSITIVE_INPUTS:
-                box.append((lo / GENEROUS, hi * GENEROUS))
-            elif k == "supply_temperature_C":
-                box.append((min(lo, _T_MIN_C), max(hi, _T_MAX_C)))
-            else:
-                box.append((lo - GENEROUS * (hi - lo), hi + GENEROUS * (hi - lo)))
-        return box
+        """(low, high) per input, the box the inputs are clipped to (``rom.guards``)."""
+        lo, hi = generous_box(self.names_, self.low_, self.high_,
+                              np.isin(self.names_, POSITIVE_INPUTS))
+        return list(zip(lo, hi))
 
     def out_of_box(self, X, ops=NP):
         """The L1 distance outside the fitted box, each input in spans of its range:

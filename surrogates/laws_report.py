@@ -21,22 +21,12 @@ import numpy as np
 from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.output import check_output_dir, save_figure
 from tpjb.fullmodel.validation import STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates
-from tpjb.rom.report import CROSS, summary
+from tpjb.rom.report import CROSS, REGIMES, SUMP_MARGIN, summary
 
 from .laws import BearingLaws
 
 TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
                                        (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
-# the claimed region: every sump holds at least this share of the supply pressure (a
-# sump just above zero is next to the drained front, where K and C step)
-SUMP_MARGIN = 0.02
-# regime -> (label, test on the smallest sump pressure over the supply pressure of each run)
-REGIMES = {"whole": ("whole box", lambda m: np.ones(len(m), bool)),
-           "above_margin": (f"every sump >= {100 * SUMP_MARGIN:g} %", lambda m: m >= SUMP_MARGIN),
-           "pressurised": ("every sump > 0", lambda m: m > 0.0),
-           "drained": ("a sump drained", lambda m: m <= 0.0)}
-
-
 def _is_sump_pressure(name) -> bool:
     return name.startswith("sump") and name.endswith("_pressure_Pa")
 

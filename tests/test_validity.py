@@ -279,7 +279,7 @@ def test_rom_inside_the_box_is_the_unguarded_model(roms, method, monkeypatch):
     m = roms[method]
     X = in_box_points(m.low_, m.high_)
     guarded, fields = m.predict(X), m.fields(X)
-    monkeypatch.setattr(reduced, "_saturate", lambda x, lib: x)
+    monkeypatch.setattr(reduced, "saturate", lambda x, a=None, c=None, lib=None: x)
     monkeypatch.setattr(ReducedBearing, "_generous_box",
                         lambda self: (np.full(len(self.names_), -np.inf),
                                       np.full(len(self.names_), np.inf)))
