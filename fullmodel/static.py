@@ -19,10 +19,11 @@ import numpy as np
 from .bearing import Bearing, MeshSettings
 from .budget import time_budget
 from .resources import check_mesh_memory
+from .selfcheck import check_static
 from .coefficients import dynamic_coefficients
 from .config import Case
-from .equilibrium import (Equilibrium, EquilibriumError, force_reference, free_coordinates,
-                          initial_tilts, solve_equilibrium)
+from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initial_tilts,
+                          solve_equilibrium)
 from .geometry import N_JOURNAL
 from .supply import SumpNetwork
 from .tehd import (CoupledState, effective_clearance, max_pad_temperature, pad_model,
@@ -155,26 +156,8 @@ def solve_static(case: Case, progress=None) -> StaticResult:
     with time_budget(case.solver.max_time_s):
         bearing, eq, st = _equilibrium(case, bearing, applied, np.zeros(bearing.n_coords), free,
                                        progress)
-    _check_load_balance(bearing, eq, applied)
+    check_static(bearing, eq, applied, st and st.heat)
     return _result(case, bearing, eq, misaligned, t0, st)
-
-
-def _check_load_balance(bearing, eq, applied) -> None:
-    """The answer satisfies its own force balance, measured against the applied load, not the
-    residual's scale: an absurd viscosity or load inflates that scale until a film force
-    1e92 times the load, or none under a load of 1e155 N, passes as converged. Allowed: 1 % of
-    the scale, which is the load itself except at light load (there at most 1000 loads)."""
-    W = math.hypot(*applied[:2])  # hypot: a load of 1e155 N does not overflow to inf
-    fref = force_reference(bearing, applied)
-    allowed = 1e-2 * (min(fref, 1e3 * W) if W > 0 else fref)
-    film = -np.asarray(eq.film_force[:2], float)
-    err = math.hypot(*(film - applied[:2]))
-    if not err <= allowed:
-        raise EquilibriumError(
-            f"the solve ended on an answer that fails its own load balance: film force "
-            f"[{film[0]:.4g}, {film[1]:.4g}] N against [{applied[0]:.4g}, {applied[1]:.4g}] N "
-            f"applied (error {err:.3g} N, allowed {allowed:.3g} N); the inputs are beyond what "
-            "the solver resolves (a viscosity or a load far from any bearing's)", err)
 
 
 def _supply_args(case: Case, bearing: Bearing) -> dict:
@@ -198,6 +181,7 @@ def solve_at_position(case: Case, position_m, misalignment_rad=(0.0, 0.0)) -> St
     free = free_coordinates(bearing, False, False)
     with time_budget(case.solver.max_time_s):
         bearing, eq, st = _equilibrium(case, bearing, np.zeros(bearing.n_coords), coords, free)
+    check_static(bearing, eq, np.zeros(bearing.n_coords), st and st.heat)
     return _result(case, bearing, eq, any(misalignment_rad), t0, st)
 
 
