@@ -1,6 +1,7 @@
 """Wall-time budget of a solve (``[solver] max_time_s``).
 
-``time_budget(seconds)`` opens the budget around a solve; every Newton iteration and every
+``time_budget(seconds, key)`` opens the budget around a solve (``key``: the config key that
+sets it, named when it is spent); every Newton iteration and every
 outer (thermal, elastic) iteration calls ``check``, and past the budget the solve ends with
 ``BudgetExceeded``, a ``ConvergenceError`` (exit 3) naming the budget and the last scaled
 residual. The retries inside a solve (load continuation, halved outer steps) let it through:
@@ -19,10 +20,10 @@ _DEADLINE = contextvars.ContextVar("tpjb_solve_deadline", default=None)
 
 
 @contextlib.contextmanager
-def time_budget(seconds: float):
+def time_budget(seconds: float, key: str = "[solver] max_time_s"):
     now = time.perf_counter()
     outer = _DEADLINE.get()
-    mine = (now + seconds, seconds)
+    mine = (now + seconds, seconds, key)
     token = _DEADLINE.set(mine if outer is None or mine[0] < outer[0] else outer)
     try:
         yield
@@ -30,10 +31,11 @@ def time_budget(seconds: float):
         _DEADLINE.reset(token)
 
 
-def check(what: str, residual: float) -> None:
-    """Raise ``BudgetExceeded`` once the open budget is spent (no budget open: nothing)."""
+def check(what: str, residual: float | None = None) -> None:
+    """Raise ``BudgetExceeded`` once the open budget is spent (no budget open: nothing);
+    ``residual``, where the loop has one, is named in the message."""
     d = _DEADLINE.get()
     if d is not None and time.perf_counter() > d[0]:
+        last = "" if residual is None else f", last scaled residual {residual:.3e}"
         raise BudgetExceeded(f"{what}: stopped at the wall-time budget of {d[1]:g} s "
-                             f"([solver] max_time_s), last scaled residual {residual:.3e}",
-                             residual)
+                             f"({d[2]}){last}", float("nan") if residual is None else residual)

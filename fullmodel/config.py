@@ -44,7 +44,7 @@ SECTIONS = {
     "rotor_fraction": ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2"),
     "transient": ("t_end_s", "rtol", "max_step_s", "start", "supply_pressure_schedule", "journal",
                   "orbit_center_m", "orbit_amplitude_m", "orbit_frequency_Hz", "step_from_m",
-                  "step_to_m", "step_time_s", "step_ramp_s"),
+                  "step_to_m", "step_time_s", "step_ramp_s", "max_time_s", "max_steps"),
     "solver": ("cavitation", "n_theta", "n_z", "cavitation_pressure_Pa", "whirl_ratio", "tol",
                "max_iter", "min_film_m", "max_time_s"),
 }
@@ -94,6 +94,8 @@ class TransientSettings:
     step_to_m: tuple[float, float] = (0.0, 0.0)
     step_time_s: float = 0.0
     step_ramp_s: float = 1e-3
+    max_time_s: float = 3600.0  # wall-time budget of the integration (dynamics.step_through)
+    max_steps: int = 1_000_000  # its step budget
 
 
 @dataclass(frozen=True)
@@ -307,7 +309,9 @@ def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> Tra
         step_from_m=_vector(t, "step_from_m", s, 2, list(d.step_from_m)),
         step_to_m=_vector(t, "step_to_m", s, 2, list(d.step_to_m)),
         step_time_s=_num(t, "step_time_s", s, 0.0, lo_ok=True, default=0.0),
-        step_ramp_s=_num(t, "step_ramp_s", s, 0.0, default=d.step_ramp_s))
+        step_ramp_s=_num(t, "step_ramp_s", s, 0.0, default=d.step_ramp_s),
+        max_time_s=_num(t, "max_time_s", s, 0.0, 1e7, default=d.max_time_s),
+        max_steps=_int(t, "max_steps", s, 1, 10**9, d.max_steps))
     for key in ("orbit_center_m", "orbit_amplitude_m", "step_from_m", "step_to_m"):
         v = getattr(out, key)
         if math.hypot(*v) >= c and key != "orbit_amplitude_m":

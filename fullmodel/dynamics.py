@@ -220,11 +220,13 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
              network: SumpNetwork | None = None, supply_pressure=None,
              journal_motion: Motion | None = None, coords0: np.ndarray | None = None,
              sump0: np.ndarray | None = None, rtol: float = 1e-4, max_step: float = np.inf,
-             progress: Callable[[float], None] | None = None) -> Transient:
+             progress: Callable[[float], None] | None = None, max_time_s: float = math.inf,
+             max_steps: int | None = None) -> Transient:
     """Integrate from ``coords0`` (default: cold start) at rest, sump states ``sump0``
     (default: environment) over [0, t_end] s. ``supply_pressure``: t -> gauge Pa (default:
-    the supply's constant value). A numerical failure ends the run early: the series up to
-    there are returned with ``status`` saying why (nothing computed is lost)."""
+    the supply's constant value). A numerical failure or a spent budget (``max_time_s`` [s]
+    of wall time, ``max_steps`` integrator steps) ends the run early: the series up to there
+    are returned with ``status`` saying why (nothing computed is lost)."""
     if t_end <= 0:
         raise ValueError("t_end must be > 0 s")
     if network is not None and supply_pressure is None:
@@ -242,16 +244,20 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
     from scipy.integrate import BDF  # here: a static solve never loads scipy.integrate
 
     solver = BDF(model.rhs, 0.0, y0, t_end, jac=model.jac, rtol=rtol, atol=atol, max_step=max_step)
-    ts, ys, status = step_through(solver, progress)
+    ts, ys, status = step_through(solver, progress, max_time_s, max_steps)
     wall = time.perf_counter() - t0
     return _series(model, ts, ys, status, wall)
 
 
-def step_through(solver, progress=None):
-    """Run a scipy ODE solver object to its end, keeping every step. A film failure or a
-    step-size collapse ends the run early: the steps so far are returned with a status
-    saying why (nothing integrated is lost)."""
+def step_through(solver, progress=None, max_time_s: float = math.inf,
+                 max_steps: int | None = None,
+                 keys=("[transient] max_time_s", "[transient] max_steps")):
+    """Run a scipy ODE solver object to its end, keeping every step. A film failure, a
+    step-size collapse or a spent budget (``max_time_s`` of wall time, ``max_steps`` steps,
+    set by the config ``keys`` named in the status) ends the run early: the steps so far are returned with a
+    status saying why (nothing integrated is lost)."""
     ts, ys, status = [solver.t], [solver.y.copy()], "ok"
+    deadline = time.perf_counter() + max_time_s
     while solver.status == "running":
         try:
             solver.step()
@@ -265,6 +271,16 @@ def step_through(solver, progress=None):
         ys.append(solver.y.copy())
         if progress is not None:
             progress(solver.t)
+        if solver.status != "running":
+            break
+        if time.perf_counter() > deadline:
+            status = (f"stopped at the wall-time budget of {max_time_s:g} s ({keys[0]}) "
+                      f"at t = {solver.t:.6g} s of {solver.t_bound:g} s")
+            break
+        if max_steps is not None and len(ts) > max_steps:
+            status = (f"stopped at the step budget of {max_steps} steps ({keys[1]}) at "
+                      f"t = {solver.t:.6g} s of {solver.t_bound:g} s (last step {solver.step_size:.3g} s)")
+            break
     return np.array(ts), np.array(ys), status
 
 

@@ -109,7 +109,8 @@ def run(args) -> int:
             _save(fig, ax, d / "bode.png", "speed [rpm]", "major semi-axis [um]")
         if args.runup:
             _plot_runup(tr, s, d, plt)
-    return 0
+    # a run-up that ended early (film failure, budget) printed and plotted what it reached
+    return 3 if args.runup and tr.status != "ok" else 0
 
 
 def _save(fig, ax, path, xlabel, ylabel, title=""):
@@ -182,7 +183,8 @@ def runup(s, duration=None):
     bearings = _bearings_at(s, w0 * RPM)
     return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
                           angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
-                          unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0))
+                          unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0),
+                          max_time_s=s.runup_max_time_s, max_steps=s.runup_max_steps)
 
 
 def _plot_runup(tr, s, d, plt):

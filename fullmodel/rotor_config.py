@@ -58,6 +58,8 @@ class RotorSystem:
     reactions_N: np.ndarray  # static weight share carried by each bearing [N]
     runup_rpm: tuple[float, float] = (1000.0, 10000.0)
     runup_time_s: float = 10.0
+    runup_max_time_s: float = 3600.0  # wall-time and step budgets of the run-up
+    runup_max_steps: int = 1_000_000
 
 
 def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
@@ -145,7 +147,15 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
         raise ConfigError(f"analysis.runup_rpm: must be [start, end] > 0, got {ru!r}")
     return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions,
                        (float(ru[0]), float(ru[1])),
-                       _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0))
+                       _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0),
+                       _num(a, "runup_max_time_s", "analysis", 0.0, 1e7, default=3600.0),
+                       _steps(a.get("runup_max_steps", 1_000_000)))
+
+
+def _steps(v) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 10**9:
+        raise ConfigError(f"analysis.runup_max_steps: must be an integer in [1, {10**9}], got {v!r}")
+    return v
 
 
 def _case_at_speed(bc: dict):

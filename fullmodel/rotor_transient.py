@@ -212,9 +212,12 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
                    speed: Callable[[float], float], angle: Callable[[float], float],
                    gravity: bool = True, rtol: float = 1e-5, max_step: float = np.inf,
                    unbalance_ramp_s: float = 0.0, q0: np.ndarray | None = None,
-                   progress=None) -> RotorTransient:
+                   progress=None, max_time_s: float = np.inf,
+                   max_steps: int | None = None) -> RotorTransient:
     """Integrate from the static state (or ``q0``) at rest over [0, t_end] s; the unbalance
-    load is faded in over ``unbalance_ramp_s``. Radau (A-stable at every order) because
+    load is faded in over ``unbalance_ramp_s``. A spent budget (``max_time_s`` [s] of wall
+    time, ``max_steps`` steps: ``[analysis] runup_max_time_s``, ``runup_max_steps``) ends the
+    run early with the steps so far and a status saying so. Radau (A-stable at every order) because
     the shaft's high bending modes are barely damped."""
     applied = rotor.gravity() if gravity else np.zeros(rotor.n_dof)
     sysm = _System(rotor, bearings, speed, angle, applied, unbalance_ramp_s)
@@ -228,7 +231,8 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
                            np.ones(sysm.n_s)])
     solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
     t0 = time.perf_counter()
-    ts, ys, status = step_through(solver, progress)
+    ts, ys, status = step_through(solver, progress, max_time_s, max_steps,
+                                  ("[analysis] runup_max_time_s", "[analysis] runup_max_steps"))
     wall = time.perf_counter() - t0
     forces = np.zeros((ts.size, len(bearings), 2))
     for k, (t, y) in enumerate(zip(ts, ys)):

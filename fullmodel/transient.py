@@ -53,7 +53,8 @@ def simulate_case(case: Case, t_end: float | None = None, progress=None) -> Tran
     try:
         return simulate(bearing, rotor, applied, t_end or tr.t_end_s, network=network,
                         supply_pressure=p_supply, journal_motion=motion, coords0=coords0,
-                        sump0=sump0, rtol=tr.rtol, max_step=tr.max_step_s, progress=progress)
+                        sump0=sump0, rtol=tr.rtol, max_step=tr.max_step_s, progress=progress,
+                        max_time_s=tr.max_time_s, max_steps=tr.max_steps)
     except ValueError as e:
         raise ConfigError(str(e)) from None
 

@@ -47,6 +47,14 @@ def test_small_unbalance_response_matches_the_linearised_rotor():
     assert a_lin > 1e-4 * 7e-5  # a visible orbit
     assert abs(a_nl / a_lin - 1) < 0.02, (a_nl, a_lin)
     np.testing.assert_allclose([x_hat, y_hat], [lin[j], lin[j + 1]], atol=0.02 * a_lin)
+    # the same run on a budget of 3 steps ends there, with those steps of the run above
+    cut = simulate_rotor(rotor, bearings, 20 * period, speed=lambda t: omega,
+                         angle=lambda t: omega * t, rtol=1e-6, max_step=period / 30,
+                         unbalance_ramp_s=4 * period, max_steps=3)
+    assert cut.status.startswith("stopped at the step budget of 3 steps ([analysis] "
+                                 "runup_max_steps) at t = ")
+    np.testing.assert_array_equal(cut.t_s, tr.t_s[:4])
+    np.testing.assert_array_equal(cut.q, tr.q[:4])
 
 
 def test_rotor_with_sump_fed_bearings_has_an_exact_jacobian_and_rests_in_equilibrium():

@@ -35,6 +35,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from tpjb.fullmodel.budget import check, time_budget
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.output import atomic_output, check_output_dir, save_figure
 
@@ -127,9 +128,22 @@ def read_events(net, table: Table) -> list:
     return sorted(events, key=lambda e: e.t_s)
 
 
+CHUNK = 100  # output times per IDAS call
+
+
+def _chunks(tout):
+    return [tout[i:i + CHUNK] for i in range(0, tout.size, CHUNK)]
+
+
 def simulate(net, case=None, t_end_s=None, dt_s=None, events=None, rtol=None) -> SimulationResult:
     """Integrate the network from the steady state of ``case`` through ``events``; arguments
-    left None come from the TOML's ``[simulate]`` table."""
+    left None come from the TOML's ``[simulate]`` table. Past ``[network] max_time_s`` of wall
+    time it ends with ``BudgetExceeded``."""
+    with time_budget(net.max_time_s, "[network] max_time_s"):
+        return _simulate(net, case, t_end_s, dt_s, events, rtol)
+
+
+def _simulate(net, case, t_end_s, dt_s, events, rtol) -> SimulationResult:
     t = Table(net.raw.get("simulate", {}), "simulate")
     case = case if case is not None else t.str("case", net.case().name)
     t_end = t_end_s if t_end_s is not None else t.num("t_end_s", 10.0, 0.0)
@@ -174,18 +188,21 @@ def simulate(net, case=None, t_end_s=None, dt_s=None, events=None, rtol=None) ->
             if e.t_s == t0:
                 _apply(e, net, asm, par, taus, pumps)
         tout = grid[(grid > t0) & (grid <= t1)]
-        F = ca.integrator("segment", "idas", dae, t0, tout,
-                          {"abstol": tol, "reltol": tol, "max_num_steps": 100000})
-        try:
-            sol = F(x0=x0, z0=z0, p=np.concatenate([par, taus]))
-        except RuntimeError as err:
-            raise ConvergenceError(f"network {net.name!r}: IDAS failed between t = {t0:g} and "
-                                   f"{t1:g} s ({str(err).splitlines()[-1][:200]})") from None
-        X, Z = np.asarray(sol["xf"]), np.asarray(sol["zf"])
-        for k, tk in enumerate(tout):
-            times.append(tk)
-            rows.append(np.asarray(y_fun(X[:, k], Z[:, k], np.concatenate([par, taus]))).ravel())
-        x0, z0 = X[:, -1], Z[:, -1]
+        # in chunks of output times, so that the wall-time budget is checked as the run goes
+        for c0, chunk in zip(np.r_[t0, tout[CHUNK - 1:-1:CHUNK]], _chunks(tout)):
+            check(f"network {net.name!r} simulation at t = {c0:g} s of {t_end:g} s")
+            F = ca.integrator("segment", "idas", dae, c0, chunk,
+                              {"abstol": tol, "reltol": tol, "max_num_steps": 100000})
+            try:
+                sol = F(x0=x0, z0=z0, p=np.concatenate([par, taus]))
+            except RuntimeError as err:
+                raise ConvergenceError(f"network {net.name!r}: IDAS failed between t = {c0:g} "
+                                       f"and {chunk[-1]:g} s ({str(err).splitlines()[-1][:200]})") from None
+            X, Z = np.asarray(sol["xf"]), np.asarray(sol["zf"])
+            for k, tk in enumerate(chunk):
+                times.append(tk)
+                rows.append(np.asarray(y_fun(X[:, k], Z[:, k], np.concatenate([par, taus]))).ravel())
+            x0, z0 = X[:, -1], Z[:, -1]
     tt = np.array(times)
     Y = np.array(rows)
     cols = {k: Y[:, i] for i, k in enumerate(names)}

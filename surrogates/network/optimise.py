@@ -237,7 +237,8 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     w = ca.vertcat(u, *zs)
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-10,
             "ipopt.bound_relax_factor": 0.0,
-            "ipopt.max_iter": 500, **(ipopt_options or {})}
+            "ipopt.max_iter": 500, "ipopt.max_wall_time": float(net.max_time_s),
+            **(ipopt_options or {})}
     n_eq = len(cs) * asm.nz
     g_lo, g_hi = [0.0] * n_eq + g_lo, [0.0] * n_eq + g_hi   # the network equations first
     solver = ca.nlpsol("design", "ipopt", {"x": w, "f": f, "g": ca.vertcat(*eq, *g)}, opts)
@@ -289,7 +290,10 @@ def _failure(st, sol, cons, n_eq) -> str:
     """IPOPT's failure as one line; where the problem is infeasible, the constraints the last
     iterate violates most (so the plant engineer sees which requirement cannot be met)."""
     gv = np.asarray(sol["g"]).ravel()
-    msg = (f"optimise: IPOPT did not converge ({st['return_status']}, {st['iter_count']} "
+    status = st["return_status"]
+    if status == "Maximum_WallTime_Exceeded":
+        status += " of the wall-time budget [network] max_time_s"
+    msg = (f"optimise: IPOPT did not converge ({status}, {st['iter_count']} "
            f"iterations; network equations residual {np.abs(gv[:n_eq]).max():.2e})")
     viol = [(c["limit_scaled"] - v if c["sense"] == ">=" else v - c["limit_scaled"], c, v)
             for c, v in zip(cons, gv[n_eq:])]
