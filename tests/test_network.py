@@ -4,6 +4,7 @@ own consistency (mass balance, implicit gradients, optimum re-solved, DAE vs han
 import copy
 import json
 import math
+import re
 from pathlib import Path
 
 import casadi as ca
@@ -305,6 +306,41 @@ def test_a_network_with_no_running_pump_is_named_as_the_cause():
     with pytest.raises(ConvergenceError) as e:
         make_network(d).solve()
     assert "likely cause" not in str(e.value)
+
+
+def test_a_shut_path_or_a_weak_pump_is_named_as_the_cause():
+    """A check valve that never cracks, or a pump whose shut-off head is below the check
+    valve's cracking pressure: the hydraulics (at frozen temperatures) carry no oil past it,
+    and the message names the nodes left dry, the valves found shut and the pumps' head."""
+    data = read_toml(PLANT, "network")
+    next(b for b in data["branch"] if b["name"] == "check_A")["cracking_pressure_Pa"] = 2e9
+    with pytest.raises(ConvergenceError, match=r"likely cause: no oil flows through nodes "
+                                               r"'pump_A_out', .*'header' \(under 0.1 l/min .*; "
+                                               r"valves shut: 'check_A' \(opening 0\)"):
+        make_network(data, PLANT.parent).solve("design")
+    data = read_toml(PLANT, "network")
+    pump = next(b for b in data["branch"] if b["name"] == "pump_A")
+    pump["a0_m"] = 1.0  # 0.08 bar shut-off: below the 0.2 bar that cracks check_A
+    with pytest.raises(ConvergenceError) as e:
+        make_network(data, PLANT.parent).solve("design")
+    rho = float(make_network(data, PLANT.parent).oil.density(40.0))
+    assert f"the running pumps' shut-off pressure: pump_A {rho * G * 1.0 / 1e5:.3g} bar" in str(e.value)
+    assert "valves shut: 'check_A' (opening" in str(e.value)
+
+
+@pytest.mark.parametrize("extra, message", [
+    ({"node": [{"name": "orphan"}]}, "node 'orphan': no branch or bearing connects to it"),
+    ({"node": [{"name": "a"}, {"name": "b"}],
+      "branch": [{"name": "stub", "type": "pipe", "from": "a", "to": "b", "length_m": 1.0,
+                  "diameter_m": 0.01}]},
+     "node: 'a', 'b' connect to no node with a fixed pressure_Pa"),
+])
+def test_a_node_without_a_path_to_a_fixed_pressure_is_bad_input(extra, message):
+    data = read_toml(PLANT, "network")
+    for k, v in extra.items():
+        data[k] = data[k] + v
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        make_network(data, PLANT.parent)
 
 
 def test_cli_solve_json(capsys):

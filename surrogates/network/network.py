@@ -30,10 +30,12 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from tpjb.fullmodel.budget import check, time_budget
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
 
 from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
-                         Pump, SurrogateBearing, Table, TemperatureControlValve, smax0)
+                         Pump, ReliefValve, SurrogateBearing, Table, TemperatureControlValve,
+                         smax0)
 from .oil import VALID_C, Oil
 
 # Smoothing of the upwind weights max(m, 0) of the energy balance [m3/s] (0.1 l/min): it keeps
@@ -41,6 +43,9 @@ from .oil import VALID_C, Oil
 # neighbours, and moves working-point temperatures by (EPS_MIX / Q)^2 / 4 of the
 # neighbours' differences (< 1e-6 K at 100 l/min).
 EPS_MIX = 0.1 * Q_SCALE
+# a node through which less than this flows has no supply (0.1 l/min: a thousandth of what a
+# journal bearing of the smallest industrial size takes)
+NO_FLOW_M3_S = 0.1 / 6e4
 
 
 @dataclass
@@ -91,6 +96,7 @@ class Network:
     max_iter: int = 100
     root: Path = Path(".")
     raw: dict = field(default_factory=dict)   # the TOML data (simulate / optimise read theirs)
+    max_time_s: float = 120.0   # wall-time budget of a solve, a simulation, an optimisation
 
     def __post_init__(self):
         self._asm = None
@@ -343,6 +349,7 @@ class Assembly:
         p_a, z = self._anchor
         s, step, iters = 0.0, 1.0, 0
         for _ in range(max_tries):
+            check(f"network {self.net.name!r} steady solve (continuation at {s:.0%} of the way)")
             step = min(step, 1.0 - s)
             z_try, _, ok, it = self._newton(z, p_a + (s + step) * (p - p_a))
             iters += it
@@ -361,7 +368,8 @@ class Assembly:
         z0 = self.guess(p) if guess is None else np.asarray(getattr(guess, "z", guess), float)
         z, r, ok, iters = self._newton(z0, p)
         if not ok and self._anchor is not None:
-            zc, ok, it = self._continuation(p)
+            with time_budget(self.net.max_time_s, "[network] max_time_s"):
+                zc, ok, it = self._continuation(p)
             iters += it
             if ok:
                 z, r = zc, np.asarray(self.residual(zc, p)).ravel()
@@ -381,15 +389,46 @@ class Assembly:
                                                   **dict(zip(self.output_names, y))}))
 
     def _likely_cause(self, p) -> str:
-        """A structural reason for a failed solve, where one is plain from the parameters: no
-        pump running, so (unless a reservoir drives it) nothing moves the oil and the energy
-        balances divide zero by zero."""
+        """A structural reason for a failed solve, where one is plain: no pump running, or
+        oil that does not flow (the hydraulics at frozen temperatures deliver next to nothing,
+        so the energy balances downstream divide zero by zero), with the nodes it leaves
+        without supply, the valves found shut and the running pumps' shut-off pressures."""
         values = dict(zip(self.pnames, p))
         pumps = self.net.pumps
         if not pumps or any(values[f"{b.name}.speed_rpm"] > 0 for b in pumps):
-            return ""
+            return self._no_flow_cause(p, values)
         return (f"; likely cause: no pump runs in this case ({', '.join(b.name for b in pumps)} "
                 "at 0 rpm), so nothing drives a flow")
+
+    def _no_flow_cause(self, p, values) -> str:
+        z = self.guess(p)
+        y = dict(zip(self.output_names, np.asarray(self.outputs(z, p)).ravel()))
+        # a branch of parallel paths (a TCV's cooler and bypass) reports each path's flow
+        flow = {b.name: y.get(f"{b.name}.flow_m3_s", sum(
+            v for k, v in y.items() if k.startswith(f"{b.name}.") and k.endswith(".flow_m3_s")))
+            for b in self.net.branches}
+        through = {n: 0.0 for n in self.free}
+        for b in self.net.branches:
+            for n in (b.from_node, b.to_node):
+                if n in through:
+                    through[n] += abs(flow[b.name])
+        dry = [n for n, q in through.items() if not q >= NO_FLOW_M3_S]
+        if not dry:
+            return ""
+        shut = [(b.name, y[f"{b.name}.opening"]) for b in self.net.branches
+                if f"{b.name}.opening" in y and not isinstance(b.element, ReliefValve)
+                and y[f"{b.name}.opening"] < 0.01]
+        heads = [f"{b.name} {self.rho_ref * G * b.element.a0_m * (values[f'{b.name}.speed_rpm'] / b.element.rated_speed_rpm) ** 2 / 1e5:.3g} bar"
+                 for b in self.net.pumps if hasattr(b.element, "a0_m")
+                 and values[f"{b.name}.speed_rpm"] > 0]
+        msg = (f"; likely cause: no oil flows through node{'s' if len(dry) > 1 else ''} "
+               f"{', '.join(repr(n) for n in dry)} (under {NO_FLOW_M3_S * 6e4:g} l/min with the "
+               "temperatures frozen), so their temperatures are undefined")
+        if shut:
+            msg += "; valves shut: " + ", ".join(f"{n!r} (opening {o:.2g})" for n, o in shut)
+        if heads:
+            msg += "; the running pumps' shut-off pressure: " + ", ".join(heads)
+        return msg
 
     def domain_warnings(self, values) -> list:
         """Node temperatures outside the range where the oil's properties hold, and bearings
@@ -480,6 +519,7 @@ def make_network(data: dict, root=Path(".")) -> Network:
     p_atm = top.num("atmospheric_pressure_Pa", 101325.0, 0.0)
     tol = top.num("tol", 1e-10, 0.0, 1e-2)
     max_iter = int(top.num("max_iter", 100, 1, 10000, True))
+    max_time_s = top.num("max_time_s", 120.0, 0.0, 1e6)
     top.done()
     oil = Oil.from_table(data.get("lubricant", "ISO VG32"))
     taken = set()
@@ -525,6 +565,7 @@ def make_network(data: dict, root=Path(".")) -> Network:
             branches.append(Branch(bname, el, *ends))
     if not any(isinstance(b.element, Bearing) for b in branches):
         raise ConfigError("bearing: the network has no bearing ([[bearing]])")
+    _check_connected(nodes, branches)
     accs = []
     for i, ad in enumerate(_array(data, "accumulator")):
         t = Table(ad, f"accumulator[{i}]")
@@ -534,11 +575,36 @@ def make_network(data: dict, root=Path(".")) -> Network:
         if a.node not in node_names or next(n for n in nodes if n.name == a.node).pressure_Pa is not None:
             raise ConfigError(f"accumulator[{i}].node: must be a node without a fixed pressure, got {a.node!r}")
         accs.append(a)
-    net = Network(name, oil, nodes, branches, accs, [], p_atm, tol, max_iter, Path(root), data)
+    net = Network(name, oil, nodes, branches, accs, [], p_atm, tol, max_iter, Path(root), data,
+                  max_time_s)
     net.cases = [_case(net, i, cd) for i, cd in enumerate(_array(data, "case"))]
     if len({c.name for c in net.cases}) != len(net.cases):
         raise ConfigError("case: names must be unique")
     return net
+
+
+def _check_connected(nodes, branches) -> None:
+    """Every node on a branch, and every group of connected nodes tied to a fixed pressure
+    (else its pressure level, and the Newton matrix, is singular)."""
+    group = {n.name: n.name for n in nodes}
+
+    def root(a):
+        while group[a] != a:
+            group[a] = group[group[a]]
+            a = group[a]
+        return a
+
+    for b in branches:
+        group[root(b.from_node)] = root(b.to_node)
+    used = {e for b in branches for e in (b.from_node, b.to_node)}
+    for n in nodes:
+        if n.name not in used:
+            raise ConfigError(f"node {n.name!r}: no branch or bearing connects to it")
+    anchored = {root(n.name) for n in nodes if n.pressure_Pa is not None}
+    loose = [n.name for n in nodes if root(n.name) not in anchored]
+    if loose:
+        raise ConfigError(f"node: {', '.join(repr(n) for n in loose)} connect to no node with a "
+                          "fixed pressure_Pa (a reservoir or drain), so their pressure is undefined")
 
 
 def _case(net: Network, i: int, cd: dict) -> Case:
