@@ -1,6 +1,7 @@
-"""The long profile of the case fuzz test (tests/test_fuzz.py): 500 mutants of the bundled
-cases, each one numeric value made absurd, solved through the CLI with a 5 s budget. Prints
-the counts (answer, bad input, no solution; any traceback or run past its budget fails).
+"""The long profile of the fuzz test (tests/test_fuzz.py): 500 mutants of the bundled cases
+(isothermal, sump-fed, TEHD) and 200 of the lube-oil test plant, each one numeric value made
+absurd, solved through the CLI with a 5 s budget. Prints the counts (answer, bad input, no
+solution); a traceback, a run past its budget or an answer failing its own check fails.
 
     python benchmarks/fuzz_configs.py
 """
