@@ -153,13 +153,18 @@ def _num(table, key, section, lo=-math.inf, hi=math.inf, lo_ok=False, default=No
     return check_number(v, f"{section}.{key}", lo, hi, lo_ok)
 
 
-def _vector(table, key, section, n, default=None):
+def _vector(table, key, section, n, default=None, bound=math.inf):
     v = table.get(key, default)
     if v is None:
         return None
     if not isinstance(v, list) or len(v) != n:
         raise ConfigError(f"{section}.{key}: must be a list of {n} numbers, got {v!r}")
-    return tuple(check_number(x, f"{section}.{key}[{i}]") for i, x in enumerate(v))
+    return tuple(check_number(x, f"{section}.{key}[{i}]", -bound, bound) for i, x in enumerate(v))
+
+
+# |load| [N] and |moment| [N m] components below this: a thousand times what the largest
+# industrial journal bearings carry (about 1 MN)
+MAX_LOAD_N = 1e9
 
 
 def make_case(data: dict) -> Case:
@@ -181,8 +186,8 @@ def make_case(data: dict) -> Case:
     op = data["operating"]
     operating = Operating(
         speed_rpm=_num(op, "speed_rpm", "operating", 1.0, 1e6, lo_ok=True),  # no film below 1 rpm
-        load_N=_vector(op, "load_N", "operating", 2, [0.0, 0.0]),
-        moment_Nm=_vector(op, "moment_Nm", "operating", 2),
+        load_N=_vector(op, "load_N", "operating", 2, [0.0, 0.0], MAX_LOAD_N),
+        moment_Nm=_vector(op, "moment_Nm", "operating", 2, bound=MAX_LOAD_N),
         temperature_C=_num(op, "temperature_C", "operating", -50.0, 300.0, default=40.0),
         sump_pressure_Pa=_num(op, "sump_pressure_Pa", "operating", 0.0, 1e8, lo_ok=True, default=0.0))
     sv = data.get("solver", {})
@@ -266,7 +271,8 @@ def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeomet
             poisson=_num(t, "pad_poisson", s, 0.0, 0.5, lo_ok=True, default=m.poisson),
             expansion_1_K=_num(t, "pad_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
                                default=m.expansion_1_K),
-            conductivity_W_mK=_num(t, "pad_conductivity_W_mK", s, 0.0, 1e4,
+            # from an aerogel's (0.01 W/(m K)) to beyond diamond's
+            conductivity_W_mK=_num(t, "pad_conductivity_W_mK", s, 1e-2, 1e4, lo_ok=True,
                                    default=m.conductivity_W_mK),
             back_h_W_m2K=_num(t, "back_h_W_m2K", s, 0.0, 1e6, lo_ok=True, default=m.back_h_W_m2K)),
         relaxation=_num(t, "relaxation", s, 0.0, 1.0, default=d.relaxation),
@@ -405,8 +411,9 @@ def _bearing(b: dict):
         m = _num(b, "preload", s, 0.0, 1.0, lo_ok=True, default=0.0)
         Cp = Cb / (1.0 - m)
     if "pad_arc_deg" not in b:
-        raise ConfigError(f"bearing.pad_arc_deg: required (in (0, {360.0 / n:g}] for {n} pads)")
-    arc = _num(b, "pad_arc_deg", s, 0.0)
+        raise ConfigError(f"bearing.pad_arc_deg: required (in [1, {360.0 / n:g}] for {n} pads)")
+    # below a degree a pad is no bearing surface (and its FEM mesh degenerates)
+    arc = _num(b, "pad_arc_deg", s, 1.0, lo_ok=True)
     if arc > 360.0 / n + 1e-9:
         raise ConfigError(f"bearing.pad_arc_deg: {n} pads of {arc:g} deg overlap (max {360 / n:g})")
     offset = _num(b, "pivot_offset", s, 0.0, 1.0, default=0.5)
@@ -420,6 +427,9 @@ def _bearing(b: dict):
                               f"(pivots only {gaps.min():g} deg apart)")
         pivots = np.radians(pivots)
     t = _num(b, "pad_thickness_m", s, 0.0, R, lo_ok=True, default=0.0)
+    if 0 < t < 1e-3:  # thinner is a foil, not a pad (and its FEM mesh degenerates)
+        raise ConfigError(f"bearing.pad_thickness_m: must be 0 (not given) or in [0.001, {R:g}) m, "
+                          f"got {t!r}")
     pivot = _choice(b, "pivot", s, ("rocker", "spherical"), "rocker")
     inertia = _vector(b, "pad_inertia_kg_m2", s, 2)
     if inertia is not None and min(inertia) < 0:

@@ -45,6 +45,12 @@ from tpjb.fullmodel.errors import check_number as _real
 ALPHA_MINERAL_1_K = 6.4e-4
 _KELVIN = 273.15
 _T_MIN_C, _T_MAX_C = -50.0, 300.0
+# Physical ranges of a lubricant: from water's viscosity (0.66 cSt at 40 C) to well beyond the
+# heaviest gear and cylinder oils (ISO VG3200, 3200 cSt); dynamic viscosity from a gas's
+# (1.8e-5 Pa s) to a thousand times a cold heavy oil's. Beyond these the film equations
+# are far outside the hydrodynamic regime they model.
+NU40_RANGE_CST = (0.5, 1e5)
+MU_RANGE_PA_S = (1e-5, 1e3)
 GRADES = {  # name: (nu40 cSt, nu100 cSt, rho15 kg/m3)
     "ISO VG22": (22.0, 4.3, 862.0), "ISO VG32": (32.0, 5.4, 865.0),
     "ISO VG46": (46.0, 6.8, 870.0), "ISO VG68": (68.0, 8.7, 875.0),
@@ -101,7 +107,7 @@ class Lubricant:
     def from_viscosity_points(cls, nu40_cSt: float, nu100_cSt: float,
                               density15_kg_m3: float = 870.0, name: str | None = None) -> Lubricant:
         """Walther (ASTM D341) law through nu(40 C) and nu(100 C), in cSt."""
-        nu40 = _real(nu40_cSt, "lubricant.nu40_cSt")
+        nu40 = _real(nu40_cSt, "lubricant.nu40_cSt", *NU40_RANGE_CST, lo_ok=True)
         nu100 = _real(nu100_cSt, "lubricant.nu100_cSt", lo=0.3)  # Walther needs nu + 0.7 > 1
         if not nu40 > nu100:
             raise ConfigError(f"lubricant.nu40_cSt: must exceed nu100_cSt = {nu100!r}, got {nu40!r}")
@@ -126,8 +132,8 @@ class Lubricant:
     def exponential(cls, mu0_Pa_s: float, beta_1_K: float, T0_C: float,
                     density15_kg_m3: float = 870.0, name: str | None = None) -> Lubricant:
         """Exponential law mu = mu0 exp(-beta (T - T0)); mineral-oil thermal expansion."""
-        mu0 = _real(mu0_Pa_s, "lubricant.mu0_Pa_s", lo=0.0)
-        beta = _real(beta_1_K, "lubricant.beta_1_K", lo=0.0, lo_ok=True)
+        mu0 = _real(mu0_Pa_s, "lubricant.mu0_Pa_s", *MU_RANGE_PA_S, lo_ok=True)
+        beta = _real(beta_1_K, "lubricant.beta_1_K", 0.0, 1.0, lo_ok=True)
         T0 = _real(T0_C, "lubricant.T0_C", _T_MIN_C, _T_MAX_C)
         return cls(name=name or f"exponential mu0={mu0:g} Pa s, beta={beta:g} 1/K",
                    law="exponential", density15_kg_m3=_rho(density15_kg_m3),
@@ -136,7 +142,7 @@ class Lubricant:
     @classmethod
     def constant(cls, viscosity_Pa_s: float, density_kg_m3: float, name: str | None = None) -> Lubricant:
         """Temperature-independent viscosity and density (for analytic tests)."""
-        mu = _real(viscosity_Pa_s, "lubricant.viscosity_Pa_s", lo=0.0)
+        mu = _real(viscosity_Pa_s, "lubricant.viscosity_Pa_s", *MU_RANGE_PA_S, lo_ok=True)
         return cls(name=name or f"constant mu={mu:g} Pa s", law="constant",
                    density15_kg_m3=_rho(density_kg_m3), expansion_1_K=0.0, mu0_Pa_s=mu)
 

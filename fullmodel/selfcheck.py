@@ -31,6 +31,7 @@ FORCE_TOL = 1e-2   # of the load
 # pressure from the pivot, which an error in its tilt moves about ten times less than it
 # changes the load it carries, so a tenth of FORCE_TOL is as strict on the tilt
 MOMENT_TOL = 1e-3
+ROUNDOFF = 1e-9    # of the forces the pads carry: no balance is closer (Newton's tol)
 FLOW_TOL = 1e-3    # of the flow through the sumps
 HEAT_TOL = 1e-3    # of the dissipation
 
@@ -82,25 +83,33 @@ def _check_mechanics(bearing, eq, applied) -> None:
     W = load_reference(bearing, applied)
     free = np.asarray(eq.free, int)
     total = np.asarray(eq.film_force, float) + applied
-    rel = np.abs(total) / (W * _levers(bearing))
+    # round-off floor: each pad's film force is summed from its cells, so a balance is never
+    # closer than a small fraction of the forces the pads carry (what they carry at no load)
+    pad = np.array([math.hypot(*s.generalized_force[:2]) for s in eq.films])
+    carried = np.full(bearing.n_coords, pad.sum())
+    carried[N_JOURNAL::2] = carried[N_JOURNAL + 1::2] = pad
     if {0, 1} <= set(free.tolist()):
         film = -np.asarray(eq.film_force[:2], float)
         err = math.hypot(*(film - applied[:2]))
-        if not err <= FORCE_TOL * W:
+        allowed = max(FORCE_TOL * W, ROUNDOFF * carried[0])
+        if not err <= allowed:
             raise SelfCheckError(
                 f"the solve ended on an answer that fails its own load balance: film force "
                 f"[{film[0]:.4g}, {film[1]:.4g}] N against [{applied[0]:.4g}, {applied[1]:.4g}] N "
-                f"applied (error {err:.3g} N, allowed {FORCE_TOL * W:.3g} N); the inputs are "
+                f"applied (error {err:.3g} N, allowed {allowed:.3g} N); the inputs are "
                 "beyond what the solver resolves (a viscosity or a load far from any bearing's)",
                 err)
     rest = free[free >= 2]
     if rest.size:
-        worst = int(rest[np.argmax(np.where(np.isnan(rel[rest]), np.inf, rel[rest]))])
-        if not rel[worst] <= MOMENT_TOL:
+        lev = _levers(bearing)[rest]
+        allowed = np.maximum(MOMENT_TOL * W, ROUNDOFF * carried[rest]) * lev
+        rel = np.abs(total[rest]) / allowed
+        k = int(np.argmax(np.where(np.isnan(rel), np.inf, rel)))
+        if not rel[k] <= 1.0:
             raise SelfCheckError(
-                f"the solve ended on an answer that fails its own {_name(bearing, worst)} "
-                f"balance: {total[worst]:.4g} N m left over, {rel[worst]:.3g} of the load "
-                f"times the lever (allowed {MOMENT_TOL:g})", float(rel[worst]))
+                f"the solve ended on an answer that fails its own {_name(bearing, rest[k])} "
+                f"balance: {total[rest[k]]:.4g} N m left over (allowed {allowed[k]:.3g} N m, "
+                f"{MOMENT_TOL:g} of the load times the lever)", float(abs(total[rest[k]])))
 
 
 def _check_sumps(f) -> None:

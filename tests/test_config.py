@@ -142,20 +142,21 @@ def test_a_solve_past_its_wall_time_budget_ends_with_exit_3_naming_it(tmp_path, 
             make_case(case_dict(solver={"max_time_s": bad}))
 
 
-def test_an_answer_failing_its_own_load_balance_is_no_answer(tmp_path, capsys):
-    """A viscosity grade of nu40 = 1e308 cSt inflates the residual's scale until a film force
+def test_a_viscosity_or_load_beyond_any_bearings_is_bad_input(tmp_path, capsys):
+    """A viscosity grade of nu40 = 1e308 cSt inflated the residual's scale until a film force
     of 5e95 N against 2200 N applied passed as converged (exit 0); a load of 1e155 N
-    overflowed the load's norm and a centred journal passed after 0 iterations. Both are now
-    no solution (exit 3), the first naming the balance it fails."""
+    overflowed the load's norm and a centred journal passed after 0 iterations. The
+    self-check now refuses such answers (tests/test_selfcheck.py), and the inputs themselves
+    have physical bounds, stated in the error."""
     cfg = tmp_path / "case.toml"
     d = case_dict()
     d["lubricant"]["nu40_cSt"] = 1e308
     cfg.write_text(_toml(d))
-    assert main(["solve", str(cfg)]) == 3
-    err = capsys.readouterr().err
-    assert "fails its own load balance: film force [" in err and "[0, -2200] N applied" in err
+    assert main(["solve", str(cfg)]) == 2
+    assert "lubricant.nu40_cSt: must be >= 0.5 and < 100000, got 1e+308" in capsys.readouterr().err
     cfg.write_text(_toml(case_dict(operating={"load_N": [0.0, -1.0e155]})))
-    assert main(["solve", str(cfg)]) == 3
+    assert main(["solve", str(cfg)]) == 2
+    assert "operating.load_N[1]: must be > -1e+09 and < 1e+09" in capsys.readouterr().err
 
 
 def test_cli_reports_no_equilibrium_with_exit_3(tmp_path):

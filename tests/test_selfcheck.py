@@ -69,6 +69,17 @@ def test_converged_answers_close_every_balance_to_round_off(rig, step1):
     assert f.orifice.sum() == pytest.approx(f.leakage.sum() + step1[1].flow_side_m3_s, rel=1e-9)
 
 
+def test_an_unloaded_bearing_balances_to_the_round_off_of_its_pads_forces():
+    """At no load (or 1e-300 N) the pads still carry their preload; the balance closes to
+    round-off of those forces, and the symmetric load-on-pivot bearing keeps its journal at
+    the centre."""
+    for load in (0.0, -1e-300):
+        data = read_toml(EXAMPLES / "test_rig_5pad_lop.toml", "case")
+        data["operating"]["load_N"] = [0.0, load]
+        r = solve_static(make_case(data))
+        assert r.eccentricity_ratio < 1e-6
+
+
 def test_a_pad_off_its_moment_balance_is_refused_by_name(rig):
     case, r = rig
     b, eq = r.bearing, r.equilibrium
@@ -77,7 +88,8 @@ def test_a_pad_off_its_moment_balance_is_refused_by_name(rig):
     # the journal held where it is (as solve_at_position holds it): only the pads' moments count
     moved = dataclasses.replace(_restated(case, b, eq, x), free=eq.free[eq.free >= N_JOURNAL])
     with pytest.raises(SelfCheckError, match=r"fails its own pad 3 tilt moment balance: .* N m "
-                                             r"left over, .* of the load times the lever"):
+                                             r"left over \(allowed .* N m, 0.001 of the load "
+                                             r"times the lever\)"):
         check_static(b, moved, _applied(case, b))
 
 
