@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .budget import time_budget
 from .config import make_case
 from .equilibrium import free_coordinates, solve_equilibrium
 from .errors import ConfigError, ConvergenceError
@@ -150,6 +151,7 @@ class RowModel:
             self.applied[2:4] = c.operating.moment_Nm
         self.free = free_coordinates(self.bearing, True, misaligned)
         self.tol, self.max_iter = c.solver.tol, c.solver.max_iter
+        self.max_time_s = c.solver.max_time_s
         self.last = None  # (theta, equilibrium, dz/dtheta)
         self.solves = 0
 
@@ -161,10 +163,12 @@ class RowModel:
         # a warm start that fails is given up early: the cold start (with load continuation,
         # as tpjb solve) is the fallback
         warm = start is not None
-        return solve_equilibrium(self.bearing, self.applied, np.zeros(self.bearing.n_coords),
-                                 self.free, network=net, p_supply=net.supply.supply_pressure_Pa,
-                                 tol=self.tol, max_iter=min(self.max_iter, 20) if warm else
-                                 self.max_iter, start=start, continuation=not warm)
+        with time_budget(self.max_time_s):  # each solve on the static solve's budget
+            return solve_equilibrium(self.bearing, self.applied, np.zeros(self.bearing.n_coords),
+                                     self.free, network=net,
+                                     p_supply=net.supply.supply_pressure_Pa, tol=self.tol,
+                                     max_iter=min(self.max_iter, 20) if warm else self.max_iter,
+                                     start=start, continuation=not warm)
 
     def flow(self, names, theta, steps) -> tuple[float, np.ndarray]:
         """Supply flow [m3/s] at parameter values ``theta`` and its gradient by them

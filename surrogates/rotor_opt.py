@@ -442,11 +442,11 @@ class OptimisationResult:
 
 def optimise(model: RotorBearingModel, start: dict | None = None, objective: str = "stability",
              min_log_decrement: float = 0.1, ipopt_options: dict | None = None,
-             active_tol: float = 1e-6) -> OptimisationResult:
+             active_tol: float = 1e-6, max_time_s: float = 120.0) -> OptimisationResult:
     """Maximise the stability margin (``objective="stability"``), or minimise the peak unbalance
     response subject to margin >= ``min_log_decrement`` (``"response"``), over the design box.
-    ``start`` defaults to the box centre. IPOPT not converging raises ``ConvergenceError`` with
-    the last primal / dual infeasibility."""
+    ``start`` defaults to the box centre. IPOPT not converging, or running past ``max_time_s``
+    of wall time, raises ``ConvergenceError`` with the last primal / dual infeasibility."""
     if objective not in ("stability", "response"):
         raise ConfigError(f"rotor_opt.objective: must be stability or response, got {objective!r}")
     lo, hi = model.lower, model.upper
@@ -466,7 +466,7 @@ def optimise(model: RotorBearingModel, start: dict | None = None, objective: str
         g, lbg = [margin], [min_log_decrement]
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.hessian_approximation": "limited-memory", "ipopt.tol": 1e-6,
-            "ipopt.max_iter": 200}
+            "ipopt.max_iter": 200, "ipopt.max_wall_time": float(max_time_s)}
     opts.update({f"ipopt.{k}": v for k, v in (ipopt_options or {}).items()})
     nlp = {"x": u, "f": f}
     if g:

@@ -187,6 +187,9 @@ def test_ipopt_failure_raises_with_the_residual(analytic_model):
     with pytest.raises(ConvergenceError, match="did not converge") as e:
         optimise(analytic_model, SEED, ipopt_options={"max_iter": 1})
     assert np.isfinite(e.value.residual) and e.value.residual > 0
+    # past its wall-time budget: IPOPT stops at its next iteration and says why
+    with pytest.raises(ConvergenceError, match=r"did not converge \(Maximum_WallTime_Exceeded"):
+        optimise(analytic_model, SEED, max_time_s=1e-6)
 
 
 def test_speeds_outside_the_box_are_bad_input(system):
