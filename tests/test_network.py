@@ -291,15 +291,21 @@ def test_non_convergence_names_the_worst_equation():
         make_network(d).solve()
 
 
+def _plant_failure(branch, key, value) -> str:
+    """The message of the test plant's failed design solve with one branch value changed."""
+    data = read_toml(PLANT, "network")
+    next(b for b in data["branch"] if b["name"] == branch)[key] = value
+    with pytest.raises(ConvergenceError) as e:
+        make_network(data, PLANT.parent).solve("design")
+    return str(e.value)
+
+
 def test_a_network_with_no_running_pump_is_named_as_the_cause():
     """Both pumps stopped: no flow anywhere, the energy balances are 0 / 0 (NaN) and the
     message says why, not only where."""
-    data = read_toml(PLANT, "network")
-    next(b for b in data["branch"] if b["name"] == "pump_A")["speed_rpm"] = 0.0
-    with pytest.raises(ConvergenceError, match=r"residual nan in the energy balance at node "
-                                               r"'tcv_out'; likely cause: no pump runs in this "
-                                               r"case \(pump_A, pump_B at 0 rpm\)"):
-        make_network(data, PLANT.parent).solve("design")
+    assert re.search(r"residual nan in the energy balance at node 'tcv_out'; likely cause: no "
+                     r"pump runs in this case \(pump_A, pump_B at 0 rpm\)",
+                     _plant_failure("pump_A", "speed_rpm", 0.0))
     # a network driven by a reservoir (no pumps at all) that fails gets no such cause
     d = series_parallel()
     d["network"]["max_iter"] = 1
@@ -312,20 +318,14 @@ def test_a_shut_path_or_a_weak_pump_is_named_as_the_cause():
     """A check valve that never cracks, or a pump whose shut-off head is below the check
     valve's cracking pressure: the hydraulics (at frozen temperatures) carry no oil past it,
     and the message names the nodes left dry, the valves found shut and the pumps' head."""
-    data = read_toml(PLANT, "network")
-    next(b for b in data["branch"] if b["name"] == "check_A")["cracking_pressure_Pa"] = 2e9
-    with pytest.raises(ConvergenceError, match=r"likely cause: no oil flows through nodes "
-                                               r"'pump_A_out', .*'header' \(under 0.1 l/min .*; "
-                                               r"valves shut: 'check_A' \(opening 0\)"):
-        make_network(data, PLANT.parent).solve("design")
-    data = read_toml(PLANT, "network")
-    pump = next(b for b in data["branch"] if b["name"] == "pump_A")
-    pump["a0_m"] = 1.0  # 0.08 bar shut-off: below the 0.2 bar that cracks check_A
-    with pytest.raises(ConvergenceError) as e:
-        make_network(data, PLANT.parent).solve("design")
-    rho = float(make_network(data, PLANT.parent).oil.density(40.0))
-    assert f"the running pumps' shut-off pressure: pump_A {rho * G * 1.0 / 1e5:.3g} bar" in str(e.value)
-    assert "valves shut: 'check_A' (opening" in str(e.value)
+    assert re.search(r"likely cause: no oil flows through nodes 'pump_A_out', .*'header' "
+                     r"\(under 0.1 l/min .*; valves shut: 'check_A' \(opening 0\)",
+                     _plant_failure("check_A", "cracking_pressure_Pa", 2e9))
+    # 0.08 bar shut-off: below the 0.2 bar that cracks check_A
+    msg = _plant_failure("pump_A", "a0_m", 1.0)
+    rho = float(load_network(PLANT).oil.density(40.0))
+    assert f"the running pumps' shut-off pressure: pump_A {rho * G * 1.0 / 1e5:.3g} bar" in msg
+    assert "valves shut: 'check_A' (opening" in msg
 
 
 @pytest.mark.parametrize("extra, message", [
