@@ -1,4 +1,4 @@
-"""Cost and outcome of the full-model verification of network optima (``optimise --verify``).
+"""Cost and outcome of the full-model verification of network optima (``tpjb network optimise``).
 
 Two plants, their bearings the committed heuristic laws of the seed's GEJB200M-05
 (examples/gejb200m05_laws.json, full-model case examples/gejb200m05_step1.toml):

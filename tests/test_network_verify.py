@@ -1,5 +1,5 @@
 """Surrogate optima held to the full model: validity constraints in the network optimiser
-(sump margins, training box) and the full-model verification of the optimum (--verify)."""
+(sump margins, training box) and the full-model verification of the optimum."""
 
 import json
 import re
@@ -51,7 +51,7 @@ def test_cli_verify_exit_4_and_json_key(tmp_path, capsys):
     text = re.sub(r"(?m)^min_sump_pressure_fraction = .*$", "min_sump_pressure_fraction = 0.0", text)
     net_file = tmp_path / "plant.toml"
     net_file.write_text(text)
-    assert main(["network", "optimise", str(net_file), "--verify", "--json"]) == 4
+    assert main(["network", "optimise", str(net_file), "--json"]) == 4
     cap = capsys.readouterr()
     out = json.loads(cap.out)
     assert out["full_model"]["passed"] is False
@@ -60,13 +60,27 @@ def test_cli_verify_exit_4_and_json_key(tmp_path, capsys):
     assert last.startswith("tpjb: not confirmed by the full model: bearing_NDE [design]")
 
 
-def test_verify_needs_each_surrogate_bearing_s_full_model_case():
+def test_an_optimum_without_a_full_model_case_is_not_confirmed(tmp_path, capsys):
+    """A surrogate bearing that names no full-model case leaves the optimum unchecked: not an
+    answer (exit 4, saying why), unless the user skips the check (--no-verify), and then the
+    output says the optimum is not confirmed."""
     data = read_toml(PLANT, "network")
     del data["bearing"][1]["case"]
     net = make_network(data, PLANT.parent)
-    res = optimise(net)
-    with pytest.raises(ConfigError, match="bearing 'bearing_DE' names no full-model case"):
-        verify_optimum(net, res)
+    v = verify_optimum(net, optimise(net))
+    assert v["passed"] is False and v["runs"] == 0
+    assert v["failures"] == ["bearing 'bearing_DE' names no full-model case, so the optimum "
+                             "cannot be checked (give its [[bearing]] case = FILE, the "
+                             "bearing's tpjb case)"]
+    text = PLANT.read_text()
+    for name in ("gejb200m05_laws.json", "gejb200m05_step1.toml"):
+        text = text.replace(f'"{name}"', json.dumps(str(PLANT.parent / name)))
+    net_file = tmp_path / "plant.toml"
+    net_file.write_text(text)
+    assert main(["network", "optimise", str(net_file), "--no-verify"]) == 0
+    out = capsys.readouterr().out
+    assert out.rstrip().endswith("NOT CONFIRMED by the full model (--no-verify): the "
+                                 "surrogates' optimum is unchecked")
 
 
 def test_a_case_outside_the_surrogate_box_is_refused_unless_relaxed():

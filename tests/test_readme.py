@@ -147,7 +147,7 @@ def test_small_workflow_end_to_end(workdir):
 
 def test_network_optimum_is_the_readme_figure(workdir):
     """The README's optimum, and the full model confirms it (exit 0, not 4)."""
-    cmd = "tpjb network optimise examples/network_test_plant_laws.toml --verify"
+    cmd = "tpjb network optimise examples/network_test_plant_laws.toml"
     assert [cmd] in shell_blocks()
     start, best = re.search(r"pump flow ([\d.]+) → ([\d.]+) l/min", README).groups()
     out = run_shell([cmd], workdir)
@@ -160,7 +160,7 @@ def test_network_optimum_is_the_readme_figure(workdir):
 def test_every_shell_block_is_tested():
     tested = [["tpjb --help", "tpjb solve --help"],
               ["tpjb solve examples/test_rig_5pad_lop.toml --plot out/"],
-              ["tpjb network optimise examples/network_test_plant_laws.toml --verify"]]
+              ["tpjb network optimise examples/network_test_plant_laws.toml"]]
     rest = [b for b in shell_blocks() if b not in tested]
     assert len(rest) == 1 and rest[0][0].startswith("tpjb train design"), rest
 

@@ -6,7 +6,7 @@ command module fills its own parser through the function named in ``COMMANDS``.
 
 Exit codes: 0 success, 2 bad input (one line naming the field and its admissible range),
 3 numerical failure (no equilibrium or no convergence, with the last residual), 4 an
-optimum the full model does not confirm (`network optimise --verify`).
+optimum the full model does not confirm (`network optimise` checks it).
 """
 
 from __future__ import annotations

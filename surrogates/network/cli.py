@@ -2,14 +2,15 @@
 
     tpjb network solve NET.toml [--case NAME] [--json]
     tpjb network simulate NET.toml [--csv FILE] [--plot DIR]
-    tpjb network optimise NET.toml [--verify] [--json] [--plot DIR]
+    tpjb network optimise NET.toml [--no-verify] [--json] [--plot DIR]
     tpjb network refine NET.toml --space SPACE.toml --store DIR [--start 32] [--budget 128]
                         [--per-iteration 8] [--laws-out FILE] [--workers N | --scheduler ADDR]
                         [--json]
 
 Exit codes (set by the caller's ``main``): 0 done, 2 bad input (ConfigError, one line),
 3 no solution (ConvergenceError; ``refine``: also a worker died), 4 an optimum that the full
-model does not confirm (``--verify``: the table and JSON are printed, then one line naming the
+model does not confirm (``optimise``, which checks every surrogate bearing's optimum with the
+full model unless ``--no-verify``: the table and JSON are printed, then one line naming the
 worst failure; ``refine``: the run budget spent before the full model confirmed the optimum),
 130 interrupted (``refine``: the finished runs are kept; run it again to resume).
 """
@@ -34,9 +35,10 @@ def register(pn) -> None:
     d.set_defaults(run=_simulate)
     o = ns.add_parser("optimise", help="size the restrictors and set-points with IPOPT ([optimise])")
     o.add_argument("network", metavar="NET.toml")
-    o.add_argument("--verify", action="store_true",
-                   help="re-solve every surrogate bearing at the optimum with the full model; "
-                        "exit 4 where it disagrees")
+    o.add_argument("--no-verify", action="store_true",
+                   help="skip re-solving every surrogate bearing at the optimum with the full "
+                        "model (by default done, exit 4 where it disagrees): the optimum is "
+                        "then printed as not confirmed")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", metavar="DIR", help="write network_optimum.png into DIR")
     o.set_defaults(run=_optimise)
@@ -130,7 +132,7 @@ def _optimise(args) -> int:
     if args.plot:
         check_output_dir(args.plot, "--plot")
     res = optimise(net)
-    if args.verify:
+    if not args.no_verify:
         from .verify import verify_optimum
 
         res.full_model = verify_optimum(net, res, progress=lambda m: print(m, file=sys.stderr))
@@ -216,6 +218,9 @@ def format_optimum(res) -> str:
         from .verify import format_verification
 
         lines.append(format_verification(res.full_model))
+    elif val.get("surrogate_bearings"):
+        lines.append("  NOT CONFIRMED by the full model (--no-verify): the surrogates' optimum "
+                     "is unchecked")
     return "\n".join(lines)
 
 

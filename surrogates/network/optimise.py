@@ -34,7 +34,7 @@ TOML::
     min_sump_pressure_fraction = 0.02    # every sump >= 2 % of its bearing's supply pressure
     sump_backoff_fraction = 0.0025       # ... in the surrogate: >= 2 % + 0.25 % (its error)
     inside_box = true                    # surrogate inputs inside their training box
-    verify_flow_tolerance = 0.02         # --verify: flow within 2 % of the full model,
+    verify_flow_tolerance = 0.02         # full-model check: flow within 2 % of the full model,
     verify_coefficient_tolerance = 0.05  # K and C within 5 % of their direct terms
     [optimise.variables]                 # more (or overriding) variables: name = [low, high]
     "pcv.setpoint_Pa" = [2e5, 6e5]

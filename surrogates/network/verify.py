@@ -48,10 +48,13 @@ def verify_optimum(net, result, tolerances=None, progress=None) -> dict:
     margin = result.validity.get("min_sump_pressure_fraction", 0.0)
     surrogates = [b for b in net.bearings if isinstance(b.element, SurrogateBearing)]
     missing = [b.name for b in surrogates if b.element.case is None]
-    if missing:
-        raise ConfigError(f"network optimise --verify: bearing {missing[0]!r} names no full-model "
-                          "case (give its [[bearing]] case = FILE, the bearing's tpjb case)")
     t0 = time.perf_counter()
+    if missing:  # nothing to check it against: not confirmed
+        return {"passed": False, "failures": [
+            f"bearing {n!r} names no full-model case, so the optimum cannot be checked (give its "
+            "[[bearing]] case = FILE, the bearing's tpjb case)" for n in missing],
+            "tolerances": tol, "surrogate_bearings": [b.name for b in surrogates],
+            "min_sump_pressure_fraction": margin, "runs": 0, "wall_s": 0.0, "cases": {}}
     cases, failures, done = {}, [], {}
     for r in result.steady:
         cases[r.case] = {}
@@ -167,6 +170,8 @@ def format_verification(v: dict) -> str:
     if not v["surrogate_bearings"]:
         return ("full-model verification: no surrogate bearing (ideal-orifice bearings are "
                 "their own model): nothing to verify")
+    if not v["cases"]:
+        lines += [f"  FAIL: {msg}" for msg in v["failures"]]
     for case, bearings in v["cases"].items():
         for name, e in bearings.items():
             pt = e["point"]
