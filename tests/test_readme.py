@@ -157,10 +157,32 @@ def test_network_optimum_is_the_readme_figure(workdir):
     assert out.rstrip().endswith("confirmed by the full model")
 
 
+CALIBRATE = ["tpjb calibrate flow-rates --out cal.toml",
+             "tpjb validate flow-rates --case cal.toml"]
+
+
+@pytest.mark.slow  # about a minute: .ci/run runs it (pytest -m slow tests/test_readme.py)
+def test_calibration_is_the_readme_figures(workdir):
+    """The README's calibration block prints the errors and temperature effects its text
+    states, calibrated and not."""
+    assert CALIBRATE in shell_blocks()
+    text = " ".join(README[README.index("## Calibrate on your own rig data"):].split())
+    out = run_shell(CALIBRATE, workdir)
+    loo = re.search(r"errs by ([\d.]+) % on average, ([\d.]+) % at worst", text).groups()
+    assert f"leave-one-out: mean |rel err| {loo[0]} %, max {loo[1]} %" in out, out
+    te = re.search(r"follows the temperature \(([+\d.]+) %\)", text).group(1)
+    assert re.search(rf"measured \+4\.30 %, model \{te} %", out), out
+    plain = run_shell(["tpjb validate flow-rates"], workdir)
+    mean, worst, flat = re.search(r"by ([\d.]+) % on average \(([\d.]+) % at worst\) and barely "
+                                  r"sees the oil temperature \(([+\d.]+) %", text).groups()
+    assert f"mean |rel err|: model {mean} %" in plain and f"max  |rel err|: model {worst} %" in plain
+    assert re.search(rf"measured \+4\.30 %, model \{flat} %", plain), plain
+
+
 def test_every_shell_block_is_tested():
     tested = [["tpjb --help", "tpjb solve --help"],
               ["tpjb solve examples/test_rig_5pad_lop.toml --plot out/"],
-              ["tpjb network optimise examples/network_test_plant_laws.toml"]]
+              ["tpjb network optimise examples/network_test_plant_laws.toml"], CALIBRATE]
     rest = [b for b in shell_blocks() if b not in tested]
     assert len(rest) == 1 and rest[0][0].startswith("tpjb train design"), rest
 
