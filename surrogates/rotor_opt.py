@@ -48,10 +48,9 @@ from tpjb.fullmodel.config import make_case
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.rotor import NODE_DOF, Rotor
 from tpjb.fullmodel.rotordynamics import damped_modes, full_model_bearing, major_semi_axis, unbalance_response
+# the surrogate outputs each bearing passes to EigenCallback, in that order
+from tpjb.training.runner import COEFFICIENTS
 
-# surrogate outputs, in the order of the 8 coefficients each bearing passes to EigenCallback
-COEFFICIENTS = ("Kxx_N_m", "Kxy_N_m", "Kyx_N_m", "Kyy_N_m",
-                "Cxx_N_s_m", "Cxy_N_s_m", "Cyx_N_s_m", "Cyy_N_s_m")
 DESIGN = ("clearance_m", "preload", "L_over_D", "pivot_offset")
 OSCILLATORY = 1e-7  # |Im| / |lambda| above which a root is a mode (as in damped_modes)
 

@@ -75,6 +75,11 @@ def evaluate(space_json: str, index: int, values: dict) -> dict:
     return rec
 
 
+# the stiffness and damping outputs [N/m, N s/m], in the order the rotor models take them
+COEFFICIENTS = tuple(f"{m}{a}{b}_{u}" for m, u in (("K", "N_m"), ("C", "N_s_m"))
+                     for a in "xy" for b in "xy")
+
+
 def scalar_outputs(case, r) -> dict:
     g, op = case.geometry, case.operating
     W = float(np.hypot(*r.load_N))

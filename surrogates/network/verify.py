@@ -29,12 +29,11 @@ import time
 import numpy as np
 
 from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.training.runner import COEFFICIENTS
 
 from .components import SurrogateBearing
 
 TOLERANCES = {"flow": 0.02, "coefficients": 0.05}
-COEFFICIENTS = [f"{m}{a}{b}_{u}" for m, u in (("K", "N_m"), ("C", "N_s_m"))
-                for a in "xy" for b in "xy"]
 RELATIVE = ("supply_flow_m3_s", "power_loss_W", "eccentricity_ratio")
 
 
@@ -116,7 +115,7 @@ def _compare(b, r, run, point, margin, tol) -> dict:
         entry["failures"].append(f"the full model gives no answer at this point ({full})")
         return entry
     p_s = point.get("supply_pressure_Pa", case.supply.supply_pressure_Pa if case.supply else None)
-    for k in RELATIVE + ("max_pad_temperature_C",) + tuple(COEFFICIENTS):
+    for k in RELATIVE + ("max_pad_temperature_C",) + COEFFICIENTS:
         if k in sur and k in full:
             entry["surrogate"][k], entry["full_model"][k] = float(sur[k]), float(full[k])
     for k in RELATIVE:
@@ -177,7 +176,7 @@ def format_verification(v: dict) -> str:
             pt = e["point"]
             lines.append(f"  {name} [{case}]: " + ", ".join(f"{k} {x:.6g}" for k, x in pt.items()))
             s, f, err = e["surrogate"], e["full_model"], e["errors"]
-            for k in RELATIVE + ("max_pad_temperature_C",) + tuple(COEFFICIENTS):
+            for k in RELATIVE + ("max_pad_temperature_C",) + COEFFICIENTS:
                 if k in err:
                     unit = "K" if k.endswith("_C") else "%"
                     val = err[k] if unit == "K" else 100 * err[k]
