@@ -229,7 +229,18 @@ def _result(case, bearing, eq, misaligned, t0, st=None) -> StaticResult:
         pads=pads, equilibrium=eq, bearing=bearing, coupled=st, **_sump_fields(case, eq),
         **_coupled_fields(case, bearing, st),
         warnings=plausibility_warnings(max(s.max_pressure_Pa for s in eq.films), hmin,
-                                       g.clearance_m))
+                                       g.clearance_m) + _unloaded_warning(eq))
+
+
+def _unloaded_warning(eq) -> list:
+    """A pad left with no film pressure (no loaded equilibrium: ``equilibrium.settle_pads``)
+    has no stiffness of its own to hold its tilt, so in service it may flutter."""
+    if not eq.unloaded:
+        return []
+    names = ", ".join(str(i + 1) for i in eq.unloaded)
+    return [f"pad{'s' if len(eq.unloaded) > 1 else ''} {names} carr{'y' if len(eq.unloaded) > 1 else 'ies'} "
+            "no film pressure (no loaded equilibrium at this position): such a pad has no film "
+            "stiffness to hold its tilt and may flutter"]
 
 
 # Tin babbitt (ASTM B23 grade 2, the usual pad lining) yields in compression at 42.0 MPa at
