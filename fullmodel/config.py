@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError, check_number, read_toml
+from .errors import ConfigError, check_integer, check_number, read_toml
 from .geometry import BearingGeometry, build_geometry
 from .lubricant import Lubricant, make_lubricant
 from .reynolds import CAVITATION_MODELS
@@ -141,9 +141,7 @@ def _int(table, key, section, lo, hi, default=None):
     v = table.get(key, default)
     if v is None:
         raise ConfigError(f"{section}.{key}: required (integer in [{lo}, {hi}])")
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise ConfigError(f"{section}.{key}: must be an integer in [{lo}, {hi}], got {v!r}")
-    return v
+    return check_integer(v, f"{section}.{key}", lo, hi)
 
 
 def _num(table, key, section, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):

@@ -20,6 +20,13 @@ class BudgetExceeded(ConvergenceError):
     """A solve ran past its wall-time budget (``fullmodel.budget``)."""
 
 
+def check_integer(value, field: str, lo: int, hi: int) -> int:
+    """``value`` as an integer (not a bool) with lo <= value <= hi, else ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise ConfigError(f"{field}: must be an integer in [{lo}, {hi}], got {value!r}")
+    return value
+
+
 def check_number(value, field: str, lo: float = -math.inf, hi: float = math.inf, lo_ok: bool = False) -> float:
     """``value`` as a finite float with lo < value < hi (lo <= value if lo_ok), else ConfigError."""
     try:

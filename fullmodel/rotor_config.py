@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import make_case
-from .errors import ConfigError, check_number, read_toml
+from .errors import ConfigError, check_integer, check_number, read_toml
 from .rotor import Disk, Material, Rotor, ShaftElement, Unbalance
 from .rotordynamics import LinearBearing, constant_bearing, full_model_bearing, system
 
@@ -137,9 +137,7 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
     sp = a.get("speeds_rpm", [100.0, 10000.0])
     if not (isinstance(sp, list) and len(sp) == 2 and 0 < sp[0] < sp[1]):
         raise ConfigError(f"analysis.speeds_rpm: must be [min, max] with 0 < min < max, got {sp!r}")
-    ns = a.get("n_speeds", 41)
-    if isinstance(ns, bool) or not isinstance(ns, int) or not 2 <= ns <= 10000:
-        raise ConfigError(f"analysis.n_speeds: must be an integer in [2, 10000], got {ns!r}")
+    ns = check_integer(a.get("n_speeds", 41), "analysis.n_speeds", 2, 10000)
     speeds = np.linspace(sp[0], sp[1], ns) * math.pi / 30
     resp = [node({"z_m": zz}, "analysis.response_z_m") for zz in a.get("response_z_m", [])]
     ru = a.get("runup_rpm", [sp[0], sp[1]])
@@ -149,13 +147,8 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
                        (float(ru[0]), float(ru[1])),
                        _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0),
                        _num(a, "runup_max_time_s", "analysis", 0.0, 1e7, default=3600.0),
-                       _steps(a.get("runup_max_steps", 1_000_000)))
-
-
-def _steps(v) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 10**9:
-        raise ConfigError(f"analysis.runup_max_steps: must be an integer in [1, {10**9}], got {v!r}")
-    return v
+                       check_integer(a.get("runup_max_steps", 1_000_000),
+                                     "analysis.runup_max_steps", 1, 10**9))
 
 
 def _case_at_speed(bc: dict):
