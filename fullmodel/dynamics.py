@@ -254,8 +254,8 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
                  keys=("[transient] max_time_s", "[transient] max_steps")):
     """Run a scipy ODE solver object to its end, keeping every step. A film failure, a
     step-size collapse or a spent budget (``max_time_s`` of wall time, ``max_steps`` steps,
-    set by the config ``keys`` named in the status) ends the run early: the steps so far are returned with a
-    status saying why (nothing integrated is lost)."""
+    set by the config ``keys`` named in the status) ends the run early: the steps so far are
+    returned with a status saying why (nothing integrated is lost)."""
     ts, ys, status = [solver.t], [solver.y.copy()], "ok"
     deadline = time.perf_counter() + max_time_s
     while solver.status == "running":

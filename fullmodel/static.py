@@ -238,9 +238,9 @@ def _unloaded_warning(eq) -> list:
     if not eq.unloaded:
         return []
     names = ", ".join(str(i + 1) for i in eq.unloaded)
-    return [f"pad{'s' if len(eq.unloaded) > 1 else ''} {names} carr{'y' if len(eq.unloaded) > 1 else 'ies'} "
-            "no film pressure (no loaded equilibrium at this position): such a pad has no film "
-            "stiffness to hold its tilt and may flutter"]
+    which = f"pads {names} carry" if len(eq.unloaded) > 1 else f"pad {names} carries"
+    return [f"{which} no film pressure (no loaded equilibrium at this position): such a pad "
+            "has no film stiffness to hold its tilt and may flutter"]
 
 
 # Tin babbitt (ASTM B23 grade 2, the usual pad lining) yields in compression at 42.0 MPa at

@@ -418,9 +418,11 @@ class Assembly:
         shut = [(b.name, y[f"{b.name}.opening"]) for b in self.net.branches
                 if f"{b.name}.opening" in y and not isinstance(b.element, ReliefValve)
                 and y[f"{b.name}.opening"] < 0.01]
-        heads = [f"{b.name} {self.rho_ref * G * b.element.a0_m * (values[f'{b.name}.speed_rpm'] / b.element.rated_speed_rpm) ** 2 / 1e5:.3g} bar"
-                 for b in self.net.pumps if hasattr(b.element, "a0_m")
-                 and values[f"{b.name}.speed_rpm"] > 0]
+        heads = []
+        for b in self.net.pumps:
+            n = values[f"{b.name}.speed_rpm"] / b.element.rated_speed_rpm
+            if hasattr(b.element, "a0_m") and n > 0:  # shut-off head a0 n^2 (centrifugal)
+                heads.append(f"{b.name} {self.rho_ref * G * b.element.a0_m * n * n / 1e5:.3g} bar")
         msg = (f"; likely cause: no oil flows through node{'s' if len(dry) > 1 else ''} "
                f"{', '.join(repr(n) for n in dry)} (under {NO_FLOW_M3_S * 6e4:g} l/min with the "
                "temperatures frozen), so their temperatures are undefined")
