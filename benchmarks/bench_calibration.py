@@ -13,8 +13,8 @@ import time
 
 from tpjb import examples
 from tpjb.fullmodel.calibration import calibrate_flow_rates, format_calibration, parse_parameters
-from tpjb.fullmodel.errors import read_toml
 from tpjb.fullmodel.validation import default_data, read_rows
+from tpjb.schema import read_toml
 
 
 def main():

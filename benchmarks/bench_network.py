@@ -21,7 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from pathlib import Path  # noqa: E402
 
 from bench_rom import best  # noqa: E402  (the benchmarks folder is the script's path)
-from tpjb.fullmodel.errors import read_toml  # noqa: E402
+from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.network import make_network  # noqa: E402
 from tpjb.surrogates.network.components import Q_SCALE  # noqa: E402
 from tpjb.surrogates.network.optimise import optimise  # noqa: E402

@@ -29,7 +29,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
-from tpjb.fullmodel.errors import read_toml  # noqa: E402
+from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.refine import fit_and_verify, format_outcome, refine, target  # noqa: E402
 from tpjb.training.design import extend, make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402

@@ -20,7 +20,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
-from tpjb.fullmodel.errors import ConvergenceError, read_toml  # noqa: E402
+from tpjb.errors import ConvergenceError
+from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.network import make_network  # noqa: E402
 from tpjb.surrogates.network.optimise import optimise  # noqa: E402
 from tpjb.surrogates.network.verify import COEFFICIENTS, verify_optimum  # noqa: E402

@@ -17,8 +17,8 @@ import time
 
 from tpjb import examples
 from tpjb.fullmodel.calibration import DEFAULT_PARAMETERS, calibrate_flow_rates
-from tpjb.fullmodel.errors import read_toml
 from tpjb.fullmodel.validation import default_data, read_rows
+from tpjb.schema import read_toml
 
 TEMPERATURE_BAND = 0.015  # issue 17's acceptance: +-1.5 percentage points
 CANDIDATES = [

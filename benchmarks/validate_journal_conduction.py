@@ -21,8 +21,8 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import make_case, solve_static  # noqa: E402
-from tpjb.fullmodel.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel.journal_heat import journal_path  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

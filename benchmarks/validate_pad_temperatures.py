@@ -23,8 +23,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import load_case, solve_static  # noqa: E402
-from tpjb.fullmodel.errors import ConvergenceError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL_C = 4.0

@@ -10,7 +10,7 @@ def path(name: str) -> Path:
     """The bundled file ``name`` (e.g. ``"gejb200m05_space.toml"``)."""
     p = FOLDER / name
     if not p.is_file():
-        from tpjb.fullmodel.errors import ConfigError
+        from tpjb.errors import ConfigError
 
         raise ConfigError(f"examples: no bundled file {name!r} (have: "
                           f"{', '.join(sorted(f.name for f in FOLDER.iterdir() if f.suffix in ('.toml', '.json')))})")

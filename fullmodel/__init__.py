@@ -5,12 +5,33 @@ mixing, 3D thermo-elastic pads, journal growth), pad and journal equilibrium, su
 frequency-reduced dynamic coefficients, stiff transients and a finite-element rotor. Entry
 points: ``load_case`` / ``make_case`` (config), ``solve_static`` and ``solve_at_position``
 (results as ``StaticResult``). SI units throughout, temperatures in degC.
+
+The names below are imported when first used, so that importing one module of the model (or
+an exception from ``tpjb.errors``) does not load the whole solver.
 """
 
-from .config import Case, load_case, make_case
-from .errors import ConfigError, ConvergenceError
-from .equilibrium import EquilibriumError
-from .static import StaticResult, solve_at_position, solve_static
+from importlib import import_module
 
-__all__ = ["Case", "ConfigError", "ConvergenceError", "EquilibriumError", "StaticResult",
-           "load_case", "make_case", "solve_at_position", "solve_static"]
+_LAZY = {
+    "Case": "tpjb.fullmodel.config",
+    "load_case": "tpjb.fullmodel.config",
+    "make_case": "tpjb.fullmodel.config",
+    "StaticResult": "tpjb.fullmodel.static",
+    "solve_at_position": "tpjb.fullmodel.static",
+    "solve_static": "tpjb.fullmodel.static",
+    "ConfigError": "tpjb.errors",
+    "ConvergenceError": "tpjb.errors",
+    "EquilibriumError": "tpjb.errors",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'tpjb.fullmodel' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

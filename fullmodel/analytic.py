@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
-from tpjb.fullmodel.errors import ConfigError  # a ValueError subclass
+from tpjb.errors import ConfigError  # a ValueError subclass
 
 
 def _check_positive(**kw: float) -> None:

@@ -33,10 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .budget import time_budget
+from tpjb.budget import time_budget
+from tpjb.errors import ConfigError, ConvergenceError
 from .config import make_case
 from .equilibrium import free_coordinates, solve_equilibrium
-from .errors import ConfigError, ConvergenceError
 from .static import build_bearing
 from .supply import SumpNetwork
 from .validation import FlowRow, row_data, temperature_effect

@@ -11,9 +11,9 @@ import sys
 
 import numpy as np
 
+from tpjb.errors import ConfigError
+from tpjb.io import check_output_dir, check_output_file
 from .config import load_case
-from .errors import ConfigError
-from .output import check_output_dir, check_output_file
 
 
 def format_table(r) -> str:
@@ -220,7 +220,7 @@ def _calibrate(args) -> int:
     from tpjb import examples
 
     from .calibration import calibrate_flow_rates, case_toml, format_calibration, parse_parameters
-    from .output import write_text
+    from tpjb.io import write_text
     from .validation import default_data, flow_case, read_rows
 
     names = parse_parameters(args.params)

@@ -12,15 +12,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError, check_integer, check_number, read_toml
-from .geometry import BearingGeometry, build_geometry
-from .lubricant import Lubricant, make_lubricant
-from .reynolds import CAVITATION_MODELS
+from tpjb.errors import ConfigError
+from tpjb.schema import check_integer, check_number, read_toml
 from .dynamics import RotorFraction
-from .supply import LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u
+from .geometry import BearingGeometry, build_geometry
+from .journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
+from .lubricant import Lubricant, make_lubricant
 from .pad_fem import PadMaterial
 from .pivot import make_pivot
-from .journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
+from .reynolds import CAVITATION_MODELS
+from .supply import LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u
 from .tehd import PHYSICS, Physics, ThermalSettings
 from .turbulence import TurbulenceModel, make_turbulence
 
@@ -83,7 +84,7 @@ class Solver:
     tol: float = 1e-9
     max_iter: int = 60
     min_film_m: float = 1e-6
-    max_time_s: float = 120.0  # wall-time budget of a static solve (fullmodel.budget)
+    max_time_s: float = 120.0  # wall-time budget of a static solve (tpjb.budget)
 
 
 @dataclass(frozen=True)

@@ -28,9 +28,9 @@ from typing import Callable
 
 import numpy as np
 
+from tpjb.errors import ConvergenceError
 from .bearing import Bearing
 from .equilibrium import initial_tilts
-from .errors import ConvergenceError
 from .geometry import N_JOURNAL
 from .supply import SumpNetwork
 

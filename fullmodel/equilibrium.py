@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tpjb.budget import check
+from tpjb.errors import BudgetExceeded, ConvergenceError, EquilibriumError
 from .bearing import Bearing
-from .budget import check
-from .errors import BudgetExceeded, ConvergenceError
 from .geometry import N_JOURNAL, film_profile, film_sensitivities
 from .reynolds import PadSolution
 from .supply import SumpFlows, SumpNetwork
@@ -52,10 +52,6 @@ STAGNATION_ITERS = 12
 PAD_STEP_MAX = 0.5
 UNLOAD_XTOL = 1e-9
 PAD_MAX_SOLVES = 200
-
-
-class EquilibriumError(ConvergenceError):
-    """No static equilibrium was found (or it needs the journal to touch a pad)."""
 
 
 class _NewtonStopped(ConvergenceError):

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from tpjb.errors import ConfigError
 from .geometry import N_JOURNAL
 from .supply import SumpNetwork
 from .tehd import heat_model

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import check_number
+from tpjb.schema import check_number
 
 # shaft steel: the pads' default (pad_fem.PadMaterial, 45 W/(m K)); the seed's rig rotor is
 # 44.5 W/(m K) (seed Table 6.2)

@@ -39,8 +39,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.errors import check_number as _real
+from tpjb.errors import ConfigError
+from tpjb.schema import check_number as _real
 
 ALPHA_MINERAL_1_K = 6.4e-4
 _KELVIN = 273.15

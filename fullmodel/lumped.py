@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError  # a ValueError subclass
+from tpjb.errors import ConfigError  # a ValueError subclass
 
 INCH_M = 0.0254
 

@@ -52,7 +52,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .errors import ConfigError, ConvergenceError
+from tpjb.errors import ConfigError, ConvergenceError
 from .journal import JournalSolid, hot_spot_vector, morton_effect
 from .rotor import NODE_DOF, Rotor
 from .rotordynamics import LinearBearing, system

@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError
-from .output import atomic_output
+from tpjb.errors import ConfigError
+from tpjb.io import atomic_output
 from .pad_fem import CondensedPad, PadFEM, PadMaterial, PadMesh
 
 FORMAT = "tpjb-pad-operators-2"  # 2: with the heat-capacity modes

@@ -78,7 +78,8 @@ import numpy as np
 if TYPE_CHECKING:  # the annotations only; imported where used
     import scipy.sparse as sp
 
-from .errors import ConfigError, check_number
+from tpjb.errors import ConfigError
+from tpjb.schema import check_number
 
 # Gauss points per (element x film cell) piece of the film face: the integrands are shape
 # functions (degree <= 2) times cos/sin of an arc of a few degrees, so 4 points are exact to

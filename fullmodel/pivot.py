@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.errors import check_number as _real
+from tpjb.errors import ConfigError
+from tpjb.schema import check_number as _real
 
 KINDS = ("rigid", "hertz", "linear")
 STEEL_E_PA, STEEL_POISSON = 2.1e11, 0.3

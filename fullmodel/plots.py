@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .output import check_output_dir, save_figure
+from tpjb.io import check_output_dir, save_figure
 
 
 def plot_fields(result, out_dir: str | Path) -> list[Path]:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 import resource
 
-from .errors import ConfigError
+from tpjb.errors import ConfigError
 
 OVERHEAD = 3.0
 BASE_BYTES = 100e6  # the interpreter, numpy and scipy

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg.lapack import dgbtrf, dgbtrs, zgbtrf, zgbtrs
 
-from .errors import ConvergenceError
+from tpjb.errors import ConvergenceError
 from .geometry import Pad, film_profile, film_sensitivities
 from .turbulence import TurbulenceModel, reynolds_number
 

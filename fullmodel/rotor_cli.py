@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError
+from tpjb.errors import ConfigError
+from tpjb.io import check_output_dir, save_figure
 from .morton import steady, threshold, transient
-from .output import check_output_dir, save_figure
 from .rotor_config import load_rotor
 from .rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
 
@@ -216,7 +216,7 @@ def _bearings_at(s, rpm):
     import copy as _copy
 
     from .config import make_case
-    from .errors import ConfigError
+    from tpjb.errors import ConfigError
     from .rotor_transient import BearingAtNode
     from .static import solve_static
     from .supply import SumpNetwork
@@ -245,7 +245,7 @@ def static_deflection(s, rpm):
 
 def runup(s, duration=None):
     """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
-    from .errors import ConfigError
+    from tpjb.errors import ConfigError
     from .rotor_transient import simulate_rotor
 
     w0, w1 = (x / RPM for x in s.runup_rpm)

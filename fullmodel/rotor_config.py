@@ -45,8 +45,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tpjb.errors import ConfigError
+from tpjb.schema import check_integer, check_number, read_toml
 from .config import make_case
-from .errors import ConfigError, check_integer, check_number, read_toml
 from .journal import JournalSolid
 from .morton import MortonBearing
 from .rotor import Disk, Material, Rotor, ShaftElement, Unbalance

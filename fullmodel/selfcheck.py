@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from .equilibrium import EquilibriumError, force_reference
+from tpjb.errors import SelfCheckError
+from .equilibrium import force_reference
 from .geometry import N_JOURNAL
 
 FORCE_TOL = 1e-2   # of the load
@@ -36,10 +37,6 @@ MOMENT_TOL = 1e-3
 ROUNDOFF = 1e-9    # of the forces the pads carry: no balance is closer (Newton's tol)
 FLOW_TOL = 1e-3    # of the flow through the sumps
 HEAT_TOL = 1e-3    # of the dissipation
-
-
-class SelfCheckError(EquilibriumError):
-    """A converged-looking answer fails one of its own balances."""
 
 
 def check_static(bearing, eq, applied, heat=None) -> None:

@@ -16,15 +16,15 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
+from tpjb.budget import time_budget
+from tpjb.errors import EquilibriumError
 from .bearing import Bearing, MeshSettings
-from .budget import time_budget
-from .resources import check_mesh_memory
-from .selfcheck import check_static
 from .coefficients import dynamic_coefficients
 from .config import Case
-from .equilibrium import (Equilibrium, EquilibriumError, free_coordinates, initial_tilts,
-                          solve_equilibrium)
+from .equilibrium import Equilibrium, free_coordinates, initial_tilts, solve_equilibrium
 from .geometry import N_JOURNAL
+from .resources import check_mesh_memory
+from .selfcheck import check_static
 from .supply import SumpNetwork
 from .tehd import (OUTER_CYCLE_ITERS, CoupledState, effective_clearance, max_pad_temperature,
                    pad_model, radial_pad_loads, solve_coupled)

@@ -37,12 +37,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tpjb.budget import check
+from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
 from .bearing import Bearing
 from .energy import OilHeat, PadEnergy, thermal_factors
-from .film_layers import FilmProfile, LayeredPadEnergy
-from .budget import check
 from .equilibrium import Equilibrium, solve_equilibrium
-from .errors import BudgetExceeded, ConfigError, ConvergenceError
+from .film_layers import FilmProfile, LayeredPadEnergy
 from .journal_heat import JournalConduction, journal_path
 from .pad_cache import condensed_pad
 from .pad_fem import CondensedPad, PadMaterial

@@ -61,10 +61,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .budget import check, time_budget
+from tpjb.budget import check, time_budget
+from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
 from .energy import thermal_factors
 from .equilibrium import free_coordinates, solve_equilibrium
-from .errors import BudgetExceeded, ConfigError, ConvergenceError
 from .tehd import (ANDERSON_FROM_K, MAX_STEP_K, OUTER_STALL_TOL, _Anderson, _Coupling,
                    effective_clearance)
 from .thermal import solve_heat

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from tpjb.errors import ConfigError
+from tpjb.io import atomic_output, check_output_dir, save_figure
 from .config import Case
 from .dynamics import RotorFraction, Transient, orbit, schedule, simulate, step
-from .errors import ConfigError
-from .output import atomic_output, check_output_dir, save_figure
 from .static import build_bearing, solve_static
 from .supply import SumpNetwork
 

@@ -40,8 +40,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.errors import check_number as _real
+from tpjb.errors import ConfigError
+from tpjb.schema import check_number as _real
 
 MODELS = ("laminar", "ng_pan", "constantinescu")
 TAYLOR_CONSTANT = 41.3

@@ -26,10 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
+from tpjb.errors import ConfigError
+from tpjb.io import check_output_dir, save_figure
 from .config import Case, make_case
-from .errors import ConfigError
 from .lumped import GE_FORMULA_READING, ge_orifice_flow, ideal_orifice_flow
-from .output import check_output_dir, save_figure
 from .static import solve_static
 
 # Seed Table 7.1 (bearing, sumps) and Table 7.2 (lumped formulas).
@@ -120,7 +120,7 @@ def flow_case(path) -> dict | None:
     if path is None:
         return None
     from .config import make_case
-    from .errors import read_toml
+    from tpjb.schema import read_toml
 
     data = read_toml(path, "--case")
     make_case(data)

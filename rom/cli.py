@@ -53,8 +53,8 @@ def register(pr) -> None:
 
 
 def _fit(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_file
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_file
 
     from .reduced import ReducedBearing
 
@@ -74,8 +74,8 @@ def _fit(args) -> int:
 
 
 def _report(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_dir
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_dir
     from tpjb.training.store import Store
 
     from .reduced import load
@@ -99,7 +99,7 @@ def _report(args) -> int:
 
 
 def _predict(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.errors import ConfigError
 
     from .reduced import load
 

@@ -14,12 +14,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from tpjb.fullmodel.errors import ConfigError
-
-
-class InputTypeError(ConfigError, TypeError):
-    """Input of a wrong type (text, a mapping, a sparse matrix): bad input for the toolkit (a
-    ConfigError, exit 2 at the CLI) and a TypeError as scikit-learn's conventions ask."""
+from tpjb.errors import ConfigError, InputTypeError
 
 
 def one_line(e: Exception) -> str:

@@ -44,7 +44,7 @@ from itertools import combinations_with_replacement
 import numpy as np
 from scipy.stats import qmc
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.reynolds import PadFilm
 
 COORDS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch")

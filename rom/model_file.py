@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import atomic_output
+from tpjb.errors import ConfigError
+from tpjb.io import atomic_output
 
 from .estimator import one_line
 from .pod import POD

@@ -24,7 +24,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 
 from .estimator import Estimator
 

@@ -78,8 +78,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 from sklearn.base import clone
 
+from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning
 from tpjb.fullmodel.config import make_case
-from tpjb.fullmodel.errors import ConfigError
 
 from .guards import generous_box, saturate
 from .pod import POD
@@ -447,7 +447,7 @@ class ReducedBearing:
             bad = int(ood.sum())
             warnings.warn(f"rom.predict: {bad} of {len(X)} points lie outside the training box "
                           f"{dict(zip(self.names_, zip(self.low_, self.high_)))}; their values are "
-                          "extrapolated and flagged in out_of_domain", stacklevel=2)
+                          "extrapolated and flagged in out_of_domain", ExtrapolationWarning, stacklevel=2)
         x, z = self._guarded(list(X.T))
         Xg, Zg = np.column_stack(x), np.column_stack(z)
         T, S = self._scalars(Zg, std)
@@ -489,7 +489,8 @@ class ReducedBearing:
         if drained.any():
             warnings.warn(f"rom.predict: at {int(drained.sum())} of {len(drained)} points a sump "
                           "drains (a sump<i>_fraction <= 0); the other outputs are fitted where "
-                          "every sump holds pressure and extrapolate there", stacklevel=3)
+                          "every sump holds pressure and extrapolate there", DrainedSumpWarning,
+                          stacklevel=3)
 
     def fields(self, points, _checked=False) -> dict:
         """Reconstructed fields (n, pads, n_theta, n_z) per name at ``points``."""

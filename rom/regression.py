@@ -42,7 +42,7 @@ from scipy.special import expit
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 
 from .estimator import Estimator
 

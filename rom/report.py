@@ -32,8 +32,8 @@ import warnings
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import check_output_dir, save_figure
+from tpjb.errors import ConfigError
+from tpjb.io import check_output_dir, save_figure
 
 from .reduced import ReducedBearing
 

@@ -25,8 +25,8 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import write_text
+from tpjb.errors import ConfigError
+from tpjb.io import write_text
 
 _CHECK, _PROTOCOL = 123456789012345, 3
 _SERIALIZED_FUNCTION = 5

@@ -49,8 +49,8 @@ def register(pl) -> None:
 
 
 def _fit(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_file
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_file
 
     from .laws import BearingLaws
 
@@ -78,8 +78,8 @@ def _show(args) -> int:
 
 
 def _report(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_dir
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_dir
     from tpjb.fullmodel.validation import default_data, flow_case, read_rows
     from tpjb.training.store import Store
 
@@ -118,7 +118,7 @@ def _report(args) -> int:
 
 
 def _export(args) -> int:
-    from tpjb.fullmodel.output import check_output_file
+    from tpjb.io import check_output_file
 
     from .casadi_files import save_function
     from .laws import load

@@ -22,10 +22,10 @@ import json
 import sys
 import time
 
+from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.examples import path as example
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError
-from tpjb.fullmodel.errors import read_toml
-from tpjb.fullmodel.output import check_output_dir, write_text
+from tpjb.io import check_output_dir, write_text
+from tpjb.schema import read_toml
 
 
 def _say(msg: str) -> None:

@@ -53,9 +53,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import write_text
+from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, FewRunsWarning
 from tpjb.fullmodel.supply import lichtarowicz_terms
+from tpjb.io import write_text
 from tpjb.rom.guards import XI_LINEAR, XI_MAX, generous_box, saturate
 from tpjb.training.space import PARAMETERS
 
@@ -478,7 +478,7 @@ def _affordable_degree(n_runs, n_features, degree, what) -> int:
     if d < degree:
         warnings.warn(f"laws.fit: {n_runs} runs to fit {what} on, for the "
                       f"{len(monomials(n_features, degree))} coefficients of degree {degree}: "
-                      f"they take degree {d}", stacklevel=3)
+                      f"they take degree {d}", FewRunsWarning, stacklevel=3)
     return d
 
 
@@ -827,7 +827,7 @@ class BearingLaws:
         if ood.any():
             warnings.warn(f"laws.predict: {int(ood.sum())} of {len(X)} points lie outside the "
                           f"fitted range {self.range_['parameters']}; extrapolated",
-                          stacklevel=2)
+                          ExtrapolationWarning, stacklevel=2)
         names = self._output_names(outputs)
         check = self.sumps_ is not None and bool(set(names) & set(self.laws_))
         out = self._evaluate(list(X.T), names + self._sump_names() if check else names, NP)
@@ -837,7 +837,8 @@ class BearingLaws:
             if drained.any():
                 warnings.warn(f"laws.predict: at {int(drained.sum())} of {len(X)} points the sump "
                               "laws drain a sump; the response surfaces (K, C, ...) hold where "
-                              "every sump is pressurised and extrapolate there", stacklevel=2)
+                              "every sump is pressurised and extrapolate there",
+                              DrainedSumpWarning, stacklevel=2)
         return {k: np.broadcast_to(np.asarray(out[k], float), (len(X),)).copy() for k in names}
 
     def _output_names(self, outputs):

@@ -18,10 +18,10 @@ import warnings
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import check_output_dir, save_figure
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.validation import (STEP1_CASE, STEP1_LOAD_N, flow_axes, temperature_groups,
                                        validate_flow_rates)
+from tpjb.io import check_output_dir, save_figure
 from tpjb.rom.report import CROSS, REGIMES, SUMP_MARGIN, summary
 
 from .laws import BearingLaws

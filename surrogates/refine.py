@@ -43,7 +43,8 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import read_toml
 from tpjb.training.store import Store
 
 DUPLICATE_UNIT = 1e-3   # max-norm distance in the unit cube below which two points are one

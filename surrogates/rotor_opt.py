@@ -44,8 +44,8 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
+from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.config import make_case
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.rotor import NODE_DOF, Rotor
 from tpjb.fullmodel.rotordynamics import damped_modes, full_model_bearing, major_semi_axis, unbalance_response
 # the surrogate outputs each bearing passes to EigenCallback, in that order

@@ -8,8 +8,8 @@ import csv
 import pytest
 
 from tpjb.cli import main
+from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
 from tpjb.fullmodel import make_case
-from tpjb.fullmodel.errors import BudgetExceeded, ConfigError, ConvergenceError
 from tpjb.fullmodel.transient import simulate_case
 from tpjb.fullmodel.validation import STEP1_CASE
 from tpjb.surrogates.network.dynamics import simulate

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.calibration import (Calibration, calibrate_flow_rates, case_toml,
                                         parse_parameters)
-from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.validation import STEP1_CASE, FlowRow, model_flow_l_min
 
 COARSE = dict(copy.deepcopy(STEP1_CASE), solver={"n_theta": 16, "n_z": 6})

@@ -6,8 +6,9 @@ import sys
 import pytest
 from conftest import case_dict
 
-from tpjb.fullmodel import ConfigError, make_case
 from tpjb.cli import main
+from tpjb.errors import ConfigError
+from tpjb.fullmodel import make_case
 
 BAD = [
     ({"bearing": {"bearing_clearance_m": 0.0}}, "bearing.bearing_clearance_m"),

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from conftest import case_dict
 
-from tpjb.fullmodel import EquilibriumError, make_case, solve_at_position, solve_static
+from tpjb.errors import EquilibriumError
+from tpjb.fullmodel import make_case, solve_at_position, solve_static
 from tpjb.fullmodel.equilibrium import initial_tilts
 from tpjb.fullmodel.static import build_bearing
 

@@ -26,7 +26,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import read_toml
+from tpjb.schema import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ["test_rig_5pad_lop.toml", "gejb200m05_step1.toml", "test_rig_tehd.toml"]

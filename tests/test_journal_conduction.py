@@ -15,10 +15,11 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import i0e, i1e
 
+from tpjb.errors import ConfigError
+from tpjb.errors import SelfCheckError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.journal_heat import JournalConduction, fraction_field, journal_path
-from tpjb.fullmodel.selfcheck import SelfCheckError, check_static
+from tpjb.fullmodel.selfcheck import check_static
 from tpjb.fullmodel.tehd import heat_model
 from tpjb.fullmodel.transient import simulate_case
 

@@ -10,7 +10,7 @@ import pytest
 from conftest import TEST_RIG, case_dict, train_test_stores
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.lubricant import Lubricant
 from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows
 from tpjb.surrogates.laws import (BearingLaws, FlowLaw, GroupLaw, SumpBalance, SumpLaw, flow_ratio,

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.surrogates.laws import DIMENSIONLESS, load
 
 ROOT = Path(__file__).resolve().parents[1]

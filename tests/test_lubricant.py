@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.lubricant import GRADES, Lubricant, make_lubricant
 
 # Test-rig oil of the seed (ISO VG46 per a thesis table).

@@ -10,14 +10,15 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
+from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
 from tpjb.fullmodel.journal import hot_spot_vector, morton_effect
 from tpjb.fullmodel.morton import (MortonBearing, bow_load, links, slowest_circumferential_mode,
                                    steady, threshold, transient)
 from tpjb.fullmodel.rotor import Disk, Unbalance, uniform_rotor
-from tpjb.fullmodel.rotordynamics import constant_bearing
 from tpjb.fullmodel.rotor_config import make_rotor
+from tpjb.fullmodel.rotordynamics import constant_bearing
+from tpjb.schema import read_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 W = 6000 * math.pi / 30

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import read_toml
 from tpjb.surrogates.network import load_network, make_network
 from tpjb.surrogates.network.components import G, Q_SCALE, Pipe, sroot
 from tpjb.surrogates.network.dynamics import Event, simulate

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import read_toml
 from tpjb.surrogates.network import make_network
 from tpjb.surrogates.network.optimise import optimise
 from tpjb.surrogates.network.verify import verify_optimum

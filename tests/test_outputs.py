@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
+from tpjb.errors import ConfigError
 from tpjb.examples import path as example
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import write_text
+from tpjb.io import write_text
 from tpjb.surrogates.casadi_files import load_function, save_function
 from tpjb.training.design import load_design, make_design
 from tpjb.training.space import load_space
@@ -217,7 +217,7 @@ def test_the_crafted_file_does_run_code_when_external_code_is_allowed(crafted, t
         net.write_text(NETWORK.format(file=(crafted / "external.casadi").as_posix(),
                                       extra="allow_external_code = true"))
         code = ("from pathlib import Path\n"
-                "from tpjb.fullmodel.errors import read_toml\n"
+                "from tpjb.schema import read_toml\n"
                 "from tpjb.surrogates.casadi_files import load_function\n"
                 "from tpjb.surrogates.network import make_network\n"
                 f"f, net = Path({str(crafted / 'external.casadi')!r}), Path({str(net)!r})\n"

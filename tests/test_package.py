@@ -62,6 +62,32 @@ def test_an_isothermal_solve_loads_no_plant_or_fem_library():
                 "scipy.sparse"} & mods
 
 
+def test_the_root_leaves_load_no_model():
+    """An exception or a layer's package imports no solver: ``tpjb.errors`` and the other root
+    leaves stand on the standard library, and every package's ``__init__`` is lazy."""
+    for code in ("from tpjb.errors import ConfigError", "import tpjb.schema, tpjb.io, tpjb.budget",
+                 "import tpjb.fullmodel", "import tpjb.training", "import tpjb.rom",
+                 "import tpjb.surrogates"):
+        mods = _modules_after(code)
+        assert not {m for m in mods if m.startswith("tpjb.fullmodel.")}, code
+        assert "numpy" not in mods, code
+
+
+def test_every_exception_lives_in_tpjb_errors():
+    """One home for the failure vocabulary: no other module defines an exception or a warning
+    category (private control-flow signals excepted)."""
+    bad = []
+    for p in sorted(ROOT.rglob("*.py")):
+        if ".venv" in p.parts or p == ROOT / "tpjb" / "errors.py":
+            continue
+        for node in ast.walk(ast.parse(p.read_text(), filename=str(p))):
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                bases = {ast.unparse(b).split(".")[-1] for b in node.bases}
+                if any(b.endswith(("Error", "Exception", "Warning", "Exceeded")) for b in bases):
+                    bad.append(f"{p.relative_to(ROOT)}: {node.name}")
+    assert not bad, bad
+
+
 def test_version_is_written_once():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     assert "version" not in project and "version" in project["dynamic"]

@@ -7,7 +7,7 @@ from skfem import BilinearForm, ElementVector, condense, solve
 from skfem.helpers import div, dot, grad
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.geometry import build_geometry
 from tpjb.fullmodel.pad_fem import PadFEM, PadMaterial, PadMesh
 from tpjb.fullmodel.reynolds import PadGrid

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.pivot import Pivot, make_pivot
 
 BALL = dict(kind="hertz", pad_radius_m=0.025)  # steel ball of 25 mm radius, flat steel seat

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError, read_toml
+from tpjb.errors import ConfigError
+from tpjb.schema import read_toml
 from tpjb.surrogates.refine import RADIUS_UNIT, refine
 from tpjb.training.design import append, extend, load_design, make_design, to_unit
 from tpjb.training.runner import run

@@ -4,7 +4,7 @@ the full JFO solve at held-out points, and input checks."""
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.geometry import build_geometry
 from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
 from tpjb.fullmodel.turbulence import TurbulenceModel

@@ -5,7 +5,7 @@ import pytest
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.rom.pod import POD
 
 K, N, P = 3, 50, 200

@@ -11,7 +11,7 @@ import pytest
 from conftest import TEST_RIG, case_dict, train_test_stores
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.validation import STEP1_CASE
 from tpjb.rom.reduced import ReducedBearing, load
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant

@@ -16,7 +16,7 @@ from scipy.stats import qmc
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 
 LOW = np.array([-1.0, -1.0, 0.0, 100.0])

@@ -9,7 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.rotor_config import load_rotor
 from tpjb.fullmodel.rotordynamics import LinearBearing, damped_modes, unbalance_response
 from tpjb.rom.reduced import ReducedBearing

@@ -15,7 +15,7 @@ import pytest
 from conftest import TEST_RIG, case_dict
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.training.design import make_design
 from tpjb.training.runner import run
 from tpjb.training.space import make_space

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from tpjb.errors import ConfigError
 from tpjb.fullmodel import make_case, solve_static
 from tpjb.fullmodel.dynamics import RotorFraction, _Model, simulate
 from tpjb.fullmodel.static import build_bearing
-from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.supply import (SumpNetwork, laminar_leakage_flow, leakage_flow,
                                    lichtarowicz_flow, orifice_flow)
 from tpjb.fullmodel.validation import STEP1_CASE

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tpjb.errors import ConfigError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.errors import ConfigError
 from tpjb.fullmodel.geometry import build_geometry
 from tpjb.fullmodel.pad_fem import PadFEM, PadMaterial, PadMesh
 from tpjb.fullmodel.reynolds import PadGrid

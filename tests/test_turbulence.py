@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.turbulence import (MODELS, TurbulenceModel, make_turbulence, reynolds_number,
                                   taylor_critical_reynolds)
 

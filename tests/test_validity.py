@@ -17,7 +17,7 @@ import pytest
 from conftest import case_dict
 
 from tpjb.cli import main
-from tpjb.fullmodel.errors import ConfigError
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.validation import STEP1_CASE
 from tpjb.rom import reduced
 from tpjb.rom.reduced import ReducedBearing

@@ -90,7 +90,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     args = build_parser(command if command in COMMANDS else None).parse_args(argv)
-    from tpjb.fullmodel.errors import ConfigError, ConvergenceError
+    from .errors import ConfigError, ConvergenceError
 
     try:
         return args.run(args)

@@ -50,8 +50,8 @@ def register(pt) -> None:
 
 
 def _design(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_file
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_file
 
     from .design import design_from_csv, make_design
     from .space import load_space
@@ -71,8 +71,8 @@ def _design(args) -> int:
 
 
 def _extend(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_file
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_file
 
     from .design import extend, load_design
 
@@ -87,8 +87,8 @@ def _extend(args) -> int:
 
 
 def _run(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_dir
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_dir
 
     from .design import load_design
     from .runner import run

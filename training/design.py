@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import write_text
+from tpjb.errors import ConfigError
+from tpjb.io import write_text
 
 from .provenance import provenance
 from .space import PARAMETERS, Space, make_space, points_array

@@ -165,7 +165,7 @@ def run(design: Design, store: Store, *, workers: int | None = None, scheduler: 
 def _run_locked(design, store, client, workers, retry_failed, progress) -> dict:
     import json
 
-    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.errors import ConfigError
 
     store.attach(design)
     todo = pending(design, store, retry_failed)
@@ -273,7 +273,7 @@ def connect(address: str):
     """A Dask client for the scheduler at ``address`` (ConfigError if unreachable)."""
     from distributed import Client
 
-    from tpjb.fullmodel.errors import ConfigError
+    from tpjb.errors import ConfigError
 
     try:
         return Client(address, timeout="10s")

@@ -31,8 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.config import make_case
-from tpjb.fullmodel.errors import ConfigError, read_toml
+from tpjb.schema import read_toml
 
 
 @dataclass(frozen=True)

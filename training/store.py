@@ -45,18 +45,14 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError
-from tpjb.fullmodel.output import atomic_output, check_output_dir
+from tpjb.errors import ConfigError, DamagedRecord, StoreWarning
+from tpjb.io import atomic_output, check_output_dir
 
 from .design import Design, load_design
 
 RECORD_NAME = re.compile(r"\d{6,}\.npz")
 STATUSES = ("ok", "failed")
 MAX_HEADER_BYTES = 64 << 20  # a header holds a traceback at most: bounds a crafted file
-
-
-class DamagedRecord(Exception):
-    """A record that cannot be read back whole (reason in the message)."""
 
 
 class Store:
@@ -86,7 +82,8 @@ class Store:
                                   f"({_holder(fd)}); wait for it to end or stop it") from None
             except (ImportError, OSError) as e:  # no fcntl (Windows), or a file system without locks
                 warnings.warn(f"store: cannot lock {path} ({getattr(e, 'strerror', None) or e}): "
-                              "a second run into this store would not be detected", stacklevel=3)
+                              "a second run into this store would not be detected", StoreWarning,
+                              stacklevel=3)
             me = {"pid": os.getpid(), "host": socket.gethostname(),
                   "started": time.strftime("%Y-%m-%d %H:%M:%S %z")}
             try:
@@ -195,7 +192,7 @@ class Store:
                 yield rec
         if damaged:
             warnings.warn(f"store: {damaged} damaged record(s) in {self.path} skipped (unreadable "
-                          "or cut short; `tpjb train run` recomputes them)", stacklevel=2)
+                          "or cut short; `tpjb train run` recomputes them)", StoreWarning, stacklevel=2)
 
     def status(self) -> dict:
         """Counts (``ok``, ``failed``, ``damaged``, ``pending``, ``total``), timings and

@@ -94,7 +94,7 @@ def _solve(args) -> int:
 
 
 def _simulate(args) -> int:
-    from tpjb.fullmodel.output import check_output_dir, check_output_file
+    from tpjb.io import check_output_dir, check_output_file
 
     from .dynamics import simulate
     from .network import load_network
@@ -123,7 +123,7 @@ def _simulate(args) -> int:
 
 
 def _optimise(args) -> int:
-    from tpjb.fullmodel.output import check_output_dir
+    from tpjb.io import check_output_dir
 
     from .network import load_network
     from .optimise import optimise
@@ -148,8 +148,8 @@ def _optimise(args) -> int:
 
 
 def _refine(args) -> int:
-    from tpjb.fullmodel.errors import ConfigError
-    from tpjb.fullmodel.output import check_output_dir, check_output_file
+    from tpjb.errors import ConfigError
+    from tpjb.io import check_output_dir, check_output_file
     from tpjb.surrogates.refine import default_laws_path, refine
     from tpjb.training.space import load_space
     from tpjb.training.store import Store
@@ -232,7 +232,7 @@ def plot_optimum(res, net, out_dir):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from tpjb.fullmodel.output import check_output_dir, save_figure
+    from tpjb.io import check_output_dir, save_figure
 
     out = check_output_dir(out_dir, "plot")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))

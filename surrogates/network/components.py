@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from tpjb.fullmodel.errors import ConfigError, check_number
+from tpjb.errors import ConfigError
+from tpjb.schema import check_number
 
 from .oil import Oil
 

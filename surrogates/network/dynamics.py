@@ -35,9 +35,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from tpjb.fullmodel.budget import check, time_budget
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError
-from tpjb.fullmodel.output import atomic_output, check_output_dir, save_figure
+from tpjb.budget import check, time_budget
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.io import atomic_output, check_output_dir, save_figure
 
 from .components import Q_SCALE, Table
 

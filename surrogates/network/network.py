@@ -30,8 +30,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from tpjb.fullmodel.budget import check, time_budget
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.budget import check, time_budget
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import read_toml
 
 from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
                          Pump, ReliefValve, SurrogateBearing, Table, TemperatureControlValve,

@@ -51,7 +51,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, check_number
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import check_number
 
 from .components import Q_SCALE, SurrogateBearing, Table
 

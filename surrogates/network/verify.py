@@ -28,7 +28,8 @@ import time
 
 import numpy as np
 
-from tpjb.fullmodel.errors import ConfigError, ConvergenceError, read_toml
+from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import read_toml
 from tpjb.training.runner import COEFFICIENTS
 
 from .components import SurrogateBearing

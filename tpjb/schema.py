@@ -1,23 +1,14 @@
-"""Exceptions of the bearing model (bad input versus numerical failure) and the number check."""
+"""Checks of configuration values: one message shape for every field of every file kind.
+
+``check_number`` and ``check_integer`` admit a value or raise a one-line ``ConfigError``
+naming the field, its admissible range and the value given; ``read_toml`` parses a TOML file
+with the same one-line errors for a missing, unreadable or malformed file.
+"""
 
 import math
 from numbers import Real
 
-
-class ConfigError(ValueError):
-    """Bad input: the message names the field and its admissible range, on one line."""
-
-
-class ConvergenceError(RuntimeError):
-    """A solver did not converge; the message carries the last residual."""
-
-    def __init__(self, message: str, residual: float = float("nan")):
-        super().__init__(message)
-        self.residual = residual
-
-
-class BudgetExceeded(ConvergenceError):
-    """A solve ran past its wall-time budget (``fullmodel.budget``)."""
+from tpjb.errors import ConfigError
 
 
 def check_integer(value, field: str, lo: int, hi: int) -> int:
