@@ -290,6 +290,11 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
                  "--json"]) == 0
     one = json.loads(capsys.readouterr().out)
     assert one["out_of_domain"] is False
+    # outside the box: one warning line as the user reads it, not Python's warning format
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=30000", "load_N=2500"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("tpjb: warning: rom.predict: 1 of 1 points lie "
+                                               "outside the training box")
     # several --at flags add up, and give what a direct prediction gives
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "--at", "load_N=2500",
                  "--json"]) == 0

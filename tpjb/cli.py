@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from importlib import import_module
 
 # name: (module, function that fills the command's parser, one-line help)
@@ -83,6 +84,11 @@ def _numpy_linalg_error():
     return np.linalg.LinAlgError if np is not None else ArithmeticError
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """A warning as the user reads it: one ``tpjb: warning:`` line, no source path."""
+    print(f"tpjb: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     from tpjb.threads import pin_environment
 
@@ -93,7 +99,10 @@ def main(argv=None) -> int:
     from .errors import ConfigError, ConvergenceError
 
     try:
-        return args.run(args)
+        with warnings.catch_warnings():
+            if not os.environ.get("TPJB_DEBUG"):  # TPJB_DEBUG=1 keeps Python's format
+                warnings.showwarning = _one_line_warning
+            return args.run(args)
     except ConfigError as e:
         print(f"tpjb: error: {e}", file=sys.stderr)
         return 2
