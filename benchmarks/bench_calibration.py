@@ -12,8 +12,10 @@ import os
 import time
 
 from tpjb import examples
-from tpjb.fullmodel.calibration import calibrate_flow_rates, format_calibration, parse_parameters
-from tpjb.fullmodel.validation import default_data, read_rows
+from tpjb.fullmodel.validation.calibration import (
+    calibrate_flow_rates, format_calibration, parse_parameters,
+)
+from tpjb.fullmodel.validation.flow_rates import default_data, read_rows
 from tpjb.schema import read_toml
 
 

@@ -20,8 +20,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 
-from tpjb.fullmodel.geometry import build_geometry
-from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.film.geometry import build_geometry
+from tpjb.fullmodel.film.reynolds import FilmConditions, PadFilm, PadGrid
 from tpjb.rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
 
 CB = 1.24e-4

@@ -16,8 +16,8 @@ Run: OMP_NUM_THREADS=1 python benchmarks/calibration_choice.py (about 4 minutes)
 import time
 
 from tpjb import examples
-from tpjb.fullmodel.calibration import DEFAULT_PARAMETERS, calibrate_flow_rates
-from tpjb.fullmodel.validation import default_data, read_rows
+from tpjb.fullmodel.validation.calibration import DEFAULT_PARAMETERS, calibrate_flow_rates
+from tpjb.fullmodel.validation.flow_rates import default_data, read_rows
 from tpjb.schema import read_toml
 
 TEMPERATURE_BAND = 0.015  # issue 17's acceptance: +-1.5 percentage points

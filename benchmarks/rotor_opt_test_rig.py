@@ -30,7 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tpjb.fullmodel.rotor_config import load_rotor  # noqa: E402
+from tpjb.fullmodel.rotor.config import load_rotor  # noqa: E402
 from tpjb.rom.reduced import ReducedBearing  # noqa: E402
 from tpjb.rom.regression import RBFInterpolant  # noqa: E402
 from tpjb.surrogates.laws import BearingLaws  # noqa: E402

@@ -19,9 +19,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from tpjb.fullmodel import make_case, solve_static  # noqa: E402
-from tpjb.fullmodel.geometry import build_geometry  # noqa: E402
-from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid  # noqa: E402
-from tpjb.fullmodel.validation import STEP1_CASE  # noqa: E402
+from tpjb.fullmodel.film.geometry import build_geometry  # noqa: E402
+from tpjb.fullmodel.film.reynolds import FilmConditions, PadFilm, PadGrid  # noqa: E402
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE  # noqa: E402
 
 MESHES = ((30, 12), (60, 24), (120, 48))
 

@@ -7,9 +7,10 @@ import copy
 
 import numpy as np
 
-from tpjb.fullmodel import analytic, make_case, solve_at_position, solve_static
-from tpjb.fullmodel.geometry import build_geometry
-from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel import make_case, solve_at_position, solve_static
+from tpjb.fullmodel.film.geometry import build_geometry
+from tpjb.fullmodel.film.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.validation import analytic
 
 R, C, MU, RPM = 0.05, 5e-5, 0.02, 3000.0
 OM = RPM * np.pi / 30

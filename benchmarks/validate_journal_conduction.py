@@ -1,7 +1,7 @@
 """Seed test rig at 8000 rpm: the adiabatic journal against one conducting into the shaft.
 
 examples/test_rig_tehd.toml (Cb = 0.124 mm, Cp = 0.194 mm) with ``[thermal] journal =
-"conduction"`` (fullmodel/journal_heat.py, seed eqs 5.72-5.73): the seed's rotor fraction (the
+"conduction"`` (fullmodel/thermal/journal_heat.py, seed eqs 5.72-5.73): the seed's rotor fraction (the
 bearing width, no overhang), its steel at 44.5 W/(m K) (seed Table 6.2, rotor), the
 environment at the supply temperature, and d_A (which the seed does not give) swept. Prints,
 per journal model: the fraction's conductance G and section/surface ratio kappa, the journal
@@ -23,7 +23,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import make_case, solve_static  # noqa: E402
-from tpjb.fullmodel.journal_heat import journal_path  # noqa: E402
+from tpjb.fullmodel.thermal.journal_heat import journal_path  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "test_rig_tehd.toml"

@@ -28,7 +28,7 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from tpjb.fullmodel.validation import default_data, read_rows  # noqa: E402
+from tpjb.fullmodel.validation.flow_rates import default_data, read_rows  # noqa: E402
 from tpjb.surrogates.laws import BearingLaws  # noqa: E402
 from tpjb.surrogates.laws_report import format_report, held_out, measured, plot  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402

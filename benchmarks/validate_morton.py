@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConvergenceError
-from tpjb.fullmodel.morton import steady, threshold
-from tpjb.fullmodel.rotor_config import make_rotor
-from tpjb.fullmodel.rotordynamics import major_semi_axis
+from tpjb.fullmodel.rotor.config import make_rotor
+from tpjb.fullmodel.rotor.morton import steady, threshold
+from tpjb.fullmodel.rotor.rotordynamics import major_semi_axis
 from tpjb.schema import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -21,9 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
+from tpjb.fullmodel.rotor.config import make_rotor
+from tpjb.fullmodel.rotor.rotordynamics import (
+    amplification_factor, campbell, major_semi_axis, unbalance_response,
+)
 from tpjb.fullmodel.rotor_cli import plot_campbell
-from tpjb.fullmodel.rotor_config import make_rotor
-from tpjb.fullmodel.rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
 
 ROOT = Path(__file__).resolve().parents[1]
 PRINTED = {"W3": (5000, 15000), "W2": (5000, 13000), "W1": (5000, 8000)}

@@ -6,6 +6,21 @@ frequency-reduced dynamic coefficients, stiff transients and a finite-element ro
 points: ``load_case`` / ``make_case`` (config), ``solve_static`` and ``solve_at_position``
 (results as ``StaticResult``). SI units throughout, temperatures in degC.
 
+Where each thing lives (each subpackage imports only those above it in this table, and the
+root leaves ``tpjb.errors``, ``tpjb.schema``, ``tpjb.io``, ``tpjb.budget``, ``tpjb.threads``):
+
+=================  ==========================================================================
+``film/``          geometry, lubricant, Reynolds films with cavitation, turbulence, pivots,
+                   supply sumps, equilibrium of journal and pads, K and C, equations of motion
+``thermal/``       film energy (film-averaged or layered), heat balance, pad FE and its
+                   cache, journal heat path, the coupled TEHD solve
+(top level)        the case (``config``), the static solve (``static``, ``selfcheck``,
+                   ``resources``), the mechanical and thermal transients, the plots
+``rotor/``         FE rotor, linear rotordynamics, nonlinear transients, Morton effect (the
+                   journal's ``hot_spot``), the rotor TOML, the ROSS bridge
+``validation/``    closed forms, lumped flow formulas, measured Table 6.1 flows, calibration
+=================  ==========================================================================
+
 The names below are imported when first used, so that importing one module of the model (or
 an exception from ``tpjb.errors``) does not load the whole solver.
 """

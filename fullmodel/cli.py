@@ -110,7 +110,7 @@ def _solve(args) -> int:
         print(file=sys.stderr)
     morton = None
     if args.morton is not None:
-        from .journal import morton_effect
+        from tpjb.fullmodel.rotor.hot_spot import morton_effect
 
         morton = morton_effect(case, result, (args.morton, args.morton))
     if args.json:
@@ -170,7 +170,7 @@ def _transient(args) -> int:
     else:
         cols = r.table()
         final = {k: float(v[-1]) for k, v in cols.items()}
-        from .dynamics import Transient
+        from tpjb.fullmodel.film.motion import Transient
 
         # a thermal transient's evaluations are film solves and its operators one per step size
         what = ("right-hand sides", "Jacobians") if isinstance(r, Transient) else (
@@ -189,8 +189,9 @@ def _transient(args) -> int:
 def _validate(args) -> int:
     import json
 
-    from .validation import (default_data, flow_case, format_report, plot_flow_rates, read_rows,
-                             validate_flow_rates)
+    from tpjb.fullmodel.validation.flow_rates import (
+        default_data, flow_case, format_report, plot_flow_rates, read_rows, validate_flow_rates,
+    )
 
     rows = read_rows(args.data or default_data())
     case = flow_case(args.case)
@@ -219,9 +220,11 @@ def _calibrate(args) -> int:
 
     from tpjb import examples
 
-    from .calibration import calibrate_flow_rates, case_toml, format_calibration, parse_parameters
+    from tpjb.fullmodel.validation.calibration import (
+        calibrate_flow_rates, case_toml, format_calibration, parse_parameters,
+    )
     from tpjb.io import write_text
-    from .validation import default_data, flow_case, read_rows
+    from tpjb.fullmodel.validation.flow_rates import default_data, flow_case, read_rows
 
     names = parse_parameters(args.params)
     out = check_output_file(args.out, "--out")
@@ -284,7 +287,7 @@ def register_validate(pv) -> None:
 
 
 def register_calibrate(pc) -> None:
-    from .calibration import DEFAULT_PARAMETERS, MAX_PARAMETERS, PARAMETERS
+    from tpjb.fullmodel.validation.calibration import DEFAULT_PARAMETERS, MAX_PARAMETERS, PARAMETERS
 
     pc.add_argument("what", choices=["flow-rates"], help="flow-rates: supply flow against "
                     "measured rows")

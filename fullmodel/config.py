@@ -13,17 +13,19 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.film.geometry import BearingGeometry, build_geometry
+from tpjb.fullmodel.film.lubricant import Lubricant, make_lubricant
+from tpjb.fullmodel.film.motion import RotorFraction
+from tpjb.fullmodel.film.pivot import make_pivot
+from tpjb.fullmodel.film.reynolds import CAVITATION_MODELS
+from tpjb.fullmodel.film.supply import (
+    LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u,
+)
+from tpjb.fullmodel.film.turbulence import TurbulenceModel, make_turbulence
+from tpjb.fullmodel.thermal.journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
+from tpjb.fullmodel.thermal.pad_fem import PadMaterial
+from tpjb.fullmodel.thermal.tehd import PHYSICS, Physics, ThermalSettings
 from tpjb.schema import check_integer, check_number, read_toml
-from .dynamics import RotorFraction
-from .geometry import BearingGeometry, build_geometry
-from .journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
-from .lubricant import Lubricant, make_lubricant
-from .pad_fem import PadMaterial
-from .pivot import make_pivot
-from .reynolds import CAVITATION_MODELS
-from .supply import LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u
-from .tehd import PHYSICS, Physics, ThermalSettings
-from .turbulence import TurbulenceModel, make_turbulence
 
 KINDS = ("tilting_pad", "fixed_pad", "plain")
 JOURNALS = ("adiabatic", "fixed", "conduction")

@@ -13,10 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.rotor.config import load_rotor
+from tpjb.fullmodel.rotor.morton import steady, threshold, transient
+from tpjb.fullmodel.rotor.rotordynamics import (
+    amplification_factor, campbell, major_semi_axis, unbalance_response,
+)
 from tpjb.io import check_output_dir, save_figure
-from .morton import steady, threshold, transient
-from .rotor_config import load_rotor
-from .rotordynamics import amplification_factor, campbell, major_semi_axis, unbalance_response
 
 RPM = 30 / math.pi
 
@@ -217,9 +219,9 @@ def _bearings_at(s, rpm):
 
     from .config import make_case
     from tpjb.errors import ConfigError
-    from .rotor_transient import BearingAtNode
+    from tpjb.fullmodel.rotor.transient import BearingAtNode
     from .static import solve_static
-    from .supply import SumpNetwork
+    from tpjb.fullmodel.film.supply import SumpNetwork
 
     if any(c is None for c in s.bearing_cases):
         raise ConfigError("every [[bearing]] needs a case (constant k, c bearings are linear)")
@@ -237,7 +239,7 @@ def _bearings_at(s, rpm):
 
 def static_deflection(s, rpm):
     """Node coordinates at rest on the full-model bearings at ``rpm``, and the bearings."""
-    from .rotor_transient import static_state
+    from tpjb.fullmodel.rotor.transient import static_state
 
     bearings = _bearings_at(s, rpm)
     return static_state(s.rotor, bearings, s.rotor.gravity()), bearings
@@ -246,7 +248,7 @@ def static_deflection(s, rpm):
 def runup(s, duration=None):
     """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
     from tpjb.errors import ConfigError
-    from .rotor_transient import simulate_rotor
+    from tpjb.fullmodel.rotor.transient import simulate_rotor
 
     w0, w1 = (x / RPM for x in s.runup_rpm)
     T = duration or s.runup_time_s

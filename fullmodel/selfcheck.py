@@ -26,8 +26,8 @@ import math
 import numpy as np
 
 from tpjb.errors import SelfCheckError
-from .equilibrium import force_reference
-from .geometry import N_JOURNAL
+from tpjb.fullmodel.film.equilibrium import force_reference
+from tpjb.fullmodel.film.geometry import N_JOURNAL
 
 FORCE_TOL = 1e-2   # of the load
 # of the load times the lever: a pad's moment is its load times the offset of its centre of

@@ -18,16 +18,20 @@ import numpy as np
 
 from tpjb.budget import time_budget
 from tpjb.errors import EquilibriumError
-from .bearing import Bearing, MeshSettings
-from .coefficients import dynamic_coefficients
+from tpjb.fullmodel.film.bearing import Bearing, MeshSettings
+from tpjb.fullmodel.film.coefficients import dynamic_coefficients
+from tpjb.fullmodel.film.equilibrium import (
+    Equilibrium, free_coordinates, initial_tilts, solve_equilibrium,
+)
+from tpjb.fullmodel.film.geometry import N_JOURNAL
+from tpjb.fullmodel.film.supply import SumpNetwork
+from tpjb.fullmodel.thermal.tehd import (
+    OUTER_CYCLE_ITERS, CoupledState, effective_clearance, max_pad_temperature, pad_model,
+    radial_pad_loads, solve_coupled,
+)
 from .config import Case
-from .equilibrium import Equilibrium, free_coordinates, initial_tilts, solve_equilibrium
-from .geometry import N_JOURNAL
 from .resources import check_mesh_memory
 from .selfcheck import check_static
-from .supply import SumpNetwork
-from .tehd import (OUTER_CYCLE_ITERS, CoupledState, effective_clearance, max_pad_temperature,
-                   pad_model, radial_pad_loads, solve_coupled)
 
 
 @dataclass

@@ -63,11 +63,12 @@ import numpy as np
 
 from tpjb.budget import check, time_budget
 from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
-from .energy import thermal_factors
-from .equilibrium import free_coordinates, solve_equilibrium
-from .tehd import (ANDERSON_FROM_K, MAX_STEP_K, OUTER_STALL_TOL, _Anderson, _Coupling,
-                   effective_clearance)
-from .thermal import solve_heat
+from tpjb.fullmodel.film.equilibrium import free_coordinates, solve_equilibrium
+from tpjb.fullmodel.thermal.film_energy import thermal_factors
+from tpjb.fullmodel.thermal.heat_balance import solve_heat
+from tpjb.fullmodel.thermal.tehd import (
+    ANDERSON_FROM_K, MAX_STEP_K, OUTER_STALL_TOL, _Anderson, _Coupling, effective_clearance,
+)
 
 # Step-size ladder: dt = initial_step_s * 2^(k / LADDER), k integer
 LADDER = 4

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.film.motion import RotorFraction, Transient, orbit, schedule, simulate, step
+from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.io import atomic_output, check_output_dir, save_figure
 from .config import Case
-from .dynamics import RotorFraction, Transient, orbit, schedule, simulate, step
 from .static import build_bearing, solve_static
-from .supply import SumpNetwork
 
 
 def simulate_case(case: Case, t_end: float | None = None, progress=None):

@@ -45,7 +45,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.reynolds import PadFilm
+from tpjb.fullmodel.film.reynolds import PadFilm
 
 COORDS = ("x", "y", "phi_x", "phi_y", "tilt", "pitch")
 CAVITATION = ("active_set", "clip")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tpjb.fullmodel.lubricant import _T_MAX_C, _T_MIN_C
+from tpjb.fullmodel.film.lubricant import _T_MAX_C, _T_MIN_C
 
 GENEROUS = 1e3
 XI_LINEAR, XI_MAX = 3.0, 5.0

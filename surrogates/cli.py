@@ -80,7 +80,7 @@ def _show(args) -> int:
 def _report(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_dir
-    from tpjb.fullmodel.validation import default_data, flow_case, read_rows
+    from tpjb.fullmodel.validation.flow_rates import default_data, flow_case, read_rows
     from tpjb.training.store import Store
 
     from .laws import load

@@ -34,7 +34,7 @@ def _say(msg: str) -> None:
 
 def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = None,
              progress: bool = True) -> dict:
-    from tpjb.fullmodel.validation import default_data, read_rows
+    from tpjb.fullmodel.validation.flow_rates import default_data, read_rows
     from tpjb.rom.reduced import ReducedBearing
     from tpjb.rom.regression import RBFInterpolant
     from tpjb.rom.report import format_report as format_rom

@@ -54,7 +54,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, FewRunsWarning
-from tpjb.fullmodel.supply import lichtarowicz_terms
+from tpjb.fullmodel.film.supply import lichtarowicz_terms
 from tpjb.io import write_text
 from tpjb.rom.guards import XI_LINEAR, XI_MAX, generous_box, saturate
 from tpjb.training.space import PARAMETERS

@@ -19,8 +19,9 @@ import warnings
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.validation import (STEP1_CASE, STEP1_LOAD_N, flow_axes, temperature_groups,
-                                       validate_flow_rates)
+from tpjb.fullmodel.validation.flow_rates import (
+    STEP1_CASE, STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates,
+)
 from tpjb.io import check_output_dir, save_figure
 from tpjb.rom.report import CROSS, REGIMES, SUMP_MARGIN, summary
 

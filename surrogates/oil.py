@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from tpjb.fullmodel.lubricant import Lubricant, make_lubricant
+from tpjb.fullmodel.film.lubricant import Lubricant, make_lubricant
 
 KELVIN = 273.15
 LN10 = math.log(10.0)

@@ -46,8 +46,10 @@ import scipy.linalg as sla
 
 from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel.config import make_case
-from tpjb.fullmodel.rotor import NODE_DOF, Rotor
-from tpjb.fullmodel.rotordynamics import damped_modes, full_model_bearing, major_semi_axis, unbalance_response
+from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF, Rotor
+from tpjb.fullmodel.rotor.rotordynamics import (
+    damped_modes, full_model_bearing, major_semi_axis, unbalance_response,
+)
 # the surrogate outputs each bearing passes to EigenCallback, in that order
 from tpjb.training.runner import COEFFICIENTS
 

@@ -7,13 +7,9 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from tpjb.fullmodel.analytic import (
-    long_bearing_force,
-    short_bearing_coefficients,
-    short_bearing_eccentricity,
-    short_bearing_force,
-    short_bearing_load,
-    sommerfeld_number,
+from tpjb.fullmodel.validation.analytic import (
+    long_bearing_force, short_bearing_coefficients, short_bearing_eccentricity,
+    short_bearing_force, short_bearing_load, sommerfeld_number,
 )
 
 R, L, C, MU, OMEGA = 0.05, 0.03, 1e-4, 0.02, 300.0

@@ -11,7 +11,7 @@ from tpjb.cli import main
 from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
 from tpjb.fullmodel import make_case
 from tpjb.fullmodel.transient import simulate_case
-from tpjb.fullmodel.validation import STEP1_CASE
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
 from tpjb.surrogates.network.dynamics import simulate
 from tpjb.surrogates.network.network import load_network, make_network
 from tpjb.surrogates.network.optimise import optimise

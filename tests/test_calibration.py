@@ -11,9 +11,10 @@ import pytest
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.calibration import (Calibration, calibrate_flow_rates, case_toml,
-                                        parse_parameters)
-from tpjb.fullmodel.validation import STEP1_CASE, FlowRow, model_flow_l_min
+from tpjb.fullmodel.validation.calibration import (
+    Calibration, calibrate_flow_rates, case_toml, parse_parameters,
+)
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE, FlowRow, model_flow_l_min
 
 COARSE = dict(copy.deepcopy(STEP1_CASE), solver={"n_theta": 16, "n_z": 6})
 COARSE["supply"]["supply_pressure_Pa"] = 5.1e5

@@ -298,7 +298,7 @@ def test_a_numerical_breakdown_left_in_a_solver_is_exit_3_in_one_line(tmp_path, 
 
 def test_a_mesh_that_cannot_fit_in_memory_is_refused_before_any_work(tmp_path, capsys,
                                                                       monkeypatch):
-    import tpjb.fullmodel.reynolds as reynolds
+    import tpjb.fullmodel.film.reynolds as reynolds
     import tpjb.fullmodel.resources as resources
 
     def no_film(*args, **kwargs):

@@ -4,7 +4,7 @@ import numpy as np
 from conftest import case_dict
 
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.dynamics import RotorFraction, orbit, simulate
+from tpjb.fullmodel.film.motion import RotorFraction, orbit, simulate
 
 
 def test_small_orbit_force_matches_stiffness_and_damping():

@@ -6,8 +6,8 @@ import pytest
 from conftest import case_dict
 
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.energy import BlockTridiagonalLU, pad_responses
-from tpjb.fullmodel.tehd import heat_model
+from tpjb.fullmodel.thermal.film_energy import BlockTridiagonalLU, pad_responses
+from tpjb.fullmodel.thermal.tehd import heat_model
 
 
 def test_block_lu_solves_a_stack_of_dominant_matrices():

@@ -8,7 +8,7 @@ from conftest import case_dict
 
 from tpjb.errors import EquilibriumError
 from tpjb.fullmodel import make_case, solve_at_position, solve_static
-from tpjb.fullmodel.equilibrium import initial_tilts
+from tpjb.fullmodel.film.equilibrium import initial_tilts
 from tpjb.fullmodel.static import build_bearing
 
 

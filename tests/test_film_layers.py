@@ -12,11 +12,11 @@ import tomllib
 
 from tpjb.fullmodel import solve_static
 from tpjb.fullmodel.config import ConfigError, make_case
-from tpjb.fullmodel.energy import OilHeat, PadEnergy
-from tpjb.fullmodel.film_layers import FilmProfile, LayeredPadEnergy
-from tpjb.fullmodel.geometry import Pad
-from tpjb.fullmodel.journal import morton_effect
-from tpjb.fullmodel.reynolds import PadGrid
+from tpjb.fullmodel.film.geometry import Pad
+from tpjb.fullmodel.film.reynolds import PadGrid
+from tpjb.fullmodel.rotor.hot_spot import morton_effect
+from tpjb.fullmodel.thermal.film_energy import OilHeat, PadEnergy
+from tpjb.fullmodel.thermal.film_layers import FilmProfile, LayeredPadEnergy
 
 OIL = OilHeat(860.0, 2000.0, 0.13)
 MU, U, H = 0.03, 1.0, 2e-5  # Pa s, m/s, m: the film diffuses across in 3 ms, 2 mm of travel
@@ -308,7 +308,7 @@ def test_outer_iteration_accepts_only_a_small_stationary_cycle():
     a cycle; one that alternates between two small values (a cell switching cavitation) is,
     once it has done so for OUTER_CYCLE_ITERS iterations; a large or length-carrying
     alternation is not."""
-    from tpjb.fullmodel.tehd import OUTER_CYCLE_ITERS, _cycling
+    from tpjb.fullmodel.thermal.tehd import OUTER_CYCLE_ITERS, _cycling
 
     falling = [(10.0 * 0.7 ** k, 0.0) for k in range(40)]
     assert not _cycling(falling)

@@ -18,9 +18,9 @@ from scipy.special import i0e, i1e
 from tpjb.errors import ConfigError
 from tpjb.errors import SelfCheckError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.journal_heat import JournalConduction, fraction_field, journal_path
 from tpjb.fullmodel.selfcheck import check_static
-from tpjb.fullmodel.tehd import heat_model
+from tpjb.fullmodel.thermal.journal_heat import JournalConduction, fraction_field, journal_path
+from tpjb.fullmodel.thermal.tehd import heat_model
 from tpjb.fullmodel.transient import simulate_case
 
 RIG = tomllib.loads((Path(__file__).resolve().parents[1] / "examples"

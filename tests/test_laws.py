@@ -11,8 +11,8 @@ from conftest import TEST_RIG, case_dict, train_test_stores
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.lubricant import Lubricant
-from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows
+from tpjb.fullmodel.film.lubricant import Lubricant
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE, default_data, read_rows
 from tpjb.surrogates.laws import (BearingLaws, FlowLaw, GroupLaw, SumpBalance, SumpLaw, flow_ratio,
                                    load, monomials)
 from tpjb.surrogates.laws_report import format_report, held_out, measured
@@ -387,7 +387,7 @@ def test_sump_balance_finds_the_root_of_every_supply_law(bal):
 def test_long_holes_deliver_the_full_models_lichtarowicz_flow():
     """The balance's delivery, times Q0, is the full model's orifice law at every pressure
     drop (fullmodel.supply.lichtarowicz_flow, smoothing far below the drop)."""
-    from tpjb.fullmodel.supply import lichtarowicz_flow
+    from tpjb.fullmodel.film.supply import lichtarowicz_flow
 
     d, length, cd_u, rho, mu, area = 0.004, 0.024, 0.66, 880.0, 0.02, 1.2566e-5
     bal = SumpBalance(False, length / d, cd_u)

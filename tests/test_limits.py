@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from tpjb.fullmodel import analytic, make_case, solve_at_position, solve_static
-from tpjb.fullmodel.geometry import build_geometry
-from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel import make_case, solve_at_position, solve_static
+from tpjb.fullmodel.film.geometry import build_geometry
+from tpjb.fullmodel.film.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.validation import analytic
 
 R, C, MU, RPM = 0.05, 5.0e-5, 0.02, 3000.0
 OMEGA = RPM * np.pi / 30

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.lubricant import GRADES, Lubricant, make_lubricant
+from tpjb.fullmodel.film.lubricant import GRADES, Lubricant, make_lubricant
 
 # Test-rig oil of the seed (ISO VG46 per a thesis table).
 RIG_OIL = dict(nu40_cSt=43.8, nu100_cSt=7.0, density15_kg_m3=856.0)

@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from tpjb.fullmodel import lumped
-from tpjb.fullmodel.validation import default_data
+from tpjb.fullmodel.validation import lumped
+from tpjb.fullmodel.validation.flow_rates import default_data
 
 # Seed Table 6.1, the 12 rows of data/table61_flow_rates.csv: (pressure drop [MPa], flow [l/min]).
 TABLE61 = [(0.50, 62.81), (0.52, 63.14), (0.51, 63.13), (0.51, 63.02), (0.51, 65.79), (0.20, 45.77),
@@ -31,7 +31,7 @@ def rel_err(q):
 
 
 def test_embedded_rows_match_the_csv():
-    """The hand-typed rows equal the bundled copy of the seed's data (fullmodel/data)."""
+    """The hand-typed rows equal the bundled copy of the seed's data (fullmodel/validation/data)."""
     with default_data().open() as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     assert [(float(r["pressure_MPa"]), float(r["flow_l_min"])) for r in rows] == TABLE61

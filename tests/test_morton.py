@@ -12,12 +12,13 @@ import pytest
 from tpjb.cli import main
 from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.journal import hot_spot_vector, morton_effect
-from tpjb.fullmodel.morton import (MortonBearing, bow_load, links, slowest_circumferential_mode,
-                                   steady, threshold, transient)
-from tpjb.fullmodel.rotor import Disk, Unbalance, uniform_rotor
-from tpjb.fullmodel.rotor_config import make_rotor
-from tpjb.fullmodel.rotordynamics import constant_bearing
+from tpjb.fullmodel.rotor.config import make_rotor
+from tpjb.fullmodel.rotor.fe_rotor import Disk, Unbalance, uniform_rotor
+from tpjb.fullmodel.rotor.hot_spot import hot_spot_vector, morton_effect
+from tpjb.fullmodel.rotor.morton import (
+    MortonBearing, bow_load, links, slowest_circumferential_mode, steady, threshold, transient,
+)
+from tpjb.fullmodel.rotor.rotordynamics import constant_bearing
 from tpjb.schema import read_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -125,7 +125,7 @@ def test_pipe_law_is_hagen_poiseuille_laminar_and_blasius_turbulent_and_smooth_a
 
 
 def test_oil_properties_are_the_lubricant_module_s():
-    from tpjb.fullmodel.lubricant import Lubricant
+    from tpjb.fullmodel.film.lubricant import Lubricant
 
     lub = Lubricant.from_grade("ISO VG46")
     oil = Oil.from_lubricant(lub)

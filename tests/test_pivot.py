@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.pivot import Pivot, make_pivot
+from tpjb.fullmodel.film.pivot import Pivot, make_pivot
 
 BALL = dict(kind="hertz", pad_radius_m=0.025)  # steel ball of 25 mm radius, flat steel seat
 

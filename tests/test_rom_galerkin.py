@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.geometry import build_geometry
-from tpjb.fullmodel.reynolds import FilmConditions, PadFilm, PadGrid
-from tpjb.fullmodel.turbulence import TurbulenceModel
+from tpjb.fullmodel.film.geometry import build_geometry
+from tpjb.fullmodel.film.reynolds import FilmConditions, PadFilm, PadGrid
+from tpjb.fullmodel.film.turbulence import TurbulenceModel
 from tpjb.rom.galerkin import GalerkinROM, default_box, force_error, rbf_forces, sample_box
 
 CB = 1.24e-4

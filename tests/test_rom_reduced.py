@@ -12,7 +12,7 @@ from conftest import TEST_RIG, case_dict, train_test_stores
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.validation import STEP1_CASE
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
 from tpjb.rom.reduced import ReducedBearing, load
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 from tpjb.rom.report import held_out

@@ -10,9 +10,9 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     rs = pytest.importorskip("ross")
 
-from tpjb.fullmodel.ross_export import to_ross_rotor  # noqa: E402
-from tpjb.fullmodel.rotor import Disk, Material, Rotor, ShaftElement, Unbalance  # noqa: E402
-from tpjb.fullmodel.rotordynamics import constant_bearing, damped_modes, unbalance_response  # noqa: E402
+from tpjb.fullmodel.rotor.fe_rotor import Disk, Material, Rotor, ShaftElement, Unbalance  # noqa: E402
+from tpjb.fullmodel.rotor.ross_export import to_ross_rotor  # noqa: E402
+from tpjb.fullmodel.rotor.rotordynamics import constant_bearing, damped_modes, unbalance_response  # noqa: E402
 
 
 def test_same_shaft_in_ross_gives_the_same_modes_and_unbalance_response():
@@ -38,8 +38,8 @@ def test_full_model_bearing_exports_as_a_ross_element_vs_speed():
     from conftest import TEST_RIG
 
     from tpjb.fullmodel import make_case
-    from tpjb.fullmodel.ross_export import to_ross_bearing
-    from tpjb.fullmodel.rotordynamics import full_model_bearing
+    from tpjb.fullmodel.rotor.ross_export import to_ross_bearing
+    from tpjb.fullmodel.rotor.rotordynamics import full_model_bearing
 
     def case(omega):
         d = copy.deepcopy(TEST_RIG)

@@ -3,11 +3,13 @@
 import numpy as np
 import pytest
 
-from tpjb.fullmodel.rotor import (NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance,
-                             uniform_rotor)
-from tpjb.fullmodel.rotordynamics import (amplification_factor, campbell, constant_bearing,
-                                     damped_modes, major_semi_axis, undamped_frequencies,
-                                     unbalance_response)
+from tpjb.fullmodel.rotor.fe_rotor import (
+    NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance, uniform_rotor,
+)
+from tpjb.fullmodel.rotor.rotordynamics import (
+    amplification_factor, campbell, constant_bearing, damped_modes, major_semi_axis,
+    undamped_frequencies, unbalance_response,
+)
 
 STEEL = Material(2.1e11, 0.3, 7850.0)
 L, D, N_EL = 2.0, 0.05, 20  # slender: L/D = 40
@@ -107,7 +109,7 @@ def test_static_sag_on_two_supports_matches_the_beam_formula():
     uniformly loaded simply supported beam, 5 w L^4 / (384 E I), plus the journal line."""
     from types import SimpleNamespace
 
-    from tpjb.fullmodel.rotor_transient import static_state
+    from tpjb.fullmodel.rotor.transient import static_state
 
     r = uniform_rotor(L, D, N_EL, STEEL, shear=False)
     bearings = [SimpleNamespace(node=0, static_coords=np.zeros(6)),

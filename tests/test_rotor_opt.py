@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from tpjb.errors import ConfigError, ConvergenceError
-from tpjb.fullmodel.rotor_config import load_rotor
-from tpjb.fullmodel.rotordynamics import LinearBearing, damped_modes, unbalance_response
+from tpjb.fullmodel.rotor.config import load_rotor
+from tpjb.fullmodel.rotor.rotordynamics import LinearBearing, damped_modes, unbalance_response
 from tpjb.rom.reduced import ReducedBearing
 from tpjb.rom.regression import RBFInterpolant
 from tpjb.surrogates.rotor_opt import (COEFFICIENTS, EigenCallback, optimise, system_model,

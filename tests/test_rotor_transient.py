@@ -7,10 +7,10 @@ import numpy as np
 from conftest import TEST_RIG
 
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.rotor import NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance
-from tpjb.fullmodel.rotor_config import static_reactions
-from tpjb.fullmodel.rotor_transient import BearingAtNode, simulate_rotor
-from tpjb.fullmodel.rotordynamics import LinearBearing, major_semi_axis, unbalance_response
+from tpjb.fullmodel.rotor.config import static_reactions
+from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF, Disk, Material, Rotor, ShaftElement, Unbalance
+from tpjb.fullmodel.rotor.rotordynamics import LinearBearing, major_semi_axis, unbalance_response
+from tpjb.fullmodel.rotor.transient import BearingAtNode, simulate_rotor
 
 
 def test_small_unbalance_response_matches_the_linearised_rotor():
@@ -58,8 +58,8 @@ def test_small_unbalance_response_matches_the_linearised_rotor():
 
 
 def test_rotor_with_sump_fed_bearings_has_an_exact_jacobian_and_rests_in_equilibrium():
-    from tpjb.fullmodel.rotor_transient import _System, static_state
-    from tpjb.fullmodel.supply import SumpNetwork
+    from tpjb.fullmodel.rotor.transient import _System, static_state
+    from tpjb.fullmodel.film.supply import SumpNetwork
 
     rotor = Rotor([ShaftElement(0.15, 0.10, material=Material(2.1e11, 0.3, 7850.0))] * 4,
                   [Disk(2, 20.0, 0.2, 0.1)], rayleigh=(0.0, 1e-6))

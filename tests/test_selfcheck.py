@@ -14,10 +14,10 @@ import pytest
 
 from tpjb.errors import SelfCheckError
 from tpjb.fullmodel.config import load_case, make_case
-from tpjb.fullmodel.geometry import N_JOURNAL
+from tpjb.fullmodel.film.geometry import N_JOURNAL
+from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.fullmodel.selfcheck import check_static
 from tpjb.fullmodel.static import solve_static
-from tpjb.fullmodel.supply import SumpNetwork
 from tpjb.schema import read_toml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

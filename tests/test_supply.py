@@ -10,11 +10,12 @@ from scipy.linalg import expm
 
 from tpjb.errors import ConfigError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.dynamics import RotorFraction, _Model, simulate
+from tpjb.fullmodel.film.motion import RotorFraction, _Model, simulate
+from tpjb.fullmodel.film.supply import (
+    SumpNetwork, laminar_leakage_flow, leakage_flow, lichtarowicz_flow, orifice_flow,
+)
 from tpjb.fullmodel.static import build_bearing
-from tpjb.fullmodel.supply import (SumpNetwork, laminar_leakage_flow, leakage_flow,
-                                   lichtarowicz_flow, orifice_flow)
-from tpjb.fullmodel.validation import STEP1_CASE
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
 
 COARSE = {"n_theta": 16, "n_z": 6}
 

@@ -7,8 +7,8 @@ import pytest
 from conftest import case_dict
 
 from tpjb.fullmodel import make_case, solve_at_position, solve_static
-from tpjb.fullmodel.journal import morton_effect
-from tpjb.fullmodel.tehd import heat_model
+from tpjb.fullmodel.rotor.hot_spot import morton_effect
+from tpjb.fullmodel.thermal.tehd import heat_model
 
 
 def thd_dict(physics="thd", **sections):
@@ -59,7 +59,7 @@ def test_sump_mixing_is_the_flow_weighted_temperature(thd):
     oil it receives from the pad before it."""
     h = thd.coupled.heat
     films = thd.equilibrium.films
-    from tpjb.fullmodel.supply import upstream_pads
+    from tpjb.fullmodel.film.supply import upstream_pads
 
     up = upstream_pads(thd.bearing.geometry)
     for s in range(len(films)):
@@ -160,7 +160,7 @@ def test_tehd_with_supply_sumps_mixes_orifice_oil_and_balances_mass_and_energy()
     r = solve_static(make_case(d))
     flows = r.equilibrium.sump_flows
     assert np.abs(flows.net).max() < 1e-9 * flows.orifice.sum()
-    from tpjb.fullmodel.supply import upstream_pads
+    from tpjb.fullmodel.film.supply import upstream_pads
 
     h, films = r.coupled.heat, r.equilibrium.films
     for s, j in enumerate(upstream_pads(r.bearing.geometry)):

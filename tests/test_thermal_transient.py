@@ -13,9 +13,9 @@ import pytest
 
 from tpjb.errors import ConfigError
 from tpjb.fullmodel import make_case, solve_static
-from tpjb.fullmodel.geometry import build_geometry
-from tpjb.fullmodel.pad_fem import PadFEM, PadMaterial, PadMesh
-from tpjb.fullmodel.reynolds import PadGrid
+from tpjb.fullmodel.film.geometry import build_geometry
+from tpjb.fullmodel.film.reynolds import PadGrid
+from tpjb.fullmodel.thermal.pad_fem import PadFEM, PadMaterial, PadMesh
 from tpjb.fullmodel.transient import simulate_case
 from conftest import transient_cli
 

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.turbulence import (MODELS, TurbulenceModel, make_turbulence, reynolds_number,
-                                  taylor_critical_reynolds)
+from tpjb.fullmodel.film.turbulence import (
+    MODELS, TurbulenceModel, make_turbulence, reynolds_number, taylor_critical_reynolds,
+)
 
 TURBULENT = ("ng_pan", "constantinescu")
 R, C = 0.07, 1.24e-4  # journal radius and clearance of the test case: R/C = 565

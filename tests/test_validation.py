@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from tpjb.cli import main
-from tpjb.fullmodel.validation import STEP1_CASE, default_data, read_rows, validate_flow_rates
+from tpjb.fullmodel.validation.flow_rates import (
+    STEP1_CASE, default_data, read_rows, validate_flow_rates,
+)
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gejb200m05_step1.toml"
 
@@ -109,7 +111,7 @@ def test_transient_command_writes_series_and_rejects_bad_input(tmp_path, capsys)
 
 
 def test_calibration_recovers_a_known_coefficient_and_is_reported(tmp_path, capsys):
-    from tpjb.fullmodel.validation import FlowRow, calibrate, model_flow_l_min
+    from tpjb.fullmodel.validation.flow_rates import FlowRow, calibrate, model_flow_l_min
 
     rows = [FlowRow(k, p, 397.0, 330.0, 1.0) for k, p in (("a", 0.3), ("b", 0.9))]
     rows = [FlowRow(r.row, r.pressure_MPa, r.speed_rad_s, r.temperature_K,
@@ -135,7 +137,7 @@ def test_temperature_effect_is_found_by_the_rows_values_and_printed(report, caps
     assert te["measured"] == pytest.approx(65.79 / ((63.13 + 63.02) / 2) - 1)  # +4.3 %
     # the square-root supply laws of the seed are blind to the oil temperature
     assert abs(te["model"]) < 0.005
-    from tpjb.fullmodel.validation import format_report
+    from tpjb.fullmodel.validation.flow_rates import format_report
 
     assert "temperature effect at 0.51 MPa" in format_report(report)
     assert "measured +4.30 %" in format_report(report)

@@ -18,7 +18,7 @@ from conftest import case_dict
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.validation import STEP1_CASE
+from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
 from tpjb.rom import reduced
 from tpjb.rom.reduced import ReducedBearing
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant

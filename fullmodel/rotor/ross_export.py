@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .rotor import Rotor
+from .fe_rotor import Rotor
 from .rotordynamics import LinearBearing
 
 

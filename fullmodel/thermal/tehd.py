@@ -39,16 +39,16 @@ import numpy as np
 
 from tpjb.budget import check
 from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
-from .bearing import Bearing
-from .energy import OilHeat, PadEnergy, thermal_factors
-from .equilibrium import Equilibrium, solve_equilibrium
+from tpjb.fullmodel.film.bearing import Bearing
+from tpjb.fullmodel.film.equilibrium import Equilibrium, solve_equilibrium
+from tpjb.fullmodel.film.pivot import Pivot
+from tpjb.fullmodel.film.supply import SumpNetwork
+from .film_energy import OilHeat, PadEnergy, thermal_factors
 from .film_layers import FilmProfile, LayeredPadEnergy
+from .heat_balance import BearingHeat, solve_heat
 from .journal_heat import JournalConduction, journal_path
 from .pad_cache import condensed_pad
 from .pad_fem import CondensedPad, PadMaterial
-from .pivot import Pivot
-from .supply import SumpNetwork
-from .thermal import BearingHeat, solve_heat
 
 PHYSICS = ("isothermal", "thd", "tehd")
 

@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 import scipy.linalg as sla
 
-from .rotor import NODE_DOF, Rotor
+from .fe_rotor import NODE_DOF, Rotor
 
 Coefficients = Callable[[float], tuple[np.ndarray, np.ndarray]]  # omega -> (K, C) 2 x 2
 
@@ -38,7 +38,7 @@ def constant_bearing(node: int, k: float, c: float = 0.0, k_cross: float = 0.0) 
 def full_model_bearing(node: int, case_at_speed: Callable[[float], object]) -> LinearBearing:
     """Bearing K, C from the full model: ``case_at_speed(omega)`` gives the bearing ``Case``
     at that speed (and its static load); results are cached per speed."""
-    from .static import solve_static
+    from tpjb.fullmodel.static import solve_static
 
     @lru_cache(maxsize=4096)
     def coeffs(omega: float):

@@ -585,8 +585,8 @@ if __name__ == "__main__":
     import resource
     import time
 
-    from .geometry import build_geometry
-    from .reynolds import PadGrid
+    from tpjb.fullmodel.film.geometry import build_geometry
+    from tpjb.fullmodel.film.reynolds import PadGrid
 
     geo = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=1.24e-4,
                          pad_arc=np.radians(56.3), pad_thickness=0.019)

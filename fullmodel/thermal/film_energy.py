@@ -47,7 +47,7 @@ import numpy as np
 if TYPE_CHECKING:  # the annotations only; imported where used
     import scipy.sparse as sp
 
-from .reynolds import PadGrid, PadSolution
+from tpjb.fullmodel.film.reynolds import PadGrid, PadSolution
 
 # columns of the affine responses: constant (dissipation), upstream sump, downstream sump,
 # journal, supply temperature

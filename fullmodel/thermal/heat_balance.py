@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .energy import N_PARAMS, OilHeat, PadEnergy
-from .reynolds import PadSolution
-from .supply import SumpFlows, upstream_pads
+from tpjb.fullmodel.film.reynolds import PadSolution
+from tpjb.fullmodel.film.supply import SumpFlows, upstream_pads
+from .film_energy import N_PARAMS, OilHeat, PadEnergy
 
 
 @dataclass

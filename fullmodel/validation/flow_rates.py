@@ -27,10 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.config import Case, make_case
+from tpjb.fullmodel.static import solve_static
 from tpjb.io import check_output_dir, save_figure
-from .config import Case, make_case
 from .lumped import GE_FORMULA_READING, ge_orifice_flow, ideal_orifice_flow
-from .static import solve_static
 
 # Seed Table 7.1 (bearing, sumps) and Table 7.2 (lumped formulas).
 STEP1_CASE = {
@@ -81,7 +81,7 @@ class FlowRow:
 
 
 def default_data() -> Path:
-    return Path(str(resources.files("tpjb.fullmodel") / "data" / "table61_flow_rates.csv"))
+    return Path(str(resources.files("tpjb.fullmodel.validation") / "data" / "table61_flow_rates.csv"))
 
 
 def read_rows(path) -> list[FlowRow]:
@@ -119,7 +119,7 @@ def flow_case(path) -> dict | None:
     for no path."""
     if path is None:
         return None
-    from .config import make_case
+    from tpjb.fullmodel.config import make_case
     from tpjb.schema import read_toml
 
     data = read_toml(path, "--case")

@@ -46,11 +46,11 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.config import make_case
 from tpjb.schema import check_integer, check_number, read_toml
-from .config import make_case
-from .journal import JournalSolid
+from .fe_rotor import Disk, Material, Rotor, ShaftElement, Unbalance
+from .hot_spot import JournalSolid
 from .morton import MortonBearing
-from .rotor import Disk, Material, Rotor, ShaftElement, Unbalance
 from .rotordynamics import LinearBearing, constant_bearing, full_model_bearing, system
 
 SECTIONS = ("material", "damping", "shaft", "disk", "unbalance", "bearing", "analysis",

@@ -37,9 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from tpjb.errors import ConfigError
-from .geometry import N_JOURNAL
-from .supply import SumpNetwork
-from .tehd import heat_model
+from tpjb.fullmodel.film.geometry import N_JOURNAL
+from tpjb.fullmodel.film.supply import SumpNetwork
+from tpjb.fullmodel.thermal.tehd import heat_model
 
 
 @dataclass(frozen=True)

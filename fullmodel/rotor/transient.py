@@ -19,11 +19,11 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import Radau
 
-from .bearing import Bearing
-from .dynamics import step_through
-from .geometry import N_JOURNAL
-from .rotor import NODE_DOF, Rotor
-from .supply import SumpNetwork
+from tpjb.fullmodel.film.bearing import Bearing
+from tpjb.fullmodel.film.geometry import N_JOURNAL
+from tpjb.fullmodel.film.motion import step_through
+from tpjb.fullmodel.film.supply import SumpNetwork
+from .fe_rotor import NODE_DOF, Rotor
 
 
 @dataclass

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .energy import N_PARAMS, OilHeat, _factor
-from .reynolds import PadGrid, PadSolution
+from tpjb.fullmodel.film.reynolds import PadGrid, PadSolution
+from .film_energy import N_PARAMS, OilHeat, _factor
 
 
 def layer_edges(n_layers: int) -> np.ndarray:

@@ -35,11 +35,11 @@ import numpy as np
 
 from tpjb.budget import time_budget
 from tpjb.errors import ConfigError, ConvergenceError
-from .config import make_case
-from .equilibrium import free_coordinates, solve_equilibrium
-from .static import build_bearing
-from .supply import SumpNetwork
-from .validation import FlowRow, row_data, temperature_effect
+from tpjb.fullmodel.config import make_case
+from tpjb.fullmodel.film.equilibrium import free_coordinates, solve_equilibrium
+from tpjb.fullmodel.film.supply import SumpNetwork
+from tpjb.fullmodel.static import build_bearing
+from .flow_rates import FlowRow, row_data, temperature_effect
 
 # [supply] key: (lower, upper, log10-scaled, the law it needs: (key, value) or None).
 # The orifice length's bounds are in orifice diameters (the correlation's 2 <= l/d <= 10).
@@ -335,7 +335,7 @@ def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETE
 
 
 def format_calibration(c: dict, data_name: str, case_name: str) -> str:
-    from .validation import format_temperature_effect
+    from .flow_rates import format_temperature_effect
 
     lines = [f"Calibration of the supply on {len(c['rows'])} measured rows ({data_name}); case "
              f"{case_name}; laws: orifice_Cd_law = {c['laws']['orifice_Cd_law']!r}, "

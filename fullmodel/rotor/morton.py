@@ -53,8 +53,8 @@ from functools import lru_cache
 import numpy as np
 
 from tpjb.errors import ConfigError, ConvergenceError
-from .journal import JournalSolid, hot_spot_vector, morton_effect
-from .rotor import NODE_DOF, Rotor
+from .fe_rotor import NODE_DOF, Rotor
+from .hot_spot import JournalSolid, hot_spot_vector, morton_effect
 from .rotordynamics import LinearBearing, system
 
 
@@ -78,8 +78,8 @@ class MortonBearing:
         self.at_speed = lru_cache(maxsize=4096)(self._solve)
 
     def _solve(self, omega: float):
-        from .config import make_case
-        from .static import solve_static
+        from tpjb.fullmodel.config import make_case
+        from tpjb.fullmodel.static import solve_static
 
         d = copy.deepcopy(self.case)
         d["operating"]["speed_rpm"] = omega * 30 / math.pi
@@ -109,7 +109,7 @@ class MortonBearing:
     @property
     def geometry(self):
         """The case's ``BearingGeometry`` (journal radius, pad length, clearance [m])."""
-        from .config import make_case
+        from tpjb.fullmodel.config import make_case
 
         if not hasattr(self, "_geometry"):
             self._geometry = make_case(self.case).geometry
