@@ -22,6 +22,7 @@ from tpjb.surrogates.network.optimise import optimise
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant.toml"
+LAWS_PLANT = ROOT / "examples" / "network_test_plant_laws.toml"
 CONST_OIL = {"viscosity_Pa_s": 0.03, "density_kg_m3": 870.0}
 
 
@@ -293,8 +294,10 @@ def test_non_convergence_names_the_worst_equation():
 
 
 def _plant_failure(branch, key, value) -> str:
-    """The message of the test plant's failed design solve with one branch value changed."""
-    data = read_toml(PLANT, "network")
+    """The message of the laws plant's failed design solve with one branch value changed:
+    its bearings' friction heat has no steady state without oil (the orifice plant's
+    bearings, which heat nothing, stand still at the mixed temperature)."""
+    data = read_toml(LAWS_PLANT, "network")
     next(b for b in data["branch"] if b["name"] == branch)[key] = value
     with pytest.raises(ConvergenceError) as e:
         make_network(data, PLANT.parent).solve("design")
@@ -302,9 +305,9 @@ def _plant_failure(branch, key, value) -> str:
 
 
 def test_a_network_with_no_running_pump_is_named_as_the_cause():
-    """Both pumps stopped: no flow anywhere, the energy balances are 0 / 0 (NaN) and the
+    """Both pumps stopped: no flow anywhere, the bearings' heat has nowhere to go and the
     message says why, not only where."""
-    assert re.search(r"residual nan in the energy balance at node 'tcv_out'; likely cause: no "
+    assert re.search(r"residual .* in the energy balance at node 'drain'; likely cause: no "
                      r"pump runs in this case \(pump_A, pump_B at 0 rpm\)",
                      _plant_failure("pump_A", "speed_rpm", 0.0))
     # a network driven by a reservoir (no pumps at all) that fails gets no such cause
@@ -315,18 +318,32 @@ def test_a_network_with_no_running_pump_is_named_as_the_cause():
     assert "likely cause" not in str(e.value)
 
 
+def test_a_stopped_plant_without_heat_sources_stands_still_at_mixed_temperatures():
+    """The orifice plant with both pumps stopped has a steady state: next to no flow (the
+    valves' leaks), every temperature between the cooling water's and the tank's."""
+    data = read_toml(PLANT, "network")
+    next(b for b in data["branch"] if b["name"] == "pump_A")["speed_rpm"] = 0.0
+    net = make_network(data, PLANT.parent)
+    res = net.solve("design")
+    assert abs(res["total.pump_flow_m3_s"]) < 0.1 * Q_SCALE
+    for n in net.nodes:
+        assert 30.0 <= res[f"{n.name}.temperature_C"] <= 55.0, n.name
+
+
 def test_a_shut_path_or_a_weak_pump_is_named_as_the_cause():
     """A check valve that never cracks, or a pump whose shut-off head is below the check
     valve's cracking pressure: the hydraulics (at frozen temperatures) carry no oil past it,
-    and the message names the nodes left dry, the valves found shut and the pumps' head."""
+    and the message names the nodes left dry, the valves found shut and the pumps' head;
+    not the standby pump's outlet and check valve, idle by the case's design."""
+    msg = _plant_failure("check_A", "cracking_pressure_Pa", 2e9)
     assert re.search(r"likely cause: no oil flows through nodes 'pump_A_out', .*'header' "
-                     r"\(under 0.1 l/min .*; valves shut: 'check_A' \(opening 0\)",
-                     _plant_failure("check_A", "cracking_pressure_Pa", 2e9))
+                     r"\(under 0.1 l/min .*; valves shut: 'check_A' \(opening 0\)", msg)
+    assert "pump_B" not in msg and "check_B" not in msg
     # 0.08 bar shut-off: below the 0.2 bar that cracks check_A
     msg = _plant_failure("pump_A", "a0_m", 1.0)
     rho = float(load_network(PLANT).oil.density(40.0))
     assert f"the running pumps' shut-off pressure: pump_A {rho * G * 1.0 / 1e5:.3g} bar" in msg
-    assert "valves shut: 'check_A' (opening" in msg
+    assert "valves shut: 'check_A' (opening" in msg and "pump_B" not in msg
 
 
 @pytest.mark.parametrize("extra, message", [

@@ -46,6 +46,7 @@ T_SCALE = 100.0             # K per temperature unit of the unknowns
 EPS_PA = 10.0               # smoothing of the signed square root [Pa]
 EPS_Q = 1e-3 * Q_SCALE      # smoothing of |q| and max(q, 0) [m3/s] (0.001 l/min)
 EPS_OPEN = 0.02             # smoothing of valve openings (fraction of the stroke)
+N_CR = 256                  # exponent of the cooler's smooth max of the capacity rates
 
 
 def sroot(dp, eps=EPS_PA):
@@ -445,18 +446,25 @@ class Cooler(Element):
         return self.dp_rated_Pa * q * sabs(q, EPS_Q) / (self.rated_flow_l_min * Q_SCALE) ** 2
 
     def cooling_K(self, q, T_in, rho, cp, T_water):
-        """Oil temperature drop [K] across the cooler at oil flow q [m3/s], inlet T_in."""
-        C_oil = smax0(rho * cp * q, rho * cp * EPS_Q)
+        """Oil temperature drop [K] across the cooler at oil flow q [m3/s], inlet T_in.
+
+        The law is even in q: oil crossing the cooler either way meets the same exchanger
+        (capacity rate rho cp |q|), and the energy balance uses this drop only for the flow
+        leaving the ``to`` end. The heat removed, rho cp |q| dT, never exceeds
+        C_min (T_in - T_water)."""
+        C_oil = rho * cp * sabs(q, EPS_Q)
         C_w = self.water_flow_kg_s * self.water_cp_J_kgK
-        # smooth min and max keep Cr = Cmin / Cmax strictly below 1, where the counterflow
-        # formula is regular (its limit at Cr = 1 is NTU / (1 + NTU))
-        d = 1e-3 * C_w
-        C_min = 0.5 * (C_oil + C_w - ca.sqrt((C_oil - C_w) ** 2 + d * d))
-        C_max = 0.5 * (C_oil + C_w + ca.sqrt((C_oil - C_w) ** 2 + d * d))
-        Cr = C_min / C_max
-        e = ca.exp(-self.UA_W_K / C_min * (1.0 - Cr))
+        # max by a p-norm of the capacity rates normalised by their sum (no overflow) and min
+        # = C_oil C_w / max: both strictly positive, so the exponent below stays negative at
+        # any flow, and Cr = C_min / C_max <= 2^(-2 / N_CR) < 1, where the counterflow formula
+        # is regular. The p-norm is exact to ratio^N_CR / N_CR (2e-5 at a ratio of 0.98, 1e-42
+        # at 0.7); at equal rates it overstates C_max by 2^(1 / N_CR) - 1 = 0.27 %.
+        total = C_oil + C_w
+        C_max = total * ((C_oil / total) ** N_CR + (C_w / total) ** N_CR) ** (1.0 / N_CR)
+        Cr = C_oil * C_w / C_max ** 2
+        e = ca.exp(-self.UA_W_K * C_max / (C_oil * C_w) * (1.0 - Cr))
         effectiveness = (1.0 - e) / (1.0 - Cr * e)
-        return effectiveness * C_min / C_oil * (T_in - T_water)
+        return effectiveness * C_w / C_max * (T_in - T_water)
 
     def residuals(self, s):
         return [(s.dp - self.pressure_drop(s.q[0])) / P_SCALE]
@@ -593,7 +601,9 @@ class Bearing(Element):
     def outlet_temperatures(self, s):
         out = self.law(s, self.supply_pressure(s))
         if "power_loss_W" in out:
-            return [s.T_from + out["power_loss_W"] / (s.rho * s.cp * smax0(s.q[0], EPS_Q))]
+            # even in q (as the cooler): the friction heat goes into the oil that crosses the
+            # bearing, bounded by P / (rho cp EPS_Q) where next to nothing crosses it
+            return [s.T_from + out["power_loss_W"] / (s.rho * s.cp * sabs(s.q[0], EPS_Q))]
         if "outlet_temperature_C" in out:
             return [out["outlet_temperature_C"]]
         return [s.T_from]

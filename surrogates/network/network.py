@@ -34,9 +34,9 @@ from tpjb.budget import check, time_budget
 from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.schema import read_toml
 
-from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, Port,
-                         Pump, ReliefValve, SurrogateBearing, Table, TemperatureControlValve,
-                         smax0)
+from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, CheckValve,
+                         Port, Pump, ReliefValve, SurrogateBearing, Table,
+                         TemperatureControlValve, smax0)
 from .oil import VALID_C, Oil
 
 # Smoothing of the upwind weights max(m, 0) of the energy balance [m3/s] (0.1 l/min): it keeps
@@ -203,7 +203,9 @@ class Assembly:
         z, p = ca.SX.sym("z", self.nz), ca.SX.sym("p", len(self.pnames))
         r, self.equation_labels, out = self.equations(z, p)
         self.output_names = list(out)
-        self.residual = ca.Function("residual", [z, p], [ca.vertcat(*r)], ["z", "p"], ["r"])
+        r = ca.vertcat(*r)
+        self.residual = ca.Function("residual", [z, p], [r], ["z", "p"], ["r"])
+        self.residual_jacobian = ca.Function("rj", [z, p], [r, ca.jacobian(r, z)])
         self.outputs = ca.Function("outputs", [z, p], [ca.vertcat(*out.values())], ["z", "p"], ["y"])
         # hydraulics alone at frozen temperatures: the first stage of the default start
         hyd = [i for i in range(self.nz) if i not in set(self.iT.values())]
@@ -218,7 +220,6 @@ class Assembly:
                                        ca.Function("rh", [zh, ca.vertcat(p, zT)], [rh]),
                                        {"abstol": net.tol, "max_iter": net.max_iter, "error_on_fail": False,
                                         "show_eval_warnings": False})
-        self._anchor = None   # (p, z) of the last converged solve: the continuation's start
         self.solver = ca.rootfinder("steady", "newton", self.residual,
                                     {"abstol": net.tol, "max_iter": net.max_iter, "error_on_fail": False,
                                      "show_eval_warnings": False})
@@ -338,51 +339,93 @@ class Assembly:
             z[self._hyd] = zh
         return z
 
+    def _converged(self, r) -> bool:
+        return bool(np.all(np.isfinite(r)) and np.abs(r).max() <= 10 * self.net.tol)
+
     def _newton(self, z0, p):
         z = np.asarray(self.solver(z0, p)).ravel()
         r = np.asarray(self.residual(z, p)).ravel()
-        ok = bool(np.all(np.isfinite(r)) and np.abs(r).max() <= 10 * self.net.tol)
-        return z, r, ok, int(self.solver.stats().get("iter_count", 0))
+        return z, r, self._converged(r), int(self.solver.stats().get("iter_count", 0))
 
-    def _continuation(self, p, max_tries=40):
-        """Newton along p(s) = p_last + s (p - p_last), s from 0 to 1, from the last converged
-        state (steps doubled on success, quartered on failure)."""
-        p_a, z = self._anchor
-        s, step, iters = 0.0, 1.0, 0
+    def _damped_newton(self, z, p):
+        """Newton steps shortened (halved) until |r| falls by the Armijo fraction: from a
+        start where the full steps overshoot (a TCV or PCV near its stops, a check valve near
+        cracking), |r| falls at every step, so it converges wherever the Jacobian stays
+        regular. Returns the last iterate."""
+        r, J = (np.asarray(v) for v in self.residual_jacobian(z, p))
+        r = r.ravel()
+        for it in range(1, self.net.max_iter + 1):
+            if self._converged(r):
+                return z, r, True, it - 1
+            norm = np.linalg.norm(r)
+            dz = np.linalg.lstsq(J, -r, rcond=None)[0]
+            t = 1.0
+            while t >= 1e-10:
+                r_t, J_t = (np.asarray(v) for v in self.residual_jacobian(z + t * dz, p))
+                r_t = r_t.ravel()
+                if np.all(np.isfinite(r_t)) and np.linalg.norm(r_t) <= (1.0 - 1e-4 * t) * norm:
+                    break
+                t /= 2.0
+            else:
+                return z, r, False, it   # stalled: no step along Newton's reduces |r|
+            z, r, J = z + t * dz, r_t, J_t
+        return z, r, self._converged(r), self.net.max_iter
+
+    def _solve_at(self, z0, p):
+        """Full Newton steps (the rootfinder), then damped ones from the same start."""
+        z, r, ok, iters = self._newton(z0, p)
+        if ok:
+            return z, r, True, iters
+        zd, rd, ok, it = self._damped_newton(np.asarray(z0, float), p)
+        return zd, rd, ok, iters + it
+
+    def _continuation(self, p_a, z, p, max_tries=40):
+        """Solves along p(s) = p_a + s (p - p_a), s from 0 to 1, from the state z at p_a
+        (steps doubled on success, quartered on failure). Returns z, r, ok, iterations and
+        the fraction of the way reached."""
+        s, step, iters, r = 0.0, 1.0, 0, np.asarray(self.residual(z, p_a)).ravel()
         for _ in range(max_tries):
             check(f"network {self.net.name!r} steady solve (continuation at {s:.0%} of the way)")
             step = min(step, 1.0 - s)
-            z_try, _, ok, it = self._newton(z, p_a + (s + step) * (p - p_a))
+            z_try, r_try, ok, it = self._solve_at(z, p_a + (s + step) * (p - p_a))
             iters += it
             if ok:
-                s, z, step = s + step, z_try, 2.0 * step
+                s, z, r, step = s + step, z_try, r_try, 2.0 * step
                 if s >= 1.0:
-                    return z, True, iters
+                    return z, r, True, iters, s
             else:
                 step /= 4.0
-        return z, False, iters
+        return z, r, False, iters, s
 
     def solve(self, p, guess=None, case_name="") -> SteadyResult:
-        """Newton from ``guess`` (a result or z; default ``guess(p)``); if that fails, a
-        parameter continuation from the last state this assembly converged to."""
+        """Newton from ``guess`` (a result or z; default ``guess(p)``), full steps then damped;
+        if that fails, a continuation in the parameters from the file's own values (the
+        nominal state, itself solved from ``guess``) to p. Nothing is carried over from an
+        earlier solve, so a case solves alike alone, in a sweep or in a fresh process."""
         p = np.asarray(p, float)
         z0 = self.guess(p) if guess is None else np.asarray(getattr(guess, "z", guess), float)
-        z, r, ok, iters = self._newton(z0, p)
-        if not ok and self._anchor is not None:
-            with time_budget(self.net.max_time_s, "[network] max_time_s"):
-                zc, ok, it = self._continuation(p)
-            iters += it
-            if ok:
-                z, r = zc, np.asarray(self.residual(zc, p)).ravel()
+        with time_budget(self.net.max_time_s, "[network] max_time_s"):
+            z, r, ok, iters = self._solve_at(z0, p)
+            reached = None
+            p_nom = np.array([float(v) for v in self.net.parameters.values()])
+            if not ok and not np.array_equal(p_nom, p):
+                z_nom, r_nom, ok_nom, it = self._solve_at(self.guess(p_nom), p_nom)
+                iters += it
+                if ok_nom:
+                    z, r, ok, it, reached = self._continuation(p_nom, z_nom, p)
+                    iters += it
+                    if not ok:   # the residual reported is the target's, not the last step's
+                        r = np.asarray(self.residual(z, p)).ravel()
         if not ok:
             bad = ~np.isfinite(r)
             worst = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(r)))
+            how = ("" if reached is None else
+                   f"; the continuation from the file's own values reached {reached:.0%} of the way")
             raise ConvergenceError(
                 f"network {self.net.name!r}, case {case_name!r}: the steady solve did not converge "
                 f"({iters} Newton iterations); largest scaled residual {r[worst]:.3g} in the "
-                f"{self.equation_labels[worst]}{self._likely_cause(p)}",
+                f"{self.equation_labels[worst]}{how}{self._likely_cause(p)}",
                 residual=float(np.abs(r[worst])))
-        self._anchor = (p.copy(), z.copy())
         y = np.asarray(self.outputs(z, p)).ravel()
         return SteadyResult(case_name, dict(zip(self.output_names, y.tolist())), z, p,
                             iters, float(np.abs(r).max()),
@@ -413,12 +456,13 @@ class Assembly:
             for n in (b.from_node, b.to_node):
                 if n in through:
                     through[n] += abs(flow[b.name])
-        dry = [n for n, q in through.items() if not q >= NO_FLOW_M3_S]
+        idle = self._idle_by_design(values)
+        dry = [n for n, q in through.items() if not q >= NO_FLOW_M3_S and n not in idle]
         if not dry:
             return ""
         shut = [(b.name, y[f"{b.name}.opening"]) for b in self.net.branches
                 if f"{b.name}.opening" in y and not isinstance(b.element, ReliefValve)
-                and y[f"{b.name}.opening"] < 0.01]
+                and y[f"{b.name}.opening"] < 0.01 and b.from_node not in idle]
         heads = []
         for b in self.net.pumps:
             n = values[f"{b.name}.speed_rpm"] / b.element.rated_speed_rpm
@@ -432,6 +476,26 @@ class Assembly:
         if heads:
             msg += "; the running pumps' shut-off pressure: " + ", ".join(heads)
         return msg
+
+    def _idle_by_design(self, values) -> set:
+        """The free nodes no oil can reach in this case: behind a stopped pump (a standby one)
+        and reached otherwise only against a check or relief valve, or only through such
+        nodes. That they carry no flow is the case's design, not a cause of failure."""
+        stopped = {b.name for b in self.net.pumps if not values[f"{b.name}.speed_rpm"] > 0}
+        fed = {n.name for n in self.net.nodes if n.pressure_Pa is not None}
+        grown = True
+        while grown:
+            grown = False
+            for b in self.net.branches:
+                if b.name in stopped:
+                    continue
+                one_way = isinstance(b.element, (CheckValve, ReliefValve, Pump))
+                ways = [(b.from_node, b.to_node)] + ([] if one_way else [(b.to_node, b.from_node)])
+                for src, dst in ways:
+                    if src in fed and dst not in fed:
+                        fed.add(dst)
+                        grown = True
+        return {n for n in self.free if n not in fed}
 
     def domain_warnings(self, values) -> list:
         """Node temperatures outside the range where the oil's properties hold, and bearings
