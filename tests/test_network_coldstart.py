@@ -2,7 +2,10 @@
 and tiny flows, every bundled plant's case solved alone in a fresh solve, and a sweep of the
 laws plant's restrictors and PCV set-point that conserves mass at every point."""
 
+import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import casadi as ca
@@ -10,6 +13,8 @@ import numpy as np
 import pytest
 
 from tpjb.surrogates.network import load_network
+from tpjb.surrogates.network.cli import format_optimum
+from tpjb.surrogates.network.optimise import optimise
 from tpjb.surrogates.network.components import (Q_SCALE, CheckValve, Cooler, DisplacementPump,
                                                 Filter, Orifice, OrificeBearing, Pipe, Port,
                                                 PressureControlValve, ReliefValve,
@@ -115,3 +120,70 @@ def test_a_sweep_of_restrictors_and_pcv_set_points_converges_from_cold_and_conse
                 res["relief.mass_flow_kg_s"]
             assert m_out == pytest.approx(m_pumps, rel=1e-9), (d, ps)
             assert res["pcv_out.pressure_Pa"] <= ps + 1e3, (d, ps)
+
+
+def _tpjb(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "tpjb", "network", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_the_written_optimum_solves_simulates_and_re_optimises_in_fresh_processes(tmp_path):
+    """``optimise --out``: the plant file with the optimum in place (its comments and other
+    values kept, the bearings' files found from the new folder), which solve, simulate and
+    optimise each take in a fresh process; re-optimised, it is its own optimum."""
+    p = _tpjb("optimise", LAWS_PLANT, "--out", "opt.toml", "--json", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout)
+    opt = {k: v["optimum"] for k, v in res["variables"].items()}
+    text = (tmp_path / "opt.toml").read_text()
+    assert text.startswith("# Optimised by `tpjb network optimise")
+    assert f"{res['objective_optimum']:.4f} l/min" in text and "confirmed" in text
+    body = text.split("full-model verification:", 1)[1].split("\n", 1)[1]
+    original = LAWS_PLANT.read_text().splitlines()
+    assert len(body.splitlines()) == len(original)
+    changed = [(a, b) for a, b in zip(original, body.splitlines()) if a != b]
+    # the PCV set-point, two restrictors and the two bearings' law and case paths
+    assert len(changed) == 7 and all(a.split("#")[1:] == b.split("#")[1:] for a, b in changed)
+    net = load_network(tmp_path / "opt.toml")
+    for k, v in opt.items():
+        assert net.parameters[k] == pytest.approx(v, rel=1e-9)
+    for cmd in ("solve", "simulate"):
+        q = _tpjb(cmd, "opt.toml", cwd=tmp_path)
+        assert q.returncode == 0, (cmd, q.stderr)
+    q = _tpjb("optimise", "opt.toml", "--json", cwd=tmp_path)
+    assert q.returncode == 0, q.stderr
+    again = json.loads(q.stdout)
+    assert again["start_violations"] == []
+    assert again["objective_optimum"] == pytest.approx(res["objective_optimum"], rel=1e-6)
+
+
+def test_out_into_a_missing_folder_is_one_line_exit_2_before_any_work(tmp_path):
+    p = _tpjb("optimise", LAWS_PLANT, "--out", tmp_path / "missing" / "opt.toml", cwd=tmp_path)
+    assert p.returncode == 2
+    assert p.stderr.strip().count("\n") == 0 and "--out: the folder" in p.stderr
+    assert p.stdout == "" and list(tmp_path.iterdir()) == []
+
+
+def test_the_report_states_the_start_s_violations_and_only_the_active_constraints(capsys):
+    """The laws plant's start (12 mm, 5.4 bar) drains sump 4 below its 0.75 % margin (0.5 %
+    plus the surrogate's backoff): that is why the optimum takes more flow. The report lists
+    those violations, and at the optimum the active constraints only, unless --verbose."""
+    net = load_network(LAWS_PLANT)
+    res = optimise(net)
+    assert res.objective_optimum > res.objective_start
+    names = {v["name"] for v in res.start_violations}
+    assert names == {f"{b}.sump4_fraction >= 0.75 % of supply [{c}]"
+                     for b in ("bearing_NDE", "bearing_DE") for c in ("design", "high_temperature")}
+    for v in res.start_violations:
+        assert v["value"] + v["violation"] == pytest.approx(v["limit"], rel=1e-12)
+    text = format_optimum(res)
+    inactive = [c["name"] for c in res.constraints if c["name"] not in res.active]
+    assert "the start breaks 4 constraint(s)" in text
+    at_optimum = text.split("active at the optimum:", 1)[1]
+    assert all(n in at_optimum for n in res.active)
+    assert not any(n in at_optimum for n in inactive)
+    assert f"{len(inactive)} inactive constraints not listed" in at_optimum
+    assert all(n in format_optimum(res, verbose=True).split("active at the optimum:", 1)[1]
+               for n in inactive)
+    assert set(res.to_dict()["constraints"][i]["name"] for i in range(len(res.constraints))) \
+        == {c["name"] for c in res.constraints}

@@ -2,7 +2,7 @@
 
     tpjb network solve NET.toml [--case NAME] [--json]
     tpjb network simulate NET.toml [--csv FILE] [--plot DIR]
-    tpjb network optimise NET.toml [--no-verify] [--json] [--plot DIR]
+    tpjb network optimise NET.toml [--no-verify] [--json] [--plot DIR] [--out FILE] [--verbose]
     tpjb network refine NET.toml --space SPACE.toml --store DIR [--start 32] [--budget 128]
                         [--per-iteration 8] [--laws-out FILE] [--workers N | --scheduler ADDR]
                         [--json]
@@ -41,6 +41,11 @@ def register(pn) -> None:
                         "then printed as not confirmed")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", metavar="DIR", help="write network_optimum.png into DIR")
+    o.add_argument("--out", metavar="FILE",
+                   help="write the plant file with the optimum in place (comments and layout "
+                        "kept, a header with the objective and the full-model verification)")
+    o.add_argument("--verbose", action="store_true",
+                   help="list the inactive constraints too (the JSON always has them all)")
     o.set_defaults(run=_optimise)
     r = ns.add_parser("refine", help="refit the bearing laws with full-model runs where the "
                                      "optimum goes, until the full model confirms it")
@@ -123,22 +128,33 @@ def _simulate(args) -> int:
 
 
 def _optimise(args) -> int:
-    from tpjb.io import check_output_dir
+    from pathlib import Path
+
+    from tpjb.io import check_output_dir, check_output_file, write_text
 
     from .network import load_network
-    from .optimise import optimise
+    from .optimise import check_writable_optimum, optimise, optimum_header, optimum_toml
 
     net = load_network(args.network)
     if args.plot:
         check_output_dir(args.plot, "--plot")
+    if args.out:
+        check_output_file(args.out, "--out")
+        check_writable_optimum(net, None)
     res = optimise(net)
     if not args.no_verify:
         from .verify import verify_optimum
 
         res.full_model = verify_optimum(net, res, progress=lambda m: print(m, file=sys.stderr))
-    print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res))
+    print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res, args.verbose))
     if args.plot:
         print(f"wrote {plot_optimum(res, net, args.plot)}", file=sys.stderr)
+    if args.out:
+        text = optimum_toml(Path(args.network).read_text(),
+                            {k: v["optimum"] for k, v in res.variables.items()},
+                            optimum_header(res, args.network), Path(args.network).parent,
+                            Path(args.out).parent)
+        print(f"wrote {write_text(args.out, text, '--out')}", file=sys.stderr)
     if res.full_model is not None and not res.full_model["passed"]:
         fails = res.full_model["failures"]
         print(f"tpjb: not confirmed by the full model: {fails[0]}"
@@ -187,18 +203,36 @@ def _refine(args) -> int:
     return 4
 
 
-def format_optimum(res) -> str:
-    """The optimisation result as text: variables, objective, active constraints, re-solve."""
+def format_optimum(res, verbose=False) -> str:
+    """The optimisation result as text: objective, the constraints the start breaks (why the
+    objective may have to rise), variables, the active constraints (with ``verbose`` the
+    inactive ones too), re-solve."""
     lines = [f"IPOPT {res.ipopt_status} in {res.iterations} iterations ({res.solve_time_s:.3f} s, "
              f"build {res.build_time_s:.3f} s) over cases {', '.join(res.cases)}",
              f"  objective ({res.objective}, mean over cases): {res.objective_start:.4f} -> "
              f"{res.objective_optimum:.4f} {res.objective_unit}"]
+    if res.start_violations:
+        lines.append(f"  the start breaks {len(res.start_violations)} constraint(s), which the "
+                     "optimum meets:")
+        lines += [f"    {v['name']:52s} value {v['value']:.6g} {v['unit']}, violated by "
+                  f"{v['violation']:.3g} {v['unit']}" for v in res.start_violations]
+    else:
+        lines.append("  the start meets every constraint")
     for k, v in res.variables.items():
         lines.append(f"  {k:32s} {v['start']:.6g} -> {v['optimum']:.6g}   [{v['low']:g}, {v['high']:g}]")
-    lines.append("  active: " + ("; ".join(res.active) or "none"))
-    for c in res.constraints:
+    active = set(res.active)
+    bounds = [a for a in res.active if a not in {c["name"] for c in res.constraints}]
+    lines.append(f"  active at the optimum: {len(active) - len(bounds)} of {len(res.constraints)} "
+                 f"constraints, {len(bounds)} of the variables' bounds")
+    shown = [c for c in res.constraints if verbose or c["name"] in active]
+    for c in shown:
+        tag = "" if c["name"] in active else "  (inactive)"
         lines.append(f"    {c['name']:52s} value {c['value']:.6g} {c['unit']}, slack {c['slack']:.3g}, "
-                     f"multiplier {c['multiplier']:.3g}")
+                     f"multiplier {c['multiplier']:.3g}{tag}")
+    lines += [f"    {b}" for b in bounds]
+    if not verbose and len(shown) < len(res.constraints):
+        lines.append(f"  {len(res.constraints) - len(shown)} inactive constraints not listed "
+                     "(--verbose lists them; --json has them all)")
     ver = res.verification
     lines.append(f"  re-solved at the optimum by the rootfinder: max state difference "
                  f"{ver['max_state_difference_scaled']:.1e} (scaled), max constraint violation "

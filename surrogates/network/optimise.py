@@ -89,6 +89,7 @@ class OptimisationResult:
     steady: list = field(default_factory=list)   # SteadyResult per case at the optimum
     validity: dict = field(default_factory=dict)
     full_model: dict | None = None
+    start_violations: list = field(default_factory=list)   # the constraints the start breaks
 
     def to_dict(self) -> dict:
         out = {k: v for k, v in self.__dict__.items() if k not in ("steady", "full_model")}
@@ -244,6 +245,7 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     g_lo, g_hi = [0.0] * n_eq + g_lo, [0.0] * n_eq + g_hi   # the network equations first
     solver = ca.nlpsol("design", "ipopt", {"x": w, "f": f, "g": ca.vertcat(*eq, *g)}, opts)
     ff = ca.Function("f", [w], [f])
+    gf = ca.Function("g", [w], [ca.vertcat(*g)])
     build = time.perf_counter() - t0
     # start: the starting design and its steady states (rootfinder)
     starts = []
@@ -284,7 +286,20 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     return OptimisationResult(obj, "l/min" if obj == "pump_flow" else "kW",
                               float(ff(w0)), float(sol["f"]), var_out, constraints, active,
                               verification, st["return_status"], int(st["iter_count"]), build, solve,
-                              [c.name for c in cs], steady, _validity_summary(net, validity))
+                              [c.name for c in cs], steady, _validity_summary(net, validity),
+                              start_violations=_violations(cons, np.asarray(gf(w0)).ravel()))
+
+
+def _violations(cons, values) -> list:
+    """The constraints that ``values`` (in the constraints' units) break, by how much, worst
+    first."""
+    out = []
+    for c, v in zip(cons, values):
+        viol = c["limit_scaled"] - v if c["sense"] == ">=" else v - c["limit_scaled"]
+        if viol > ACTIVE_TOL:
+            out.append({"name": c["name"], "value": float(v), "limit": c["limit_scaled"],
+                        "unit": c["unit"], "violation": float(viol)})
+    return sorted(out, key=lambda x: -x["violation"] / max(abs(x["limit"]), 1e-300))
 
 
 def _failure(st, sol, cons, n_eq) -> str:
@@ -347,3 +362,114 @@ def _verify(net, cs, base, iv, u_opt, wopt, cons):
     return {"max_state_difference_scaled": worst_state, "max_constraint_violation": worst_violation,
             "pump_flow_l_min": {r.case: r.values["total.pump_flow_m3_s"] / Q_SCALE for r in results},
             "warnings": [f"[{r.case}] {w}" for r in results for w in r.warnings]}, results
+
+
+# -- writing the optimised plant ---------------------------------------------------------------
+_ARRAYS = ("node", "branch", "bearing")
+_PATH_KEYS = ("file", "case")   # a bearing's law and full-model case, relative to the file
+HEADER_MARK = "# Optimised by `tpjb network optimise"
+
+
+def check_writable_optimum(net, variables) -> None:
+    """Refuse, before the optimisation, an optimum that the plant file cannot carry: a design
+    variable that an optimised case sets itself ([case.set] or a case-wide value) would
+    override the written optimum when the file is solved."""
+    cs, variables, *_ = _setup(net, None, variables, None)
+    for c in cs:
+        for k in variables:
+            if k in c.values:
+                raise ConfigError(f"--out: case {c.name!r} sets the design variable {k!r} itself, "
+                                  "so the plant file cannot carry its optimum (remove it from the case)")
+
+
+def optimum_toml(text: str, values: dict, header: list, src_dir, out_dir) -> str:
+    """The plant file's ``text`` with each ``values`` {component.key: value} written in place
+    (at the value's position in the component's table or sub-table, its comment kept; a key
+    the file leaves at its default is added under the component's name), ``header`` lines
+    as comments on top, and the bearings' relative paths re-based from ``src_dir`` to
+    ``out_dir``."""
+    import os
+    import re
+    from pathlib import Path
+
+    lines = text.splitlines(keepends=True)
+    if lines and lines[0].startswith(HEADER_MARK):   # a plant optimised before: a new header
+        lines = lines[next(i for i, x in enumerate(lines) if "full-model verification:" in x) + 1:]
+    key_re = re.compile(r'^(\s*)("?)([A-Za-z0-9_.\-]+)\2(\s*=\s*)([^#\r\n]*?)([ \t]*(?:#[^\r\n]*)?)(\r?\n?)$')
+    owner, elements = None, []   # per [[node]] / [[branch]] / [[bearing]]: name, key lines
+    for i, line in enumerate(lines):
+        head = re.match(r"^\s*(\[\[?)\s*([A-Za-z0-9_.]+)\s*\]", line)
+        if head:
+            name = head.group(2)
+            if head.group(1) == "[[" and name in _ARRAYS:
+                owner = {"array": name, "name": None, "keys": {}, "name_line": None}
+                elements.append(owner)
+            elif not (owner and name.startswith(owner["array"] + ".")):
+                owner = None   # a top-level table: [case.set] and the like are not components
+            continue
+        m = key_re.match(line)
+        if owner is None or not m:
+            continue
+        key = m.group(3)
+        if key == "name" and owner["name"] is None:
+            owner["name"], owner["name_line"] = m.group(5).strip().strip('"\''), i
+        owner["keys"].setdefault(key, i)
+
+    def value(line, new):
+        m = key_re.match(line)
+        comment = m.group(6).lstrip()
+        # the comment stays in its column where the new value leaves room for it
+        gap = " " * max(1, len(m.group(5)) + len(m.group(6)) - len(comment) - len(new)) if comment else ""
+        return f"{m.group(1)}{m.group(2)}{m.group(3)}{m.group(2)}{m.group(4)}{new}{gap}{comment}" \
+               f"{m.group(7)}"
+
+    added = {}
+    by_name = {e["name"]: e for e in elements}
+    for k, v in values.items():
+        comp, key = k.split(".", 1)
+        e = by_name[comp]
+        num = f"{v:.10g}"
+        num = num if any(c in num for c in ".en") else num + ".0"
+        if key in e["keys"]:
+            lines[e["keys"][key]] = value(lines[e["keys"][key]], num)
+        else:
+            indent = re.match(r"^\s*", lines[e["name_line"]]).group(0)
+            added.setdefault(e["name_line"], []).append(f"{indent}{key} = {num}\n")
+    for e in elements:
+        if e["array"] != "bearing":
+            continue
+        for key in _PATH_KEYS:
+            if key in e["keys"]:
+                i = e["keys"][key]
+                rel = key_re.match(lines[i]).group(5).strip().strip('"\'')
+                target = (Path(src_dir) / rel).resolve()
+                try:
+                    new = os.path.relpath(target, Path(out_dir).resolve())
+                except ValueError:   # another drive (Windows): no relative path
+                    new = str(target)
+                lines[i] = value(lines[i], f'"{Path(new).as_posix()}"')
+    out = []
+    for i, line in enumerate(lines):
+        out.append(line)
+        out += added.get(i, [])
+    return "".join(f"# {h}\n" for h in header) + "".join(out)
+
+
+def optimum_header(res, src) -> list:
+    """The written plant's header: where the optimum comes from, its objective and the
+    full-model verification's result."""
+    fm = res.full_model
+    if fm is None:
+        verdict = "NOT run (--no-verify): the surrogates' optimum is unchecked"
+    elif not fm.get("surrogate_bearings"):
+        verdict = "nothing to verify (ideal-orifice bearings are their own model)"
+    elif fm["passed"]:
+        verdict = f"confirmed ({fm['runs']} full-model runs)"
+    else:
+        verdict = f"NOT confirmed: {fm['failures'][0]}" + (
+            f" (and {len(fm['failures']) - 1} more)" if len(fm["failures"]) > 1 else "")
+    return [f"{HEADER_MARK[2:]} {src}` over cases {', '.join(res.cases)}:",
+            f"  {res.objective} (mean over cases) {res.objective_start:.4f} -> "
+            f"{res.objective_optimum:.4f} {res.objective_unit} (IPOPT {res.ipopt_status});",
+            "  " + ", ".join(f"{k} = {v['optimum']:.6g}" for k, v in res.variables.items()) + ";",
+            f"  full-model verification: {verdict}."]
