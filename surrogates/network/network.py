@@ -15,9 +15,10 @@ flows in (equal specific heats; smooth upwinding ``max(m, 0)``):
 
 Every value a case or the optimiser may change is a *parameter* named ``component.key``
 (``pump_A.speed_rpm``, ``pcv.setpoint_Pa``, ``B1.restrictor_diameter_m``, ``tank.temperature_C``):
-``Network.parameter_names``. The steady state is ``casadi.rootfinder`` (Newton with line
-search) on the equations as a function of the parameters, so its derivatives follow from the
-implicit function theorem.
+``Network.parameter_names``. The steady state is ``casadi.rootfinder`` (Newton) on the
+equations as a function of the parameters, so its derivatives follow from the implicit
+function theorem; from cold, damped Newton and a continuation from the file's own values
+back it up (``Assembly.solve``).
 
 Units: SI (Pa gauge, m3/s, kg/s, W, m), temperatures in degC.
 """
