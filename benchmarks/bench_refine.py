@@ -4,7 +4,7 @@ designs.
 The test plant examples/network_test_plant_laws.toml (two GEJB200M-05 bearings on laws fitted
 over examples/gejb200m05_space.toml, full-model case examples/gejb200m05_step1.toml):
 
-* refinement (``surrogates.refine``, as ``tpjb network refine``) from 32 Sobol runs, 8 new
+* refinement (``tpjb.workflows.refine``, as ``tpjb network refine``) from 32 Sobol runs, 8 new
   runs per iteration, until the full model confirms the optimum (budget 256): the runs in
   the store, the verification runs, the iterations, the wall time;
 * the uniform alternative: one Sobol store extended to 32, 64, 128 and 256 runs (and to the
@@ -30,11 +30,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from pathlib import Path  # noqa: E402
 
 from tpjb.schema import read_toml  # noqa: E402
-from tpjb.surrogates.refine import fit_and_verify, format_outcome, refine, target  # noqa: E402
 from tpjb.training.design import extend, make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
+from tpjb.workflows.refine import fit_and_verify, format_outcome, refine, target  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant_laws.toml"

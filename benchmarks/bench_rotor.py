@@ -20,9 +20,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from tpjb.fullmodel.rotor.transient import runup  # noqa: E402
 from tpjb.fullmodel.rotor.config import load_rotor  # noqa: E402
 from tpjb.fullmodel.rotor.rotordynamics import unbalance_response  # noqa: E402
-from tpjb.fullmodel.rotor_cli import runup  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "test_rig_rotor.toml"
 

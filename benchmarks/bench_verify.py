@@ -24,7 +24,7 @@ from tpjb.errors import ConvergenceError
 from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.network import make_network  # noqa: E402
 from tpjb.surrogates.network.optimise import optimise  # noqa: E402
-from tpjb.surrogates.network.verify import COEFFICIENTS, verify_optimum  # noqa: E402
+from tpjb.workflows.verify import COEFFICIENTS, verify_optimum  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

@@ -16,16 +16,17 @@ Run: python benchmarks/validate_test_rig_rotor.py [--out docs/test_rig_rotor]
 import argparse
 import json
 import math
+import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from tpjb.fullmodel.rotor.config import make_rotor
+from tpjb.fullmodel.rotor.plots import plot_campbell
 from tpjb.fullmodel.rotor.rotordynamics import (
     amplification_factor, campbell, major_semi_axis, unbalance_response,
 )
-from tpjb.fullmodel.rotor_cli import plot_campbell
 
 ROOT = Path(__file__).resolve().parents[1]
 PRINTED = {"W3": (5000, 15000), "W2": (5000, 13000), "W1": (5000, 8000)}
@@ -93,8 +94,8 @@ def main():
                          "amplification_factors": [round(p["amplification_factor"], 2) for p in peaks]})
             if geo == "A" and name == "W1":
                 cb = campbell(s.rotor, s.bearings, speeds[::5], n_modes=8)
-                plot_campbell(cb, out / "campbell_A_W1.png",
-                              "Campbell, geometry A, W1 (blue forward, orange backward)")
+                print("wrote", plot_campbell(cb, out / "campbell_A_W1.png", "Campbell, geometry A, "
+                                             "W1 (blue forward, orange backward)"), file=sys.stderr)
     fig.tight_layout()
     fig.savefig(out / "bode.png", dpi=110)
     print("Test rig critical speeds [rpm]: model (unbalance-response peaks) vs printed Table 6.4")

@@ -12,13 +12,13 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from tpjb.surrogates.network.report import format_optimum
 from tpjb.surrogates.network import load_network
-from tpjb.surrogates.network.cli import format_optimum
-from tpjb.surrogates.network.optimise import optimise
 from tpjb.surrogates.network.components import (Q_SCALE, CheckValve, Cooler, DisplacementPump,
                                                 Filter, Orifice, OrificeBearing, Pipe, Port,
                                                 PressureControlValve, ReliefValve,
                                                 TemperatureControlValve, CentrifugalPump)
+from tpjb.surrogates.network.optimise import optimise
 
 ROOT = Path(__file__).resolve().parents[1]
 LAWS_PLANT = ROOT / "examples" / "network_test_plant_laws.toml"

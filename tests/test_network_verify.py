@@ -12,7 +12,7 @@ from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.schema import read_toml
 from tpjb.surrogates.network import make_network
 from tpjb.surrogates.network.optimise import optimise
-from tpjb.surrogates.network.verify import verify_optimum
+from tpjb.workflows.verify import verify_optimum
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant_laws.toml"

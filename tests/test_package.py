@@ -27,13 +27,92 @@ def _imported(path: Path):
 
 
 @pytest.mark.parametrize("layer", LAYERS)
-def test_no_layer_imports_upward(layer):
-    above = {f"tpjb.{name}" for name in LAYERS[LAYERS.index(layer) + 1:]} | {"tpjb.cli"}
-    bad = [f"{p.relative_to(ROOT)} imports {m}" for p in sorted((ROOT / layer).rglob("*.py"))
-           for m in _imported(p) if any(m == a or m.startswith(a + ".") for a in above)]
-    bad += [f"{p.relative_to(ROOT)} imports {m} (not through tpjb)"
-            for p in sorted((ROOT / layer).rglob("*.py")) for m in _imported(p)
-            if m.split(".")[0] in LAYERS]
+def test_every_layer_is_imported_through_tpjb(layer):
+    """The folders are the ``tpjb`` package's layers, never top-level packages of their own."""
+    bad = [f"{p.relative_to(ROOT)} imports {m} (not through tpjb)"
+           for p in sorted((ROOT / layer).rglob("*.py")) for m in _imported(p)
+           if m.split(".")[0] in LAYERS]
+    assert not bad, bad
+
+
+# the floors of the house, lowest first, with their rank: a module imports only its own
+# floor and those of lower rank (lazy imports inside functions included); two floors of one
+# rank are peers that do not import each other
+FLOORS = [(0, "root leaves", ("tpjb.errors", "tpjb.schema", "tpjb.io", "tpjb.budget",
+                              "tpjb.threads", "tpjb.examples")),
+          (1, "film", ("tpjb.fullmodel.film",)),
+          (2, "thermal", ("tpjb.fullmodel.thermal",)),
+          (3, "fullmodel", ("tpjb.fullmodel",)),
+          (4, "rotor", ("tpjb.fullmodel.rotor",)),
+          (4, "validation", ("tpjb.fullmodel.validation",)),
+          (5, "training", ("tpjb.training",)),
+          (6, "rom", ("tpjb.rom",)),
+          (7, "surrogates", ("tpjb.surrogates",)),
+          (8, "workflows", ("tpjb.workflows",)),
+          (9, "cli", ("tpjb.cli", "tpjb.__main__"))]
+FOLDERS = {"tpjb.fullmodel": "fullmodel", "tpjb.training": "training", "tpjb.rom": "rom",
+           "tpjb.surrogates": "surrogates", "tpjb.examples": "examples", "tpjb": "tpjb"}
+
+
+def _floor(module: str):
+    """(rank, floor name) of a module: the floor of the longest prefix it falls under."""
+    hits = [(len(pre), rank, name) for rank, name, prefixes in FLOORS for pre in prefixes
+            if module == pre or module.startswith(pre + ".")]
+    return max(hits)[1:] if hits else None
+
+
+def _path_of(module: str) -> Path:
+    pkg = next(p for p in FOLDERS if module == p or module.startswith(p + "."))
+    return ROOT / FOLDERS[pkg] / Path(*module[len(pkg):].split(".")[1:])
+
+
+def _is_module(module: str) -> bool:
+    p = _path_of(module)
+    return p.with_suffix(".py").is_file() or (p / "__init__.py").is_file()
+
+
+def _imports_of(path: Path, module: str):
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names if a.name.startswith("tpjb"))
+        elif isinstance(node, ast.ImportFrom):
+            parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+            mod = ".".join(parts + [node.module or ""]).strip(".") if node.level else node.module
+            if mod and mod.startswith("tpjb"):
+                yield from (f"{mod}.{a.name}" if _is_module(f"{mod}.{a.name}") else mod
+                            for a in node.names)
+
+
+def test_every_import_runs_down_the_floors():
+    """fullmodel.film <- fullmodel.thermal <- fullmodel <- fullmodel.rotor / fullmodel.validation
+    <- training <- rom <- surrogates <- workflows <- cli, the root leaves under all: absolute,
+    relative and lazy (in-function) imports alike. ``tpjb/__init__`` is the lazy facade over
+    every floor and is not one."""
+    bad = []
+    for folder in FOLDERS.values():
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            parts = path.relative_to(ROOT / folder).with_suffix("").parts
+            pkg = next(p for p, f in FOLDERS.items() if f == folder)
+            module = ".".join([pkg, *parts]).removesuffix(".__init__")
+            if module == "tpjb":
+                continue
+            rank, floor = _floor(module)
+            for target in _imports_of(path, module):
+                theirs = _floor(target)
+                if theirs and (theirs[0] > rank or (theirs[0] == rank and theirs[1] != floor)):
+                    bad.append(f"{module} imports {target}")
+    assert not bad, sorted(set(bad))
+
+
+def test_no_benchmark_or_library_module_imports_a_command_module():
+    """The command modules (``tpjb/cli/``) parse arguments and print; what a script or a
+    library needs lives below them."""
+    bad = [f"{p.relative_to(ROOT)} imports {m}"
+           for folder in ("benchmarks", "fullmodel", "training", "rom", "surrogates",
+                          "tpjb/workflows", "examples")
+           for p in sorted((ROOT / folder).rglob("*.py"))
+           for m in _imported(p) if m == "tpjb.cli" or m.startswith("tpjb.cli.")]
     assert not bad, bad
 
 

@@ -13,11 +13,11 @@ import pytest
 from tpjb.cli import main
 from tpjb.errors import ConfigError
 from tpjb.schema import read_toml
-from tpjb.surrogates.refine import RADIUS_UNIT, refine
 from tpjb.training.design import append, extend, load_design, make_design, to_unit
 from tpjb.training.runner import run
 from tpjb.training.space import make_space
 from tpjb.training.store import Store
+from tpjb.workflows.refine import RADIUS_UNIT, refine
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant_laws.toml"

@@ -12,6 +12,8 @@ rotation angle. Integrated by scipy's Radau with the exact Jacobian (film tangen
 
 from __future__ import annotations
 
+import copy
+import math
 import time
 from dataclasses import dataclass
 from typing import Callable
@@ -19,11 +21,14 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import Radau
 
+from tpjb.errors import ConfigError
 from tpjb.fullmodel.film.bearing import Bearing
 from tpjb.fullmodel.film.geometry import N_JOURNAL
 from tpjb.fullmodel.film.motion import step_through
 from tpjb.fullmodel.film.supply import SumpNetwork
 from .fe_rotor import NODE_DOF, Rotor
+
+RPM = 30 / math.pi  # rad/s to rpm
 
 
 @dataclass
@@ -240,3 +245,43 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
             forces[k, i] = bear.forces(sols)[:2]
     return RotorTransient(ts, np.array([speed(t) for t in ts]), ys[:, :rotor.n_dof], forces,
                           status, sysm.n_rhs, sysm.n_jac, wall)
+
+
+def full_model_bearings(s, rpm):
+    """The full-model bearings of the rotor system ``s`` (``rotor.config.RotorSystem``), each
+    solved statically at ``rpm`` under its share of the rotor's weight."""
+    from tpjb.fullmodel.config import make_case
+    from tpjb.fullmodel.static import solve_static
+
+    if any(c is None for c in s.bearing_cases):
+        raise ConfigError("every [[bearing]] needs a case (constant k, c bearings are linear)")
+    out = []
+    for b, bc in zip(s.bearings, s.bearing_cases):
+        d = copy.deepcopy(bc)
+        d["operating"]["speed_rpm"] = rpm
+        case = make_case(d)
+        st = solve_static(case)
+        net = None if case.supply is None else SumpNetwork(st.bearing, case.supply)
+        out.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy(), net,
+                                 st.equilibrium.sump_state))
+    return out
+
+
+def static_deflection(s, rpm):
+    """Node coordinates at rest on the full-model bearings at ``rpm``, and the bearings."""
+    bearings = full_model_bearings(s, rpm)
+    return static_state(s.rotor, bearings, s.rotor.gravity()), bearings
+
+
+def runup(s, duration=None):
+    """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
+    w0, w1 = (x / RPM for x in s.runup_rpm)
+    T = duration or s.runup_time_s
+    if T <= 0:
+        raise ConfigError("--runup-time: must be > 0 s")
+    acc = (w1 - w0) / T
+    bearings = full_model_bearings(s, w0 * RPM)
+    return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
+                          angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
+                          unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0),
+                          max_time_s=s.runup_max_time_s, max_steps=s.runup_max_steps)

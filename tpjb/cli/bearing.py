@@ -12,8 +12,8 @@ import sys
 import numpy as np
 
 from tpjb.errors import ConfigError
+from tpjb.fullmodel.config import load_case
 from tpjb.io import check_output_dir, check_output_file
-from .config import load_case
 
 
 def format_table(r) -> str:
@@ -90,7 +90,7 @@ def _emit(text: str) -> None:
 
 
 def _solve(args) -> int:
-    from .static import solve_static
+    from tpjb.fullmodel.static import solve_static
 
     case = load_case(args.config)
 
@@ -131,7 +131,7 @@ def _solve(args) -> int:
                      f"(curvature {m.bow_curvature_1_m:.3e} 1/m)")
         _emit(text)
     if args.plot:
-        from .plots import plot_fields
+        from tpjb.fullmodel.plots import plot_fields
 
         for path in plot_fields(result, args.plot):
             print(f"wrote {path}", file=sys.stderr)
@@ -141,7 +141,7 @@ def _solve(args) -> int:
 def _transient(args) -> int:
     import json
 
-    from .transient import plot_transient, simulate_case, write_csv
+    from tpjb.fullmodel.transient import plot_transient, simulate_case, write_csv
 
     if args.t_end is not None and not args.t_end > 0:
         raise ConfigError("--t-end: must be > 0 s")

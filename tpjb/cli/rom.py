@@ -21,7 +21,7 @@ METHODS = {"rbf": "RBFInterpolant", "gp": "GaussianProcess", "mlp": "MLP"}
 
 def estimator_of(method: str):
     """A default instance of the regression ``--method`` names."""
-    from . import regression
+    from tpjb.rom import regression
 
     return getattr(regression, METHODS[method])()
 
@@ -56,7 +56,7 @@ def _fit(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
 
-    from .reduced import ReducedBearing
+    from tpjb.rom.reduced import ReducedBearing
 
     if not 0 < args.energy <= 1:
         raise ConfigError(f"--energy: must be in (0, 1], got {args.energy:g}")
@@ -78,8 +78,8 @@ def _report(args) -> int:
     from tpjb.io import check_output_dir
     from tpjb.training.store import Store
 
-    from .reduced import load
-    from .report import format_report, held_out, plot_report
+    from tpjb.rom.reduced import load
+    from tpjb.rom.report import format_report, held_out, plot_report
 
     if args.plot:
         check_output_dir(args.plot, "--plot")
@@ -101,7 +101,7 @@ def _report(args) -> int:
 def _predict(args) -> int:
     from tpjb.errors import ConfigError
 
-    from .reduced import load
+    from tpjb.rom.reduced import load
 
     model = load(args.model)
     values = {}

@@ -19,24 +19,24 @@ from importlib import import_module
 
 # name: (module, function that fills the command's parser, one-line help)
 COMMANDS = {
-    "solve": ("tpjb.fullmodel.cli", "register_solve",
+    "solve": ("tpjb.cli.bearing", "register_solve",
               "static equilibrium, performance and K, C of a bearing case"),
-    "transient": ("tpjb.fullmodel.cli", "register_transient",
+    "transient": ("tpjb.cli.bearing", "register_transient",
                   "time integration of journal, pads and sumps"),
-    "validate": ("tpjb.fullmodel.cli", "register_validate",
+    "validate": ("tpjb.cli.bearing", "register_validate",
                  "validation against the seed's measured data"),
-    "calibrate": ("tpjb.fullmodel.cli", "register_calibrate",
+    "calibrate": ("tpjb.cli.bearing", "register_calibrate",
                   "fit supply parameters to measured flows, with cross-validation"),
-    "rotor": ("tpjb.fullmodel.rotor_cli", "register",
+    "rotor": ("tpjb.cli.rotor", "register",
               "rotordynamics of a rotor on its bearings (Campbell, unbalance)"),
-    "train": ("tpjb.training.cli", "register",
+    "train": ("tpjb.cli.train", "register",
               "training data: designs of experiments, runs, status"),
-    "rom": ("tpjb.rom.cli", "register", "reduced bearing models: fit, validate, predict"),
-    "laws": ("tpjb.surrogates.cli", "register",
+    "rom": ("tpjb.cli.rom", "register", "reduced bearing models: fit, validate, predict"),
+    "laws": ("tpjb.cli.laws", "register",
              "heuristic flow / stiffness / damping laws: fit, show, validate, export to CasADi"),
-    "network": ("tpjb.surrogates.network.cli", "register",
+    "network": ("tpjb.cli.network", "register",
                 "lube-oil supply network: solve, simulate, optimise"),
-    "demo": ("tpjb.surrogates.cli", "register_demo",
+    "demo": ("tpjb.cli.laws", "register_demo",
              "end to end on the bundled Step-1 bearing and test plant: full-model sweep, "
              "POD + laws, CasADi plant solved and optimised"),
 }
@@ -96,7 +96,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     args = build_parser(command if command in COMMANDS else None).parse_args(argv)
-    from .errors import ConfigError, ConvergenceError
+    from tpjb.errors import ConfigError, ConvergenceError
 
     try:
         with warnings.catch_warnings():

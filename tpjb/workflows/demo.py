@@ -10,7 +10,7 @@
 4. plant: the seed's test plant (``examples/network_test_plant_laws.toml``) with both
    bearings as the laws just fitted, solved at every case, simulated through a pump trip, and
    its supply restrictors and pressure set-point optimised with IPOPT, every sump held above
-   its margin, and the optimum re-solved with the full model (``network.verify``).
+   its margin, and the optimum re-solved with the full model (``workflows.verify``).
 
 Everything is written into one folder (stores, models, reports, plots, ``summary.json``);
 a run into an existing folder resumes its stores.
@@ -39,18 +39,17 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     from tpjb.rom.regression import RBFInterpolant
     from tpjb.rom.report import format_report as format_rom
     from tpjb.rom.report import held_out as rom_held_out
+    from tpjb.surrogates.laws import BearingLaws
+    from tpjb.surrogates.laws_report import format_report, held_out, measured, plot
+    from tpjb.surrogates.network.dynamics import simulate
+    from tpjb.surrogates.network.network import make_network
+    from tpjb.surrogates.network.optimise import optimise
+    from tpjb.surrogates.network.report import format_optimum, plot_optimum
     from tpjb.training.design import make_design
     from tpjb.training.runner import run
     from tpjb.training.space import load_space
     from tpjb.training.store import Store
-
-    from .laws import BearingLaws
-    from .laws_report import format_report, held_out, measured, plot
-    from .network.cli import format_optimum, plot_optimum
-    from .network.dynamics import simulate
-    from .network.network import make_network
-    from .network.optimise import optimise
-    from .network.verify import verify_optimum
+    from .verify import verify_optimum
 
     if n_train < 16 or n_test < 4:
         raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "

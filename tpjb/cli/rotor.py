@@ -15,10 +15,12 @@ import numpy as np
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.rotor.config import load_rotor
 from tpjb.fullmodel.rotor.morton import steady, threshold, transient
+from tpjb.fullmodel.rotor.plots import plot_bode, plot_campbell, plot_runup
 from tpjb.fullmodel.rotor.rotordynamics import (
     amplification_factor, campbell, major_semi_axis, unbalance_response,
 )
-from tpjb.io import check_output_dir, save_figure
+from tpjb.fullmodel.rotor.transient import runup, static_deflection
+from tpjb.io import check_output_dir
 
 RPM = 30 / math.pi
 
@@ -120,22 +122,16 @@ def run(args) -> int:
                         f"{tr.speed_rad_s[k] * RPM:.0f} rpm")
     print(json.dumps(out) if args.json else "\n".join(text), flush=True)
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         d = Path(args.plot)
+        written = []
         if do_c:
-            plot_campbell(cb, d / "campbell.png")
+            written.append(plot_campbell(cb, d / "campbell.png"))
         if args.unbalance:
-            fig, ax = plt.subplots(figsize=(7, 5))
-            for nd in out["unbalance"]["nodes"]:
-                ax.semilogy(s.speeds_rad_s * RPM, np.array(nd["major_semi_axis_m"]) * 1e6,
-                            label=f"z = {nd['z_m']:.3f} m")
-            _save(fig, ax, d / "bode.png", "speed [rpm]", "major semi-axis [um]")
+            written.append(plot_bode(s.speeds_rad_s, out["unbalance"]["nodes"], d / "bode.png"))
         if args.runup:
-            _plot_runup(tr, s, d, plt)
+            written.append(plot_runup(tr, s, d / "runup.png"))
+        for path in written:
+            print(f"wrote {path}", file=sys.stderr)
     # a run-up that ended early (film failure, budget) printed and plotted what it reached
     return 3 if args.runup and tr.status != "ok" else 0
 
@@ -186,105 +182,3 @@ def _transient_text(tr, rpm) -> list[str]:
                    f"{math.degrees(np.angle(tr.hot_spot[k])) if tr.hot_spot[k] else 0.0:11.1f}  "
                    f"{semi[k]:.4f}")
     return out
-
-
-def _save(fig, ax, path, xlabel, ylabel, title=""):
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    print(f"wrote {save_figure(fig, path, '--plot', dpi=110)}", file=sys.stderr)
-
-
-def plot_campbell(cb, path, title="blue forward, orange backward"):
-    """Damped frequencies vs speed of the modes with log dec < 2, and the 1x line."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for m in range(cb.frequency_rad_s.shape[1]):
-        ok = cb.log_decrement[:, m] < 2.0
-        ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
-                color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
-    ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
-    _save(fig, ax, path, "speed [rpm]", "damped frequency [cpm] (log dec < 2)", title)
-
-
-def _bearings_at(s, rpm):
-    import copy as _copy
-
-    from .config import make_case
-    from tpjb.errors import ConfigError
-    from tpjb.fullmodel.rotor.transient import BearingAtNode
-    from .static import solve_static
-    from tpjb.fullmodel.film.supply import SumpNetwork
-
-    if any(c is None for c in s.bearing_cases):
-        raise ConfigError("every [[bearing]] needs a case (constant k, c bearings are linear)")
-    out = []
-    for b, bc in zip(s.bearings, s.bearing_cases):
-        d = _copy.deepcopy(bc)
-        d["operating"]["speed_rpm"] = rpm
-        case = make_case(d)
-        st = solve_static(case)
-        net = None if case.supply is None else SumpNetwork(st.bearing, case.supply)
-        out.append(BearingAtNode(b.node, st.bearing, st.equilibrium.coords.copy(), net,
-                                 st.equilibrium.sump_state))
-    return out
-
-
-def static_deflection(s, rpm):
-    """Node coordinates at rest on the full-model bearings at ``rpm``, and the bearings."""
-    from tpjb.fullmodel.rotor.transient import static_state
-
-    bearings = _bearings_at(s, rpm)
-    return static_state(s.rotor, bearings, s.rotor.gravity()), bearings
-
-
-def runup(s, duration=None):
-    """Nonlinear run-up at constant acceleration over ``analysis.runup_rpm``."""
-    from tpjb.errors import ConfigError
-    from tpjb.fullmodel.rotor.transient import simulate_rotor
-
-    w0, w1 = (x / RPM for x in s.runup_rpm)
-    T = duration or s.runup_time_s
-    if T <= 0:
-        raise ConfigError("--runup-time: must be > 0 s")
-    acc = (w1 - w0) / T
-    bearings = _bearings_at(s, w0 * RPM)
-    return simulate_rotor(s.rotor, bearings, T, speed=lambda t: w0 + acc * t,
-                          angle=lambda t: w0 * t + 0.5 * acc * t * t, rtol=1e-3,
-                          unbalance_ramp_s=min(0.1 * T, 20 * 2 * np.pi / w0),
-                          max_time_s=s.runup_max_time_s, max_steps=s.runup_max_steps)
-
-
-def _plot_runup(tr, s, d, plt):
-    n = s.response_nodes[0]
-    x = (tr.q[:, 4 * n] - tr.q[0, 4 * n]) * 1e6
-    y = (tr.q[:, 4 * n + 1] - tr.q[0, 4 * n + 1]) * 1e6
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
-    axes[0].plot(tr.speed_rad_s * RPM, np.hypot(x, y))
-    axes[0].set_xlabel("speed [rpm]")
-    axes[0].set_ylabel(f"|displacement| at z = {s.rotor.node_z[n]:.3f} m [um]")
-    axes[1].plot(x, y, lw=0.5)
-    axes[1].set_aspect("equal")
-    axes[1].set_xlabel("x [um]")
-    axes[1].set_ylabel("y [um]")
-    axes[1].set_title("orbit (about the static position)")
-    # FFT of the last quarter, resampled uniformly
-    t = np.linspace(tr.t_s[int(0.75 * tr.t_s.size)], tr.t_s[-1], 4096)
-    xs = np.interp(t, tr.t_s, x)
-    spec = np.abs(np.fft.rfft((xs - xs.mean()) * np.hanning(t.size))) * 2 / t.size
-    f = np.fft.rfftfreq(t.size, t[1] - t[0])
-    axes[2].semilogy(f * 60, spec + 1e-12)
-    axes[2].set_xlabel("frequency [cpm]")
-    axes[2].set_ylabel("x amplitude [um]")
-    axes[2].set_title("FFT, last quarter of the run-up")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    print(f"wrote {save_figure(fig, d / 'runup.png', '--plot', dpi=110)}", file=sys.stderr)

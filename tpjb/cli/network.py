@@ -73,7 +73,7 @@ def register(pn) -> None:
 
 
 def _solve(args) -> int:
-    from .network import load_network
+    from tpjb.surrogates.network.network import load_network
 
     net = load_network(args.network)
     cases = [net.case(args.case)] if args.case else (net.cases or [net.case()])
@@ -100,9 +100,8 @@ def _solve(args) -> int:
 
 def _simulate(args) -> int:
     from tpjb.io import check_output_dir, check_output_file
-
-    from .dynamics import simulate
-    from .network import load_network
+    from tpjb.surrogates.network.dynamics import simulate
+    from tpjb.surrogates.network.network import load_network
 
     net = load_network(args.network)
     if args.csv:
@@ -131,9 +130,11 @@ def _optimise(args) -> int:
     from pathlib import Path
 
     from tpjb.io import check_output_dir, check_output_file, write_text
-
-    from .network import load_network
-    from .optimise import check_writable_optimum, optimise, optimum_header, optimum_toml
+    from tpjb.surrogates.network.network import load_network
+    from tpjb.surrogates.network.optimise import (
+        check_writable_optimum, optimise, optimum_header, optimum_toml,
+    )
+    from tpjb.surrogates.network.report import format_optimum, plot_optimum
 
     net = load_network(args.network)
     if args.plot:
@@ -143,7 +144,7 @@ def _optimise(args) -> int:
         check_writable_optimum(net, None)
     res = optimise(net)
     if not args.no_verify:
-        from .verify import verify_optimum
+        from tpjb.workflows.verify import verify_optimum
 
         res.full_model = verify_optimum(net, res, progress=lambda m: print(m, file=sys.stderr))
     print(json.dumps(res.to_dict(), indent=2) if args.json else format_optimum(res, args.verbose))
@@ -166,11 +167,10 @@ def _optimise(args) -> int:
 def _refine(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_dir, check_output_file
-    from tpjb.surrogates.refine import default_laws_path, refine
+    from tpjb.surrogates.network.report import format_verification
     from tpjb.training.space import load_space
     from tpjb.training.store import Store
-
-    from .verify import format_verification
+    from tpjb.workflows.refine import default_laws_path, refine
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
@@ -201,92 +201,3 @@ def _refine(args) -> int:
     print(f"tpjb: not confirmed by the full model: {res.stopped}"
           + (f"; last: {last[0]}" if last else ""), file=sys.stderr)
     return 4
-
-
-def format_optimum(res, verbose=False) -> str:
-    """The optimisation result as text: objective, the constraints the start breaks (why the
-    objective may have to rise), variables, the active constraints (with ``verbose`` the
-    inactive ones too), re-solve."""
-    lines = [f"IPOPT {res.ipopt_status} in {res.iterations} iterations ({res.solve_time_s:.3f} s, "
-             f"build {res.build_time_s:.3f} s) over cases {', '.join(res.cases)}",
-             f"  objective ({res.objective}, mean over cases): {res.objective_start:.4f} -> "
-             f"{res.objective_optimum:.4f} {res.objective_unit}"]
-    if res.start_violations:
-        lines.append(f"  the start breaks {len(res.start_violations)} constraint(s), which the "
-                     "optimum meets:")
-        lines += [f"    {v['name']:52s} value {v['value']:.6g} {v['unit']}, violated by "
-                  f"{v['violation']:.3g} {v['unit']}" for v in res.start_violations]
-    else:
-        lines.append("  the start meets every constraint")
-    for k, v in res.variables.items():
-        lines.append(f"  {k:32s} {v['start']:.6g} -> {v['optimum']:.6g}   [{v['low']:g}, {v['high']:g}]")
-    active = set(res.active)
-    bounds = [a for a in res.active if a not in {c["name"] for c in res.constraints}]
-    lines.append(f"  active at the optimum: {len(active) - len(bounds)} of {len(res.constraints)} "
-                 f"constraints, {len(bounds)} of the variables' bounds")
-    shown = [c for c in res.constraints if verbose or c["name"] in active]
-    for c in shown:
-        tag = "" if c["name"] in active else "  (inactive)"
-        lines.append(f"    {c['name']:52s} value {c['value']:.6g} {c['unit']}, slack {c['slack']:.3g}, "
-                     f"multiplier {c['multiplier']:.3g}{tag}")
-    lines += [f"    {b}" for b in bounds]
-    if not verbose and len(shown) < len(res.constraints):
-        lines.append(f"  {len(res.constraints) - len(shown)} inactive constraints not listed "
-                     "(--verbose lists them; --json has them all)")
-    ver = res.verification
-    lines.append(f"  re-solved at the optimum by the rootfinder: max state difference "
-                 f"{ver['max_state_difference_scaled']:.1e} (scaled), max constraint violation "
-                 f"{ver['max_constraint_violation']:.1e}")
-    lines += [f"  warning: {w}" for w in ver.get("warnings", [])]
-    val = res.validity
-    if val.get("surrogate_bearings"):
-        m = val["min_sump_pressure_fraction"]
-        lines.append("  validity: " + (f"every sump >= {100 * m:g} % of its supply pressure"
-                                       if m > 0 else "no sump margin")
-                     + ("; surrogate inputs inside their training box" if val["inside_box"]
-                        else "; surrogates may extrapolate outside their box")
-                     + (f"; RELAXED: {', '.join(val['relaxed'])}" if val["relaxed"] else "")
-                     + (f"; NOT APPLIED ({'; '.join(val['unconstrained'])})"
-                        if val["unconstrained"] else ""))
-    if res.full_model is not None:
-        from .verify import format_verification
-
-        lines.append(format_verification(res.full_model))
-    elif val.get("surrogate_bearings"):
-        lines.append("  NOT CONFIRMED by the full model (--no-verify): the surrogates' optimum "
-                     "is unchecked")
-    return "\n".join(lines)
-
-
-def plot_optimum(res, net, out_dir):
-    """``network_optimum.png``: design variables (start, optimum) and bearing flows per case."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from tpjb.io import check_output_dir, save_figure
-
-    out = check_output_dir(out_dir, "plot")
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    names = list(res.variables)
-    x = np.arange(len(names))
-    rel = lambda key: [res.variables[k][key] / res.variables[k]["high"] for k in names]  # noqa: E731
-    ax[0].bar(x - 0.2, rel("start"), 0.4, label="start")
-    ax[0].bar(x + 0.2, rel("optimum"), 0.4, label="optimum")
-    ax[0].set_xticks(x, names, rotation=60, ha="right", fontsize=7)
-    ax[0].set_ylabel("value / upper bound")
-    ax[0].legend()
-    bearings = [b.name for b in net.bearings]
-    xb = np.arange(len(bearings))
-    for i, r in enumerate(res.steady):
-        ax[1].bar(xb + (i - len(res.steady) / 2 + 0.5) * 0.8 / len(res.steady),
-                  [r.values[f"{b}.flow_l_min"] for b in bearings], 0.8 / len(res.steady), label=r.case)
-    for j, b in enumerate(net.bearings):
-        ax[1].hlines(b.element.min_flow_l_min, j - 0.45, j + 0.45, color="k", lw=1)
-    ax[1].set_xticks(xb, bearings, rotation=60, ha="right", fontsize=7)
-    ax[1].set_ylabel("bearing flow at the optimum [l/min] (bars: minimum)")
-    ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    return save_figure(fig, out / "network_optimum.png", "plot", dpi=120)

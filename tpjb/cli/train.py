@@ -53,8 +53,8 @@ def _design(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
 
-    from .design import design_from_csv, make_design
-    from .space import load_space
+    from tpjb.training.design import design_from_csv, make_design
+    from tpjb.training.space import load_space
 
     if (args.n is None) == (args.csv is None):
         raise ConfigError("-n / --csv: give the number of points or a CSV of points, not both")
@@ -74,7 +74,7 @@ def _extend(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
 
-    from .design import extend, load_design
+    from tpjb.training.design import extend, load_design
 
     if args.n < 1:
         raise ConfigError(f"-n: must be >= 1, got {args.n}")
@@ -90,9 +90,9 @@ def _run(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_dir
 
-    from .design import load_design
-    from .runner import run
-    from .store import Store
+    from tpjb.training.design import load_design
+    from tpjb.training.runner import run
+    from tpjb.training.store import Store
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
@@ -110,7 +110,7 @@ def _run(args) -> int:
 
 
 def _status(args) -> int:
-    from .store import Store
+    from tpjb.training.store import Store
 
     st = Store(args.store).status()
     if args.json:

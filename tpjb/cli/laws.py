@@ -52,7 +52,7 @@ def _fit(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
 
-    from .laws import BearingLaws
+    from tpjb.surrogates.laws import BearingLaws
 
     for name, v in (("--degree", args.degree), ("--flow-degree", args.flow_degree)):
         if not 1 <= v <= 6:
@@ -70,7 +70,7 @@ def _fit(args) -> int:
 
 
 def _show(args) -> int:
-    from .laws import load
+    from tpjb.surrogates.laws import load
 
     laws = load(args.laws)
     print(json.dumps(laws.to_dict(), indent=1) if args.json else laws.describe())
@@ -83,8 +83,8 @@ def _report(args) -> int:
     from tpjb.fullmodel.validation.flow_rates import default_data, flow_case, read_rows
     from tpjb.training.store import Store
 
-    from .laws import load
-    from .laws_report import format_report, held_out, measured, plot
+    from tpjb.surrogates.laws import load
+    from tpjb.surrogates.laws_report import format_report, held_out, measured, plot
 
     if args.test is None and args.measured is None:
         raise ConfigError("laws report: give --test STORE and/or --measured [CSV]")
@@ -120,8 +120,8 @@ def _report(args) -> int:
 def _export(args) -> int:
     from tpjb.io import check_output_file
 
-    from .casadi_files import save_function
-    from .laws import load
+    from tpjb.surrogates.casadi_files import save_function
+    from tpjb.surrogates.laws import load
 
     laws = load(args.laws)
     check_output_file(args.out, "--out")
@@ -143,7 +143,7 @@ def register_demo(d) -> None:
 
 
 def _demo(args) -> int:
-    from .demo import format_summary, run_demo
+    from tpjb.workflows.demo import format_summary, run_demo
 
     s = run_demo(args.out, args.samples, args.test_samples, args.workers)
     print(format_summary(s, args.out))

@@ -32,10 +32,10 @@ from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.schema import read_toml
 from tpjb.training.runner import COEFFICIENTS
 
-from .components import SurrogateBearing
+from tpjb.surrogates.network.components import SurrogateBearing
+from tpjb.surrogates.network.report import RELATIVE
 
 TOLERANCES = {"flow": 0.02, "coefficients": 0.05}
-RELATIVE = ("supply_flow_m3_s", "power_loss_W", "eccentricity_ratio")
 
 
 def verify_optimum(net, result, tolerances=None, progress=None) -> dict:
@@ -160,35 +160,3 @@ def _failures(entry, margin, tol) -> list:
             out.append(f"sump {i + 1} at {100 * f:.2f} % of the supply pressure in the full "
                        f"model, below the {100 * margin:g} % margin")
     return out
-
-
-def format_verification(v: dict) -> str:
-    """The verification as a table: per case and bearing, both models and the errors."""
-    lines = [f"full-model verification ({v['runs']} runs, {v['wall_s']:.1f} s; tolerances: flow "
-             f"{100 * v['tolerances']['flow']:g} %, K and C {100 * v['tolerances']['coefficients']:g} "
-             f"% of the direct term, sumps >= {100 * v['min_sump_pressure_fraction']:g} % of supply)"]
-    if not v["surrogate_bearings"]:
-        return ("full-model verification: no surrogate bearing (ideal-orifice bearings are "
-                "their own model): nothing to verify")
-    if not v["cases"]:
-        lines += [f"  FAIL: {msg}" for msg in v["failures"]]
-    for case, bearings in v["cases"].items():
-        for name, e in bearings.items():
-            pt = e["point"]
-            lines.append(f"  {name} [{case}]: " + ", ".join(f"{k} {x:.6g}" for k, x in pt.items()))
-            s, f, err = e["surrogate"], e["full_model"], e["errors"]
-            for k in RELATIVE + ("max_pad_temperature_C",) + COEFFICIENTS:
-                if k in err:
-                    unit = "K" if k.endswith("_C") else "%"
-                    val = err[k] if unit == "K" else 100 * err[k]
-                    lines.append(f"    {k:24s} surrogate {s[k]:12.6g}  full {f[k]:12.6g}  "
-                                 f"error {val:+7.2f} {unit}")
-            if "sump_fractions" in f:
-                lines.append("    sumps [% of supply]     surrogate " + " ".join(
-                    f"{100 * x:5.2f}" for x in s.get("sump_fractions", [])) + "   full " + " ".join(
-                    f"{100 * x:5.2f}" for x in f["sump_fractions"]))
-            for msg in e["failures"]:
-                lines.append(f"    FAIL: {msg}")
-    lines.append("  confirmed by the full model" if v["passed"] else
-                 f"  NOT confirmed by the full model: {len(v['failures'])} failure(s)")
-    return "\n".join(lines)

@@ -4,7 +4,7 @@ confirms it.
 One iteration::
 
     fit BearingLaws on the store  ->  optimise the network with them  ->  verify the optimum
-    with the full model (network.verify)  ->  confirmed: done;  run budget spent: stop;
+    with the full model (workflows.verify) ->  confirmed: done;  run budget spent: stop;
     else append new points to the store's design, run them, and iterate
 
 The bearings refined are the network's surrogate bearings whose law is a laws ``.json`` and
@@ -137,7 +137,7 @@ def fit_and_verify(store, tgt: Target, laws_path) -> tuple:
     variables) and the operating points verified ({case: {bearing: point}})."""
     from tpjb.surrogates.laws import BearingLaws
     from tpjb.surrogates.network.optimise import optimise
-    from tpjb.surrogates.network.verify import verify_optimum
+    from .verify import verify_optimum
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -199,7 +199,7 @@ def verified_points(verification: dict, space, names: list[str]) -> np.ndarray:
 def start_points(net, space, names: list[str]) -> np.ndarray:
     """The refined bearings' operating points at the starting design (the TOML's values) in
     each optimised case, in the unit cube: the centres when there is no optimum."""
-    from tpjb.surrogates.network.verify import _input
+    from .verify import _input
     from tpjb.training.design import to_unit
 
     rows = []
@@ -260,7 +260,7 @@ def spread(members: list, X: np.ndarray, tolerances: dict, margin: float) -> np.
     over ``tolerances["coefficients"]``, each sump's pressure fraction over the margin (at
     least 1 % of the supply pressure). Zero everywhere with fewer than two members: the
     candidates are then taken in their (space-filling) order."""
-    from tpjb.surrogates.network.verify import COEFFICIENTS
+    from .verify import COEFFICIENTS
 
     if len(members) < 2:
         return np.zeros(len(X))
@@ -327,7 +327,7 @@ class _Rows(Store):
 def summary(verification: dict) -> dict:
     """Worst flow error, worst K/C error (fractions) and the lowest full-model sump fraction
     of a verification (None where no point gives it)."""
-    from tpjb.surrogates.network.verify import COEFFICIENTS
+    from .verify import COEFFICIENTS
 
     flow, coef, sump = [], [], []
     for bearings in verification["cases"].values():
@@ -430,7 +430,7 @@ def refine(network, space, store, *, root=None, start: int = 32, budget: int = 1
 def _new_points(store, design, net, space, names, verification, n):
     """Up to ``n`` new points (physical, the space's order): the verified operating points,
     then the committee's most uncertain candidates around them (see the module docstring)."""
-    from tpjb.surrogates.network.verify import TOLERANCES
+    from .verify import TOLERANCES
 
     if verification is not None:
         centres = verified_points(verification, space, names)

@@ -1,0 +1,87 @@
+"""Figures of the rotor analyses: Campbell diagram, unbalance response (Bode amplitude) and
+the nonlinear run-up. Speeds in rpm, frequencies in cpm, amplitudes in um on the axes; each
+function writes one PNG through ``tpjb.io.save_figure`` and returns its path."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tpjb.io import save_figure
+
+RPM = 30 / math.pi
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, ax, path, xlabel, ylabel, title=""):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, path, "--plot", dpi=110)
+
+
+def plot_campbell(cb, path, title="blue forward, orange backward"):
+    """Damped frequencies vs speed of the modes with log dec < 2, and the 1x line; the
+    written path."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for m in range(cb.frequency_rad_s.shape[1]):
+        ok = cb.log_decrement[:, m] < 2.0
+        ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
+                color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
+    ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
+    return _save(fig, ax, path, "speed [rpm]", "damped frequency [cpm] (log dec < 2)", title)
+
+
+def plot_bode(speeds_rad_s, nodes, path):
+    """Major semi-axis of the unbalance response against speed at each response node
+    (``nodes``: dicts with ``z_m`` and ``major_semi_axis_m``, as the rotor JSON holds them)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for nd in nodes:
+        ax.semilogy(np.asarray(speeds_rad_s) * RPM, np.array(nd["major_semi_axis_m"]) * 1e6,
+                    label=f"z = {nd['z_m']:.3f} m")
+    return _save(fig, ax, path, "speed [rpm]", "major semi-axis [um]")
+
+
+def plot_runup(tr, s, path):
+    """Run-up of ``tr`` (a ``RotorTransient``) at the first response node: amplitude against
+    speed, the orbit about the static position, the FFT of the last quarter; the written path."""
+    plt = _pyplot()
+    n = s.response_nodes[0]
+    x = (tr.q[:, 4 * n] - tr.q[0, 4 * n]) * 1e6
+    y = (tr.q[:, 4 * n + 1] - tr.q[0, 4 * n + 1]) * 1e6
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    axes[0].plot(tr.speed_rad_s * RPM, np.hypot(x, y))
+    axes[0].set_xlabel("speed [rpm]")
+    axes[0].set_ylabel(f"|displacement| at z = {s.rotor.node_z[n]:.3f} m [um]")
+    axes[1].plot(x, y, lw=0.5)
+    axes[1].set_aspect("equal")
+    axes[1].set_xlabel("x [um]")
+    axes[1].set_ylabel("y [um]")
+    axes[1].set_title("orbit (about the static position)")
+    # FFT of the last quarter, resampled uniformly
+    t = np.linspace(tr.t_s[int(0.75 * tr.t_s.size)], tr.t_s[-1], 4096)
+    xs = np.interp(t, tr.t_s, x)
+    spec = np.abs(np.fft.rfft((xs - xs.mean()) * np.hanning(t.size))) * 2 / t.size
+    f = np.fft.rfftfreq(t.size, t[1] - t[0])
+    axes[2].semilogy(f * 60, spec + 1e-12)
+    axes[2].set_xlabel("frequency [cpm]")
+    axes[2].set_ylabel("x amplitude [um]")
+    axes[2].set_title("FFT, last quarter of the run-up")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, path, "--plot", dpi=110)
