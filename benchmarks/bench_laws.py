@@ -21,7 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tpjb.surrogates.laws import load  # noqa: E402
+from tpjb.surrogates.laws.bearing import load  # noqa: E402
 
 
 def timings(f, repeat):

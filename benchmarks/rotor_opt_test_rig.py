@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 from tpjb.fullmodel.rotor.config import load_rotor  # noqa: E402
 from tpjb.rom.reduced import ReducedBearing  # noqa: E402
 from tpjb.rom.regression import RBFInterpolant  # noqa: E402
-from tpjb.surrogates.laws import BearingLaws  # noqa: E402
+from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
 from tpjb.surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
                                   verify)
 from tpjb.training.design import make_design  # noqa: E402

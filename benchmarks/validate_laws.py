@@ -29,8 +29,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from tpjb.fullmodel.validation.flow_rates import default_data, read_rows  # noqa: E402
-from tpjb.surrogates.laws import BearingLaws  # noqa: E402
-from tpjb.surrogates.laws_report import format_report, held_out, measured, plot  # noqa: E402
+from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
+from tpjb.surrogates.laws.report import format_report, held_out, measured, plot  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402

@@ -13,9 +13,11 @@ from tpjb.cli import main
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.film.lubricant import Lubricant
 from tpjb.fullmodel.validation.flow_rates import STEP1_CASE, default_data, read_rows
-from tpjb.surrogates.laws import (BearingLaws, FlowLaw, GroupLaw, SumpBalance, SumpLaw, flow_ratio,
-                                   load, monomials)
-from tpjb.surrogates.laws_report import format_report, held_out, measured
+from tpjb.surrogates.laws.bearing import BearingLaws, load
+from tpjb.surrogates.laws.forms import (
+    FlowLaw, GroupLaw, SumpBalance, SumpLaw, flow_ratio, monomials,
+)
+from tpjb.surrogates.laws.report import format_report, held_out, measured
 from tpjb.surrogates.oil import Oil
 
 STEP1_SPACE = {"base": STEP1_CASE,

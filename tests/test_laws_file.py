@@ -15,7 +15,8 @@ import pytest
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError
-from tpjb.surrogates.laws import DIMENSIONLESS, load
+from tpjb.surrogates.laws.bearing import load
+from tpjb.surrogates.laws.file import DIMENSIONLESS
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = [ROOT / "examples" / "gejb200m05_laws.json", ROOT / "docs" / "laws" / "rig_geometry" /

@@ -229,7 +229,7 @@ def test_the_crafted_file_does_run_code_when_external_code_is_allowed(crafted, t
 
 
 def test_an_exported_laws_file_loads_and_computes_what_the_laws_do(tmp_path):
-    from tpjb.surrogates.laws import load
+    from tpjb.surrogates.laws.bearing import load
 
     out = tmp_path / "laws.casadi"
     assert main(["laws", "export", str(LAWS), "--out", str(out)]) == 0

@@ -22,9 +22,10 @@ from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
 from tpjb.rom import reduced
 from tpjb.rom.reduced import ReducedBearing
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
-from tpjb.surrogates import laws as laws_module
 from tpjb.surrogates.casadi_files import load_function
-from tpjb.surrogates.laws import OPERATING, BearingLaws, load
+from tpjb.surrogates.laws import forms as laws_module
+from tpjb.surrogates.laws.bearing import BearingLaws, load
+from tpjb.surrogates.laws.forms import OPERATING
 from tpjb.surrogates.network.components import load_bearing_function
 from tpjb.training.design import make_design
 from tpjb.training.runner import run

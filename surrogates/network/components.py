@@ -727,7 +727,7 @@ def load_bearing_function(path, where: str, allow_external: bool = False):
         model = load(path, where)
         f = model.to_casadi()
     elif suffix == ".json":
-        from tpjb.surrogates.laws import load as load_law
+        from tpjb.surrogates.laws.bearing import load as load_law
 
         model = load_law(path)
         f = model.to_casadi()

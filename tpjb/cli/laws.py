@@ -51,8 +51,7 @@ def register(pl) -> None:
 def _fit(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
-
-    from tpjb.surrogates.laws import BearingLaws
+    from tpjb.surrogates.laws.bearing import BearingLaws
 
     for name, v in (("--degree", args.degree), ("--flow-degree", args.flow_degree)):
         if not 1 <= v <= 6:
@@ -70,7 +69,7 @@ def _fit(args) -> int:
 
 
 def _show(args) -> int:
-    from tpjb.surrogates.laws import load
+    from tpjb.surrogates.laws.bearing import load
 
     laws = load(args.laws)
     print(json.dumps(laws.to_dict(), indent=1) if args.json else laws.describe())
@@ -79,12 +78,11 @@ def _show(args) -> int:
 
 def _report(args) -> int:
     from tpjb.errors import ConfigError
-    from tpjb.io import check_output_dir
     from tpjb.fullmodel.validation.flow_rates import default_data, flow_case, read_rows
+    from tpjb.io import check_output_dir
+    from tpjb.surrogates.laws.bearing import load
+    from tpjb.surrogates.laws.report import format_report, held_out, measured, plot
     from tpjb.training.store import Store
-
-    from tpjb.surrogates.laws import load
-    from tpjb.surrogates.laws_report import format_report, held_out, measured, plot
 
     if args.test is None and args.measured is None:
         raise ConfigError("laws report: give --test STORE and/or --measured [CSV]")
@@ -119,9 +117,8 @@ def _report(args) -> int:
 
 def _export(args) -> int:
     from tpjb.io import check_output_file
-
     from tpjb.surrogates.casadi_files import save_function
-    from tpjb.surrogates.laws import load
+    from tpjb.surrogates.laws.bearing import load
 
     laws = load(args.laws)
     check_output_file(args.out, "--out")

@@ -39,8 +39,8 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     from tpjb.rom.regression import RBFInterpolant
     from tpjb.rom.report import format_report as format_rom
     from tpjb.rom.report import held_out as rom_held_out
-    from tpjb.surrogates.laws import BearingLaws
-    from tpjb.surrogates.laws_report import format_report, held_out, measured, plot
+    from tpjb.surrogates.laws.bearing import BearingLaws
+    from tpjb.surrogates.laws.report import format_report, held_out, measured, plot
     from tpjb.surrogates.network.dynamics import simulate
     from tpjb.surrogates.network.network import make_network
     from tpjb.surrogates.network.optimise import optimise

@@ -135,7 +135,7 @@ def fit_and_verify(store, tgt: Target, laws_path) -> tuple:
     holds the runs fitted on, the fit's warnings (lowered degrees), the objective, the worst
     errors, the lowest full-model sump fraction, ``passed``, the failures, the optimum (design
     variables) and the operating points verified ({case: {bearing: point}})."""
-    from tpjb.surrogates.laws import BearingLaws
+    from tpjb.surrogates.laws.bearing import BearingLaws
     from tpjb.surrogates.network.optimise import optimise
     from .verify import verify_optimum
 
@@ -199,8 +199,8 @@ def verified_points(verification: dict, space, names: list[str]) -> np.ndarray:
 def start_points(net, space, names: list[str]) -> np.ndarray:
     """The refined bearings' operating points at the starting design (the TOML's values) in
     each optimised case, in the unit cube: the centres when there is no optimum."""
-    from .verify import _input
     from tpjb.training.design import to_unit
+    from .verify import _input
 
     rows = []
     for cname in optimised_cases(net):
@@ -236,7 +236,7 @@ def candidates(centres: np.ndarray, axes: list[int], seed: int, n: int = CANDIDA
 def committee(store, members: int = COMMITTEE, seed: int = 0) -> list:
     """Up to ``members`` BearingLaws, member k fitted on the store's ok runs without the k-th
     of ``members`` random folds; a member that too few runs leave unfittable is left out."""
-    from tpjb.surrogates.laws import BearingLaws
+    from tpjb.surrogates.laws.bearing import BearingLaws
 
     arr = store.to_arrays()
     n = len(arr["index"])

@@ -25,7 +25,7 @@ from tpjb.fullmodel.validation.flow_rates import (
 from tpjb.io import check_output_dir, save_figure
 from tpjb.rom.report import CROSS, REGIMES, SUMP_MARGIN, summary
 
-from .laws import BearingLaws
+from .bearing import BearingLaws
 
 TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
                                        (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
@@ -151,8 +151,7 @@ def _check_same_supply(laws: BearingLaws, case: dict | None, case_name: str | No
     """The full-model column must be the laws' own bearing: a calibrated store's laws against
     the uncalibrated case (or the reverse) would compare two supplies."""
     from tpjb.fullmodel.config import make_case
-
-    from .laws import supply_constants
+    from .bearing import supply_constants
 
     if case is None:
         case_name, case = "the bundled Step-1 case", STEP1_CASE
