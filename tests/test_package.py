@@ -156,8 +156,8 @@ def test_every_exception_lives_in_tpjb_errors():
     """One home for the failure vocabulary: no other module defines an exception or a warning
     category (private control-flow signals excepted)."""
     bad = []
-    for p in sorted(ROOT.rglob("*.py")):
-        if ".venv" in p.parts or p == ROOT / "tpjb" / "errors.py":
+    for p in (p for folder in FOLDERS.values() for p in sorted((ROOT / folder).rglob("*.py"))):
+        if p == ROOT / "tpjb" / "errors.py":
             continue
         for node in ast.walk(ast.parse(p.read_text(), filename=str(p))):
             if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
@@ -165,6 +165,34 @@ def test_every_exception_lives_in_tpjb_errors():
                 if any(b.endswith(("Error", "Exception", "Warning", "Exceeded")) for b in bases):
                     bad.append(f"{p.relative_to(ROOT)}: {node.name}")
     assert not bad, bad
+
+
+def test_every_package_folder_ships():
+    """``packages`` lists every folder with an ``__init__.py`` (an unlisted one imports from a
+    checkout and is missing from the wheel), and each layer's folder is mapped once."""
+    tool = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    folders = {"tpjb": "tpjb", **tool["package-dir"]}
+    listed = set(tool["packages"])
+    on_disk = set()
+    for package, folder in folders.items():
+        for init in (ROOT / folder).rglob("__init__.py"):
+            rel = init.parent.relative_to(ROOT / folder).parts
+            on_disk.add(".".join([package, *rel]))
+    data = {p for p in listed if p.endswith(".data")}  # folders of package data, no code
+    assert on_disk == listed - data, (sorted(on_disk - listed), sorted(listed - data - on_disk))
+    redundant = [p for p, f in tool["package-dir"].items()
+                 if any(p.startswith(q + ".") and f == folders[q] + p[len(q):].replace(".", "/")
+                        for q in folders if q != p)]
+    assert not redundant, redundant
+
+
+def test_no_module_is_over_800_lines():
+    """Small modules, each named after what it holds."""
+    long = [f"{p.relative_to(ROOT)}: {n}" for folder in ("tpjb", "fullmodel", "training", "rom",
+                                                         "surrogates", "examples")
+            for p in sorted((ROOT / folder).rglob("*.py"))
+            if (n := len(p.read_text().splitlines())) > 800]
+    assert not long, long
 
 
 def test_version_is_written_once():
