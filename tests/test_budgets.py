@@ -54,8 +54,10 @@ def test_bad_transient_budgets_name_the_field(key, bad):
 def test_a_network_simulation_past_its_budget_is_exit_3_naming_it(tmp_path, capsys):
     net = load_network(examples.path("network_test_plant.toml"))
     net.max_time_s = 1e-6
-    with pytest.raises(BudgetExceeded, match=r"simulation at t = 0 s of 12 s: stopped at the "
-                                             r"wall-time budget of 1e-06 s \(\[network\] max_time_s\)"):
+    # its initial steady solve already holds the budget (checked after the rootfinder call)
+    with pytest.raises(BudgetExceeded, match=r"steady solve \(full Newton, \d+ iterations\): "
+                                             r"stopped at the wall-time budget of 1e-06 s "
+                                             r"\(\[network\] max_time_s\)"):
         simulate(net)
     src = examples.path("network_test_plant.toml").read_text()
     cfg = tmp_path / "net.toml"
@@ -71,9 +73,10 @@ def test_an_optimisation_past_its_budget_is_no_answer_naming_it():
     with pytest.raises(ConvergenceError, match="Maximum_WallTime_Exceeded of the wall-time "
                                                r"budget \[network\] max_time_s"):
         optimise(net, ipopt_options={"ipopt.max_wall_time": 1e-6})
-    # the steady solves of its start hold it too (their continuation is checked at each step)
+    # the steady solves of its start hold it too (checked after each rootfinder call and at
+    # each damped Newton and continuation step)
     net.max_time_s = 1e-6
-    with pytest.raises(BudgetExceeded, match=r"steady solve \(continuation at 0% of the way\): "
+    with pytest.raises(BudgetExceeded, match=r"steady solve \(full Newton, \d+ iterations\): "
                                              r"stopped at the wall-time budget of 1e-06 s"):
         optimise(net)
 

@@ -358,6 +358,8 @@ class Assembly:
         for it in range(1, self.net.max_iter + 1):
             if self._converged(r):
                 return z, r, True, it - 1
+            check(f"network {self.net.name!r} steady solve (damped Newton, iteration {it})",
+                  float(np.abs(r).max()) if np.all(np.isfinite(r)) else None)
             norm = np.linalg.norm(r)
             dz = np.linalg.lstsq(J, -r, rcond=None)[0]
             t = 1.0
@@ -375,6 +377,9 @@ class Assembly:
     def _solve_at(self, z0, p):
         """Full Newton steps (the rootfinder), then damped ones from the same start."""
         z, r, ok, iters = self._newton(z0, p)
+        # the rootfinder cannot be stopped inside: the budget is held between its calls
+        check(f"network {self.net.name!r} steady solve (full Newton, {iters} iterations)",
+              float(np.abs(r).max()) if np.all(np.isfinite(r)) else None)
         if ok:
             return z, r, True, iters
         zd, rd, ok, it = self._damped_newton(np.asarray(z0, float), p)
