@@ -57,3 +57,8 @@ class FewRunsWarning(UserWarning):
 
 class StoreWarning(UserWarning):
     """A dataset store could not be locked, or holds damaged records that were skipped."""
+
+
+class ResolutionWarning(UserWarning):
+    """A result is limited by its sampling: e.g. an unbalance-response peak at the speed
+    grid's end, or not resolved within the refinement's budget of speeds."""

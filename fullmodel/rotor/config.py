@@ -24,6 +24,9 @@
     speeds_rpm = [1000.0, 22000.0]
     n_speeds = 41
     response_z_m = [0.049]     # nodes reported in the unbalance response
+    af_tolerance = 0.02        # unbalance peaks refined until their AF changes less than this
+    max_added_speeds = 200     # speeds the refinement may add (each: a bearing solve; 0: none)
+    operating_rpm = [7500.0, 8500.0]  # [min, max continuous]: API 617 separation margins
     runup_rpm = [2000.0, 9000.0]   # nonlinear run-up at constant acceleration
     runup_time_s = 10.0
     [morton]                   # Morton-effect loop (``morton``): the bearing whose journal
@@ -51,7 +54,10 @@ from tpjb.schema import check_integer, check_number, read_toml
 from .fe_rotor import Disk, Material, Rotor, ShaftElement, Unbalance
 from .hot_spot import JournalSolid
 from .morton import MortonBearing
-from .rotordynamics import LinearBearing, constant_bearing, full_model_bearing, system
+from .rotordynamics import (
+    LinearBearing, UnbalanceSweep, campbell, constant_bearing, full_model_bearing,
+    resolve_unbalance, system,
+)
 
 SECTIONS = ("material", "damping", "shaft", "disk", "unbalance", "bearing", "analysis",
             "morton")
@@ -70,6 +76,22 @@ class RotorSystem:
     runup_max_time_s: float = 3600.0  # wall-time and step budgets of the run-up
     runup_max_steps: int = 1_000_000
     morton: MortonBearing | None = None  # the [morton] section, if any
+    af_tolerance: float = 0.02  # the unbalance peaks' refinement (``resolve_unbalance``)
+    max_added_speeds: int = 200
+    operating_rad_s: tuple[float, float] | None = None  # [min, max continuous] speed
+
+    def unbalance(self, critical_speeds=None, n_modes: int = 8) -> UnbalanceSweep:
+        """The unbalance response at the response nodes, its peaks resolved: the damped
+        critical speeds (default: the Campbell diagram's on the speed grid) seed the
+        refinement."""
+        crit = critical_speeds
+        if not self.max_added_speeds:
+            crit = []
+        elif crit is None:
+            crit = campbell(self.rotor, self.bearings, self.speeds_rad_s, n_modes).critical_speeds()
+        return resolve_unbalance(self.rotor, self.bearings, self.speeds_rad_s,
+                                 self.response_nodes, crit, self.af_tolerance,
+                                 self.max_added_speeds, self.operating_rad_s)
 
 
 def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
@@ -153,6 +175,16 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
     ru = a.get("runup_rpm", [sp[0], sp[1]])
     if not (isinstance(ru, list) and len(ru) == 2 and 0 < ru[0] and 0 < ru[1]):
         raise ConfigError(f"analysis.runup_rpm: must be [start, end] > 0, got {ru!r}")
+    op = a.get("operating_rpm")
+    if op is not None and not (isinstance(op, list) and len(op) == 2
+                               and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                       for v in op) and 0 < op[0] <= op[1]):
+        raise ConfigError(f"analysis.operating_rpm: must be [min, max] with 0 < min <= max, "
+                          f"got {op!r}")
+    refine = (_num(a, "af_tolerance", "analysis", 1e-4, 0.5, lo_ok=True, default=0.02),
+              check_integer(a.get("max_added_speeds", 200), "analysis.max_added_speeds", 0,
+                            10000),
+              None if op is None else (op[0] * math.pi / 30, op[1] * math.pi / 30))
     morton = (None if "morton" not in data
               else _morton(data["morton"], nodes, cases, mat, sp, ns, node))
     return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions,
@@ -160,7 +192,7 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
                        _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0),
                        _num(a, "runup_max_time_s", "analysis", 0.0, 1e7, default=3600.0),
                        check_integer(a.get("runup_max_steps", 1_000_000),
-                                     "analysis.runup_max_steps", 1, 10**9), morton)
+                                     "analysis.runup_max_steps", 1, 10**9), morton, *refine)
 
 
 MORTON_KEYS = ("z_m", "physics", "supply_temperature_C", "journal_conductivity_W_mK",

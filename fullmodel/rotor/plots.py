@@ -1,4 +1,4 @@
-"""Figures of the rotor analyses: Campbell diagram, unbalance response (Bode amplitude) and
+"""Figures of the rotor analyses: Campbell diagram, unbalance response (Bode amplitude and phase) and
 the nonlinear run-up. Speeds in rpm, frequencies in cpm, amplitudes in um on the axes; each
 function writes one PNG through ``tpjb.io.save_figure`` and returns its path."""
 
@@ -32,9 +32,19 @@ def _save(fig, ax, path, xlabel, ylabel, title=""):
     return save_figure(fig, path, "--plot", dpi=110)
 
 
-def plot_campbell(cb, path, title="blue forward, orange backward"):
-    """Damped frequencies vs speed of the modes with log dec < 2, and the 1x line; the
-    written path."""
+def _mark_criticals(ax, critical_rad_s, label=True):
+    """Vertical lines at the critical speeds, each labelled with its rpm at the axes' top."""
+    for w in critical_rad_s or ():
+        ax.axvline(w * RPM, color="r", lw=0.8, ls=":")
+        if label:
+            ax.annotate(f"{w * RPM:.0f} rpm", (w * RPM, 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(2, -2), textcoords="offset points", ha="left", va="top",
+                        rotation=90, fontsize=8, color="r")
+
+
+def plot_campbell(cb, path, title="blue forward, orange backward", critical_rad_s=None):
+    """Damped frequencies vs speed of the modes with log dec < 2, the 1x line and the
+    critical speeds (``critical_rad_s``, default ``cb.critical_speeds()``); the written path."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 5))
     for m in range(cb.frequency_rad_s.shape[1]):
@@ -42,18 +52,42 @@ def plot_campbell(cb, path, title="blue forward, orange backward"):
         ax.plot(cb.speeds_rad_s[ok] * RPM, cb.frequency_rad_s[ok, m] * RPM, ".",
                 color="C0" if cb.forward[:, m].mean() > 0.5 else "C1")
     ax.plot(cb.speeds_rad_s[[0, -1]] * RPM, cb.speeds_rad_s[[0, -1]] * RPM, "k--", label="1x")
+    crit = cb.critical_speeds() if critical_rad_s is None else critical_rad_s
+    _mark_criticals(ax, crit)
+    ax.plot([], [], "r:", label="critical speeds")
     return _save(fig, ax, path, "speed [rpm]", "damped frequency [cpm] (log dec < 2)", title)
 
 
-def plot_bode(speeds_rad_s, nodes, path):
-    """Major semi-axis of the unbalance response against speed at each response node
-    (``nodes``: dicts with ``z_m`` and ``major_semi_axis_m``, as the rotor JSON holds them)."""
+def plot_bode(speeds_rad_s, nodes, path, critical_rad_s=()):
+    """Bode plot of the unbalance response at each response node (``nodes``: dicts with
+    ``z_m``, ``major_semi_axis_m`` and optionally ``phase_lag_x_deg``, as the rotor JSON
+    holds them): the major semi-axis above, the x probe's phase lag behind the heavy spot
+    below, the critical speeds ``critical_rad_s`` marked on both."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 5))
+    phase = any("phase_lag_x_deg" in nd for nd in nodes)
+    fig, axes = plt.subplots(2 if phase else 1, 1, figsize=(7, 7 if phase else 5), sharex=True,
+                             squeeze=False, gridspec_kw={"height_ratios": [2, 1] if phase else [1]})
+    ax = axes[0, 0]
+    rpm = np.asarray(speeds_rad_s) * RPM
     for nd in nodes:
-        ax.semilogy(np.asarray(speeds_rad_s) * RPM, np.array(nd["major_semi_axis_m"]) * 1e6,
-                    label=f"z = {nd['z_m']:.3f} m")
-    return _save(fig, ax, path, "speed [rpm]", "major semi-axis [um]")
+        ax.semilogy(rpm, np.array(nd["major_semi_axis_m"]) * 1e6, label=f"z = {nd['z_m']:.3f} m")
+    _mark_criticals(ax, critical_rad_s)
+    if not phase:
+        return _save(fig, ax, path, "speed [rpm]", "major semi-axis [um]")
+    ax.set_ylabel("major semi-axis [um]")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    ph = axes[1, 0]
+    for nd in nodes:
+        if "phase_lag_x_deg" in nd:
+            # unwrapped so the lag grows through each critical instead of jumping at 360
+            lag = np.degrees(np.unwrap(np.radians(nd["phase_lag_x_deg"])))
+            ph.plot(rpm, lag, label=f"z = {nd['z_m']:.3f} m")
+    _mark_criticals(ph, critical_rad_s, label=False)
+    from matplotlib.ticker import MultipleLocator
+
+    ph.yaxis.set_major_locator(MultipleLocator(90))
+    return _save(fig, ph, path, "speed [rpm]", "phase lag, x probe [deg]")
 
 
 def plot_runup(tr, s, path):

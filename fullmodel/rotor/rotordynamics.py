@@ -27,6 +27,12 @@ Coefficients = Callable[[float], tuple[np.ndarray, np.ndarray]]  # omega -> (K, 
 class LinearBearing:
     node: int
     coefficients: Coefficients
+    solves: Callable[[], int] | None = None  # bearing-model solves so far (None: closed form)
+
+
+def bearing_solves(bearings) -> int:
+    """Bearing-model solves the bearings have made so far (one per bearing and new speed)."""
+    return sum(b.solves() for b in bearings if b.solves is not None)
 
 
 def constant_bearing(node: int, k: float, c: float = 0.0, k_cross: float = 0.0) -> LinearBearing:
@@ -45,7 +51,8 @@ def full_model_bearing(node: int, case_at_speed: Callable[[float], object]) -> L
         r = solve_static(case_at_speed(omega))
         return np.array(r.stiffness_N_m)[:2, :2], np.array(r.damping_N_s_m)[:2, :2]
 
-    return LinearBearing(node, lambda omega: coeffs(round(float(omega), 9)))
+    return LinearBearing(node, lambda omega: coeffs(round(float(omega), 9)),
+                         lambda: coeffs.cache_info().misses)
 
 
 def system(rotor: Rotor, bearings: list[LinearBearing], omega: float):
@@ -182,13 +189,25 @@ def major_semi_axis(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return fwd + bwd
 
 
-def amplification_factor(speeds, amplitude) -> list[dict]:
-    """API 617 half-power figures at each peak: critical speed N_c, amplification factor
-    AF = N_c / (N_2 - N_1) with N_1, N_2 at peak / sqrt(2), and the separation margin the
-    standard asks of an operating speed for that AF (0 for AF < 2.5)."""
-    s, a = np.asarray(speeds, float), np.asarray(amplitude, float)
+def phase_lag_deg(rotor: Rotor, response: np.ndarray, node: int, axis: int = 0) -> np.ndarray:
+    """Phase lag [deg, in [0, 360)] of a probe's synchronous response (``axis`` 0: x, 1: y)
+    at ``node`` behind the first unbalance's heavy spot, as a keyphasor reads it: a
+    single-degree-of-freedom rotor lags by 90 deg at its undamped natural frequency.
+    ``response``: (n_speeds, n_dof) complex, from ``unbalance_response``."""
+    ref = rotor.unbalances[0].phase_rad if rotor.unbalances else 0.0
+    # the heavy spot's force leads in y by a quarter turn (f_y = -i f_x): compare like with like
+    q = np.asarray(response)[:, NODE_DOF * node + axis] * (1j if axis == 1 else 1.0)
+    return np.degrees(ref - np.angle(q)) % 360.0
+
+
+def _peaks(s: np.ndarray, a: np.ndarray) -> list[dict]:
+    """Every sampled maximum of ``a`` that is the highest point of its own half-power band,
+    with that band's bracketing samples; ``open`` where the band leaves the sweep (no AF).
+    A maximum on the flank of a higher one has no band of its own (API 617's half-power
+    method needs the response to fall to peak / sqrt(2) on both sides)."""
     out = []
-    for k in np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1:
+    top = np.r_[a[0] > a[1], (a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]), a[-1] > a[-2]]
+    for k in np.flatnonzero(top):
         half = a[k] / np.sqrt(2)
         lo = k
         while lo > 0 and a[lo] > half:
@@ -196,12 +215,187 @@ def amplification_factor(speeds, amplitude) -> list[dict]:
         hi = k
         while hi < a.size - 1 and a[hi] > half:
             hi += 1
-        if a[lo] > half or a[hi] > half:
-            continue  # the peak's half-power band leaves the sweep
-        n1 = np.interp(half, [a[lo], a[lo + 1]], [s[lo], s[lo + 1]])
-        n2 = np.interp(half, [a[hi], a[hi - 1]], [s[hi], s[hi - 1]])
-        af = s[k] / (n2 - n1)
-        sm = 0.0 if af < 2.5 else 17.0 * (1 - 1 / (af - 1.5))
-        out.append({"critical_rad_s": float(s[k]), "amplification_factor": float(af),
-                    "required_separation_margin_pct": float(sm), "peak_m": float(a[k])})
+        if a[lo:hi + 1].max() > a[k]:
+            continue
+        p = {"k": int(k), "lo": int(lo), "hi": int(hi), "samples": tuple(s[lo:hi + 1]),
+             "critical_rad_s": float(s[k]),
+             "peak_m": float(a[k]), "open": bool(a[lo] > half or a[hi] > half)}
+        if not p["open"]:
+            n1 = np.interp(half, [a[lo], a[lo + 1]], [s[lo], s[lo + 1]])
+            n2 = np.interp(half, [a[hi], a[hi - 1]], [s[hi], s[hi - 1]])
+            p["half_power_rad_s"] = [float(n1), float(n2)]
+            p["amplification_factor"] = float(s[k] / (n2 - n1))
+        out.append(p)
     return out
+
+
+def required_separation_margin(af: float, above: bool = False) -> float:
+    """API 617's required separation margin [%] of a critical with amplification factor
+    ``af`` from the operating range: 17 (1 - 1 / (AF - 1.5)) below the minimum operating
+    speed, 10 + that above the maximum continuous speed; none (0) for AF < 2.5."""
+    if af < 2.5:
+        return 0.0
+    return (10.0 if above else 0.0) + 17.0 * (1 - 1 / (af - 1.5))
+
+
+def amplification_factor(speeds, amplitude) -> list[dict]:
+    """API 617 half-power figures at each peak: critical speed N_c, amplification factor
+    AF = N_c / (N_2 - N_1) with N_1, N_2 at peak / sqrt(2) (``half_power_rad_s``), and the
+    separation margin the standard asks of an operating speed above that critical for that AF
+    (0 for AF < 2.5). Peaks whose half-power band leaves the sweep are left out."""
+    out = []
+    for p in _peaks(np.asarray(speeds, float), np.asarray(amplitude, float)):
+        if not p["open"]:
+            out.append({"critical_rad_s": p["critical_rad_s"],
+                        "amplification_factor": p["amplification_factor"],
+                        "required_separation_margin_pct":
+                            required_separation_margin(p["amplification_factor"]),
+                        "peak_m": p["peak_m"], "half_power_rad_s": p["half_power_rad_s"]})
+    return out
+
+
+def separation_margin(peak: dict, operating_rad_s) -> dict:
+    """``peak`` (from ``amplification_factor``) with the API 617 separation margins from the
+    operating range [min, max] (rad/s): ``separation_margin_pct``, the actual one (below the
+    range (N_min - N_c) / N_min, above it (N_c - N_max) / N_max, negative inside it), the
+    required one for the critical's side of the range, and whether the actual meets it."""
+    lo, hi = operating_rad_s
+    nc, af = peak["critical_rad_s"], peak["amplification_factor"]
+    above = nc > hi or (nc >= lo and nc - lo > hi - nc)
+    actual = 100 * ((nc - hi) / hi if above else (lo - nc) / lo)
+    req = required_separation_margin(af, above)
+    return {**peak, "separation_margin_pct": float(actual),
+            "required_separation_margin_pct": float(req),
+            "separation_margin_met": bool(af < 2.5 or actual >= req)}
+
+
+@dataclass
+class UnbalanceSweep:
+    """Unbalance response on a speed grid refined until each peak's AF is resolved."""
+
+    speeds_rad_s: np.ndarray  # sorted: the given grid and the speeds added
+    response: np.ndarray  # (n_speeds, n_dof) complex
+    peaks: dict  # node -> list of peak dicts (``amplification_factor``'s, plus convergence)
+    n_given: int  # speeds of the given grid
+    n_added: int  # speeds added by the refinement
+    limited: list  # one line per peak the grid still limits (also issued as warnings)
+
+
+def _half_power_width(rotor, bearings, wc: float) -> tuple[float, float]:
+    """(critical, half-power width) [rad/s] of the forward mode crossing 1x near ``wc``: two
+    fixed-point steps w <- w_d(w) move the crossing onto the mode's own frequency (the
+    Campbell grid interpolates it linearly), and the width is 2 zeta w with the mode's
+    damping ratio (zeta = delta / sqrt(4 pi^2 + delta^2)), i.e. w / AF for a light mode."""
+    zeta = 0.05
+    for _ in range(2):
+        m = damped_modes(rotor, bearings, wc)
+        fwd = np.flatnonzero(m.forward)
+        if fwd.size == 0:
+            break
+        j = fwd[np.argmin(np.abs(m.frequency_rad_s[fwd] - wc))]
+        d = m.log_decrement[j]
+        zeta = d / np.sqrt(4 * np.pi**2 + d * d)
+        wc = float(m.frequency_rad_s[j])
+    return wc, 2 * zeta * wc
+
+
+def resolve_unbalance(rotor: Rotor, bearings: list[LinearBearing], speeds, nodes,
+                      critical_speeds=(), rtol: float = 0.02, max_added: int = 200,
+                      operating_rad_s=None) -> UnbalanceSweep:
+    """Unbalance response at ``nodes`` with each peak resolved: the grid ``speeds`` plus, per
+    damped critical speed (``critical_speeds``, e.g. ``Campbell.critical_speeds()``), nine
+    speeds across its half-power band estimated from the mode's damping; then each peak's
+    two neighbouring intervals and the two bracketing its half-power points are halved until
+    its amplification factor and peak amplitude change by less than ``rtol`` between
+    refinements. Halving these intervals cuts the error of the sampled peak and of the
+    interpolated half-power points about fourfold, so the last change bounds the error.
+
+    Each added speed costs the bearings a solve at that speed (full-model bearings are
+    solved there, not interpolated); ``max_added`` bounds them. Peaks the grid still limits
+    (at its end, a half-power band leaving it, or unconverged within ``max_added``) are
+    listed in ``limited`` and issued as ``ResolutionWarning``."""
+    import warnings
+
+    from tpjb.errors import ResolutionWarning
+
+    base = np.unique(np.asarray(speeds, float))
+    w0, w1 = base[0], base[-1]
+    grid = set(base.tolist())
+    for wc in critical_speeds:
+        wc, bw = _half_power_width(rotor, bearings, float(wc))
+        grid.update(w for w in wc + bw / 2 * np.arange(-4, 5) if w0 <= w <= w1)
+    cache: dict[float, np.ndarray] = {}
+    history: dict[int, list[dict]] = {n: [] for n in nodes}
+    while True:
+        s = np.array(sorted(grid))
+        new = [w for w in s if w not in cache]
+        if new:
+            cache.update(zip(new, unbalance_response(rotor, bearings, new)))
+        R = np.array([cache[w] for w in s])
+        want, found = set(), {}
+        for n in nodes:
+            found[n] = _peaks(s, major_semi_axis(R[:, NODE_DOF * n], R[:, NODE_DOF * n + 1]))
+            for p in found[n]:
+                _converge(p, history[n], rtol)
+                if not (p["converged"] or p["open"]):  # an open band cannot close inside the sweep
+                    for i in {p["k"] - 1, p["k"], p["lo"], p["hi"] - 1}:
+                        if 0 <= i < s.size - 1:
+                            want.add(0.5 * (s[i] + s[i + 1]))
+        history = found
+        want -= grid
+        room = max_added - (len(grid) - base.size)
+        if not want or room <= 0:
+            break
+        grid.update(sorted(want)[:room])
+    peaks, limited = {}, []
+    for n in nodes:
+        peaks[n] = []
+        for p in found[n]:
+            rpm = p["critical_rad_s"] * 30 / np.pi
+            if p["k"] in (0, s.size - 1):
+                limited.append(f"unbalance response at node {n} still rises at the sweep's "
+                               f"{'start' if p['k'] == 0 else 'end'}, {rpm:.0f} rpm: a "
+                               "critical speed beyond it is not resolved (widen "
+                               "analysis.speeds_rpm)")
+                continue
+            if p["open"]:
+                limited.append(f"unbalance response at node {n}: the peak at {rpm:.0f} rpm has "
+                               "its half-power band past the sweep's end, no amplification "
+                               "factor (widen analysis.speeds_rpm)")
+                continue
+            if not p["converged"]:
+                limited.append(f"unbalance response at node {n}: the peak at {rpm:.0f} rpm is "
+                               f"not resolved within {max_added} added speeds (amplification "
+                               f"factor {p['amplification_factor']:.2f}, last change "
+                               f"{100 * p['af_change']:.1f} %)")
+            q = {"critical_rad_s": p["critical_rad_s"],
+                 "amplification_factor": p["amplification_factor"],
+                 "required_separation_margin_pct":
+                     required_separation_margin(p["amplification_factor"]),
+                 "peak_m": p["peak_m"], "half_power_rad_s": p["half_power_rad_s"],
+                 "converged": p["converged"], "af_change": p["af_change"]}
+            peaks[n].append(q if operating_rad_s is None else separation_margin(q, operating_rad_s))
+    for line in limited:
+        warnings.warn(line, ResolutionWarning, stacklevel=2)
+    return UnbalanceSweep(s, R, peaks, int(base.size), int(s.size - base.size), limited)
+
+
+def _converge(p: dict, previous: list[dict], rtol: float) -> None:
+    """Mark ``p`` converged when the same peak of the previous round (the one whose
+    half-power band holds it) had an AF and peak within ``rtol``. A peak whose samples did
+    not change since (another peak's refinement made the round) keeps its verdict: the same
+    samples agreeing with themselves prove nothing."""
+    p["converged"], p["af_change"] = False, float("inf")
+    if p["open"]:
+        return
+    for q in previous:
+        if q["open"] or not q["half_power_rad_s"][0] <= p["critical_rad_s"] <= q["half_power_rad_s"][1]:
+            continue
+        if q["samples"] == p["samples"]:
+            p["converged"], p["af_change"] = q["converged"], q["af_change"]
+            return
+        d_af = abs(p["amplification_factor"] - q["amplification_factor"]) / p["amplification_factor"]
+        d_pk = abs(p["peak_m"] - q["peak_m"]) / p["peak_m"]
+        p["af_change"] = float(d_af)
+        p["converged"] = bool(max(d_af, d_pk) < rtol)
+        return

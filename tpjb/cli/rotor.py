@@ -17,7 +17,7 @@ from tpjb.fullmodel.rotor.config import load_rotor
 from tpjb.fullmodel.rotor.morton import steady, threshold, transient
 from tpjb.fullmodel.rotor.plots import plot_bode, plot_campbell, plot_runup
 from tpjb.fullmodel.rotor.rotordynamics import (
-    amplification_factor, campbell, major_semi_axis, unbalance_response,
+    bearing_solves, campbell, major_semi_axis, phase_lag_deg,
 )
 from tpjb.fullmodel.rotor.transient import runup, static_deflection
 from tpjb.io import check_output_dir
@@ -55,6 +55,7 @@ def run(args) -> int:
     if morton and s.morton is None:
         raise ConfigError("--morton: the rotor config needs a [morton] section (see docs/rotor.md)")
     do_c = args.campbell or not (args.unbalance or args.runup or args.static or morton)
+    crit = None
     out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
     text.append(f"rotor {s.rotor.mass_kg:.1f} kg, {s.rotor.n_nodes} nodes; bearing loads "
                 f"{', '.join(f'{w:.0f}' for w in s.reactions_N)} N")
@@ -83,18 +84,33 @@ def run(args) -> int:
         text.append(f"smallest log decrement {worst.min():.3f} at {cb.speeds_rad_s[np.argmin(worst)] * RPM:.0f} rpm"
                     + ("  UNSTABLE" if worst.min() < 0 else ""))
     if args.unbalance:
-        resp = unbalance_response(s.rotor, s.bearings, s.speeds_rad_s)
-        out["unbalance"] = {"speeds_rad_s": s.speeds_rad_s.tolist(), "nodes": []}
+        if crit is None:  # the grid's speeds are solved anyway: no extra bearing solves
+            crit = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes).critical_speeds()
+        sw = s.unbalance(crit)
+        solves = bearing_solves(s.bearings)
+        out["unbalance"] = {"speeds_rad_s": sw.speeds_rad_s.tolist(), "nodes": [],
+                            "n_given_speeds": sw.n_given, "n_added_speeds": sw.n_added,
+                            "bearing_solves": solves, "af_tolerance": s.af_tolerance,
+                            "limited": sw.limited}
+        if s.operating_rad_s is not None:
+            out["unbalance"]["operating_rad_s"] = list(s.operating_rad_s)
+        text.append(f"unbalance response: {sw.n_given} speeds + {sw.n_added} added across the "
+                    f"peaks (until the amplification factor changes < {100 * s.af_tolerance:g} "
+                    f"%); {solves} bearing solves in all")
         for n in s.response_nodes:
-            a = major_semi_axis(resp[:, 4 * n], resp[:, 4 * n + 1])
-            peaks = amplification_factor(s.speeds_rad_s, a)
+            r = sw.response
+            a = major_semi_axis(r[:, 4 * n], r[:, 4 * n + 1])
+            peaks = sw.peaks[n]
             out["unbalance"]["nodes"].append({"node": n, "z_m": float(s.rotor.node_z[n]),
-                                              "major_semi_axis_m": a.tolist(), "peaks": peaks})
+                                              "major_semi_axis_m": a.tolist(),
+                                              "phase_lag_x_deg": phase_lag_deg(s.rotor, r, n).tolist(),
+                                              "peaks": peaks})
             text.append(f"node {n} (z = {s.rotor.node_z[n]:.3f} m): max {a.max() * 1e6:.2f} um at "
-                        f"{s.speeds_rad_s[np.argmax(a)] * RPM:.0f} rpm; peaks "
-                        + ("; ".join(f"{p['critical_rad_s'] * RPM:.0f} rpm AF {p['amplification_factor']:.1f}"
-                                     f" SM {p['required_separation_margin_pct']:.1f} %" for p in peaks)
-                           or "none resolved"))
+                        f"{sw.speeds_rad_s[np.argmax(a)] * RPM:.0f} rpm"
+                        + ("" if peaks else "; no peak resolved"))
+            text += [_peak_text(p) for p in peaks]
+        if s.operating_rad_s is None:
+            text.append("  (separation margins (actual): give analysis.operating_rpm)")
     if args.morton:
         th = threshold(s.rotor, s.bearings, s.morton)
         out["morton"] = th.to_dict()
@@ -125,15 +141,30 @@ def run(args) -> int:
         d = Path(args.plot)
         written = []
         if do_c:
-            written.append(plot_campbell(cb, d / "campbell.png"))
+            written.append(plot_campbell(cb, d / "campbell.png", critical_rad_s=crit))
         if args.unbalance:
-            written.append(plot_bode(s.speeds_rad_s, out["unbalance"]["nodes"], d / "bode.png"))
+            written.append(plot_bode(sw.speeds_rad_s, out["unbalance"]["nodes"], d / "bode.png",
+                                     critical_rad_s=crit))
         if args.runup:
             written.append(plot_runup(tr, s, d / "runup.png"))
         for path in written:
             print(f"wrote {path}", file=sys.stderr)
     # a run-up that ended early (film failure, budget) printed and plotted what it reached
     return 3 if args.runup and tr.status != "ok" else 0
+
+
+def _peak_text(p) -> str:
+    """One unbalance peak with the API 617 figures named in full."""
+    n1, n2 = p["half_power_rad_s"]
+    line = (f"  peak {p['critical_rad_s'] * RPM:.0f} rpm, {p['peak_m'] * 1e6:.2f} um (half-power "
+            f"points {n1 * RPM:.0f}, {n2 * RPM:.0f} rpm): amplification factor "
+            f"{p['amplification_factor']:.2f}")
+    if "separation_margin_pct" in p:
+        return line + (f"; separation margin (actual) {p['separation_margin_pct']:.1f} %, required "
+                       f"separation margin {p['required_separation_margin_pct']:.1f} %: "
+                       + ("met" if p["separation_margin_met"] else "NOT MET"))
+    return line + (f"; required separation margin {p['required_separation_margin_pct']:.1f} % "
+                   "(of an operating speed above it)")
 
 
 def _morton_table(s, th) -> list[str]:
