@@ -217,16 +217,35 @@ def _peaks(s: np.ndarray, a: np.ndarray) -> list[dict]:
             hi += 1
         if a[lo:hi + 1].max() > a[k]:
             continue
+        wc, top = _vertex(s, a, k)
         p = {"k": int(k), "lo": int(lo), "hi": int(hi), "samples": tuple(s[lo:hi + 1]),
-             "critical_rad_s": float(s[k]),
-             "peak_m": float(a[k]), "open": bool(a[lo] > half or a[hi] > half)}
+             "critical_rad_s": wc, "peak_m": top, "open": bool(a[lo] > half or a[hi] > half)}
         if not p["open"]:
-            n1 = np.interp(half, [a[lo], a[lo + 1]], [s[lo], s[lo + 1]])
-            n2 = np.interp(half, [a[hi], a[hi - 1]], [s[hi], s[hi - 1]])
+            # 1 / a^2 is near quadratic in speed across a resonance (a single-DOF mode's
+            # |k - m w^2 + i c w|^2 / (m e w^2)^2), so it interpolates better than a does
+            y, yh = a ** -2.0, 2.0 / top**2
+            n1 = np.interp(yh, [y[lo + 1], y[lo]], [s[lo + 1], s[lo]])
+            n2 = np.interp(yh, [y[hi - 1], y[hi]], [s[hi - 1], s[hi]])
             p["half_power_rad_s"] = [float(n1), float(n2)]
-            p["amplification_factor"] = float(s[k] / (n2 - n1))
+            p["amplification_factor"] = float(wc / (n2 - n1))
         out.append(p)
     return out
+
+
+def _vertex(s, a, k) -> tuple[float, float]:
+    """(speed, amplitude) of the peak at sample ``k``: the vertex of the parabola in 1 / a^2
+    through its three samples (exact for a single-DOF resonance's 1 / a^2 near its minimum),
+    or the sample itself at the sweep's ends or where the parabola does not open upward
+    inside the two neighbouring intervals."""
+    if 0 < k < s.size - 1:
+        x, y = s[k - 1:k + 2], a[k - 1:k + 2] ** -2.0
+        c2, c1, c0 = np.polyfit(x - s[k], y, 2)
+        if c2 > 0:
+            dx = -c1 / (2 * c2)
+            ym = c0 - c1 * c1 / (4 * c2)
+            if x[0] - s[k] <= dx <= x[2] - s[k] and ym > 0 and ym ** -0.5 >= a[k]:
+                return float(s[k] + dx), float(ym ** -0.5)
+    return float(s[k]), float(a[k])
 
 
 def required_separation_margin(af: float, above: bool = False) -> float:
