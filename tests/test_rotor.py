@@ -148,3 +148,152 @@ def test_rotor_cli_json_and_bad_input(tmp_path, capsys):
     assert main(["rotor", str(cfg)]) == 2
     err = capsys.readouterr().err.strip()
     assert "disk[0].z_m" in err and "not on a node" in err and len(err.splitlines()) == 1
+
+
+# Jeffcott rotor: a rigid massless-shaft disk on two damped springs, unbalance at the disk.
+# Its disk response is the single-DOF one, X = m_u e w^2 / (2k - m w^2 + 2i c w).
+JM, JK, JC, JU = 20.0, 2e6, 300.0, 1e-4
+
+
+def _jeffcott():
+    rigid = Material(2.1e16, 0.3, 1e-3)
+    r = Rotor([ShaftElement(0.25, 0.04, material=rigid)] * 4, [Disk(2, JM, 0.0, 0.1)],
+              unbalances=[Unbalance(2, JU)])
+    return r, [constant_bearing(0, JK, JC), constant_bearing(4, JK, JC)]
+
+
+def _jeffcott_exact():
+    """Analytic peak speed, peak amplitude and half-power points of the single-DOF rotor."""
+    from scipy.optimize import brentq
+
+    wn, zeta = np.sqrt(2 * JK / JM), 2 * JC / (2 * np.sqrt(2 * JK * JM))
+
+    def amp(w):
+        return JU * w * w / abs(2 * JK - JM * w * w + 2j * JC * w)
+
+    wp = wn / np.sqrt(1 - 2 * zeta**2)
+    half = amp(wp) / np.sqrt(2)
+    n1 = brentq(lambda w: amp(w) - half, 0.5 * wn, wp)
+    n2 = brentq(lambda w: amp(w) - half, wp, 2 * wn)
+    return wn, zeta, wp, amp(wp), n1, n2
+
+
+@pytest.mark.parametrize("seeded", [True, False])
+def test_refined_unbalance_response_resolves_the_jeffcott_amplification_factor(seeded):
+    """From 8 speeds over 0.2-3 w_n (one every 0.4 w_n, ~6 half-power bandwidths apart) the
+    refinement resolves the single-DOF peak: AF within 2 % of 1 / (2 zeta) and within 1 % of
+    the exact half-power AF, the peak at w_n / sqrt(1 - 2 zeta^2), the half-power points to
+    1 % of the bandwidth. Seeded by the Campbell diagram's critical speed, or from the grid's
+    own maxima alone."""
+    from tpjb.fullmodel.rotor.rotordynamics import resolve_unbalance
+
+    r, bearings = _jeffcott()
+    wn, zeta, wp, top, n1, n2 = _jeffcott_exact()
+    grid = np.linspace(0.2 * wn, 3.0 * wn, 8)
+    crit = campbell(r, bearings, grid, n_modes=2).critical_speeds() if seeded else []
+    # unseeded the coarse grid must still hold a maximum near w_n (its sample at 1.0 w_n)
+    sw = resolve_unbalance(r, bearings, grid, [2], crit, rtol=0.02, max_added=200)
+    assert not sw.limited and sw.n_added <= 200
+    (p,) = sw.peaks[2]
+    assert p["converged"]
+    assert p["amplification_factor"] == pytest.approx(1 / (2 * zeta), rel=2e-2)
+    assert p["amplification_factor"] == pytest.approx(wp / (n2 - n1), rel=1e-2)
+    assert p["critical_rad_s"] == pytest.approx(wp, rel=2e-3)
+    assert p["peak_m"] == pytest.approx(top, rel=1e-2)
+    assert abs(p["half_power_rad_s"][0] - n1) < 1e-2 * (n2 - n1)
+    assert abs(p["half_power_rad_s"][1] - n2) < 1e-2 * (n2 - n1)
+    # the plain grid gets the same peak badly wrong: that is what the refinement is for
+    a = major_semi_axis(*unbalance_response(r, bearings, grid)[:, 8:10].T)
+    plain = amplification_factor(grid, a)
+    assert not plain or abs(plain[0]["amplification_factor"] * 2 * zeta - 1) > 0.2
+
+
+def test_phase_lag_passes_90_deg_at_the_natural_frequency():
+    """The disk's x response lags the heavy spot by atan(2 zeta r / (1 - r^2)), r = w / w_n:
+    0 well below, 90 deg at w_n, 180 well above; the y probe reads the same lag."""
+    from tpjb.fullmodel.rotor.rotordynamics import phase_lag_deg
+
+    r, bearings = _jeffcott()
+    wn, zeta, wp, *_ = _jeffcott_exact()
+    w = np.array([0.1 * wn, wn, wp, 10 * wn])
+    resp = unbalance_response(r, bearings, w)
+    lag = phase_lag_deg(r, resp, 2)
+    x = w / wn
+    exact = np.degrees(np.arctan2(2 * zeta * x, 1 - x * x))
+    assert lag == pytest.approx(exact, abs=0.1)
+    assert lag[1] == pytest.approx(90.0, abs=0.1)
+    assert phase_lag_deg(r, resp, 2, axis=1) == pytest.approx(exact, abs=0.1)
+
+
+def test_unbalance_peak_limited_by_the_grid_warns():
+    """A sweep that ends below the critical, or a refinement given no speeds, leaves the
+    peak to the grid: one ResolutionWarning each, and no amplification factor from it."""
+    from tpjb.errors import ResolutionWarning
+    from tpjb.fullmodel.rotor.rotordynamics import resolve_unbalance
+
+    r, bearings = _jeffcott()
+    wn, zeta, *_ = _jeffcott_exact()
+    with pytest.warns(ResolutionWarning, match="still rises at the sweep's end"):
+        sw = resolve_unbalance(r, bearings, np.linspace(0.2 * wn, 0.9 * wn, 8), [2])
+    assert sw.peaks[2] == [] and len(sw.limited) == 1
+    with pytest.warns(ResolutionWarning, match="not resolved within 0 added speeds"):
+        sw = resolve_unbalance(r, bearings, np.linspace(0.2 * wn, 3.0 * wn, 8), [2],
+                               max_added=0)
+    assert sw.n_added == 0
+
+
+def test_api617_separation_margins():
+    """API 617: required margin 17 (1 - 1 / (AF - 1.5)) % below the operating range,
+    10 % more above it, none for AF < 2.5; the actual one from the nearer end of the range."""
+    from tpjb.fullmodel.rotor.rotordynamics import separation_margin
+
+    op = (8000.0, 9000.0)
+    below = separation_margin({"critical_rad_s": 6000.0, "amplification_factor": 10.0}, op)
+    assert below["separation_margin_pct"] == pytest.approx(25.0)
+    assert below["required_separation_margin_pct"] == pytest.approx(17 * (1 - 1 / 8.5))
+    assert below["separation_margin_met"]
+    above = separation_margin({"critical_rad_s": 10000.0, "amplification_factor": 10.0}, op)
+    assert above["separation_margin_pct"] == pytest.approx(100 / 9)
+    assert above["required_separation_margin_pct"] == pytest.approx(10 + 17 * (1 - 1 / 8.5))
+    assert not above["separation_margin_met"]
+    inside = separation_margin({"critical_rad_s": 8400.0, "amplification_factor": 2.0}, op)
+    assert inside["separation_margin_pct"] == pytest.approx(-5.0)
+    assert inside["required_separation_margin_pct"] == 0.0 and inside["separation_margin_met"]
+
+
+def test_rotor_cli_names_the_api617_figures(tmp_path, capsys):
+    """The text output names the amplification factor and both separation margins; the
+    refined peak agrees with the Campbell critical far better than the grid step; bad
+    analysis.operating_rpm is a one-line error, exit 2."""
+    import json
+
+    from tpjb.cli import main
+
+    cfg = tmp_path / "r.toml"
+    text = "\n".join([
+        "[[shaft]]", "length_m = 1.0", "outer_diameter_m = 0.05", "n_elements = 10",
+        "[[disk]]", "z_m = 0.5", "mass_kg = 20.0", "transverse_inertia_kg_m2 = 0.05",
+        "[[unbalance]]", "z_m = 0.5", "mass_eccentricity_kg_m = 1e-4",
+        "[[bearing]]", "z_m = 0.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[[bearing]]", "z_m = 1.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[analysis]", "speeds_rpm = [500.0, 20000.0]", "n_speeds = 12", "response_z_m = [0.5]",
+        "operating_rpm = [9000.0, 10000.0]"])
+    cfg.write_text(text)
+    assert main(["rotor", str(cfg), "--unbalance"]) == 0
+    out = capsys.readouterr().out
+    assert "amplification factor" in out and "separation margin (actual)" in out
+    assert "required separation margin" in out and "bearing solves" in out
+    assert main(["rotor", str(cfg), "--campbell", "--unbalance", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    (p,) = js["unbalance"]["nodes"][0]["peaks"]
+    crit = js["campbell"]["critical_speeds_rad_s"][0]
+    step = (20000 - 500) / 11 * np.pi / 30
+    # the peak (w_n / sqrt(1 - 2 zeta^2)) and the damped critical (w_n sqrt(1 - zeta^2)) differ
+    # by 1.5 zeta^2 ~ 1e-5 here (AF ~ 375): the refined peak finds it to a fraction of a step
+    assert abs(p["critical_rad_s"] - crit) < 0.05 * step
+    assert js["unbalance"]["n_added_speeds"] > 0
+    assert len(js["unbalance"]["nodes"][0]["phase_lag_x_deg"]) == len(js["unbalance"]["speeds_rad_s"])
+    cfg.write_text(text.replace("[9000.0, 10000.0]", "[10000.0, 9000.0]"))
+    assert main(["rotor", str(cfg), "--unbalance"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "analysis.operating_rpm" in err and len(err.splitlines()) == 1
