@@ -292,7 +292,8 @@ def test_rotor_cli_names_the_api617_figures(tmp_path, capsys):
     # by 1.5 zeta^2 ~ 1e-5 here (AF ~ 375): the refined peak finds it to a fraction of a step
     assert abs(p["critical_rad_s"] - crit) < 0.05 * step
     assert js["unbalance"]["n_added_speeds"] > 0
-    assert len(js["unbalance"]["nodes"][0]["phase_lag_x_deg"]) == len(js["unbalance"]["speeds_rad_s"])
+    node = js["unbalance"]["nodes"][0]
+    assert len(node["phase_lag_x_deg"]) == len(js["unbalance"]["speeds_rad_s"])
     cfg.write_text(text.replace("[9000.0, 10000.0]", "[10000.0, 9000.0]"))
     assert main(["rotor", str(cfg), "--unbalance"]) == 2
     err = capsys.readouterr().err.strip()

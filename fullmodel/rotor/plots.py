@@ -1,6 +1,6 @@
-"""Figures of the rotor analyses: Campbell diagram, unbalance response (Bode amplitude and phase) and
-the nonlinear run-up. Speeds in rpm, frequencies in cpm, amplitudes in um on the axes; each
-function writes one PNG through ``tpjb.io.save_figure`` and returns its path."""
+"""Figures of the rotor analyses: Campbell diagram, unbalance response (Bode amplitude and
+phase) and the nonlinear run-up. Speeds in rpm, frequencies in cpm, amplitudes in um on the
+axes; each function writes one PNG through ``tpjb.io.save_figure`` and returns its path."""
 
 from __future__ import annotations
 

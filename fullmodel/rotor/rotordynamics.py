@@ -408,12 +408,16 @@ def _converge(p: dict, previous: list[dict], rtol: float) -> None:
     if p["open"]:
         return
     for q in previous:
-        if q["open"] or not q["half_power_rad_s"][0] <= p["critical_rad_s"] <= q["half_power_rad_s"][1]:
+        if q["open"]:
+            continue
+        n1, n2 = q["half_power_rad_s"]
+        if not n1 <= p["critical_rad_s"] <= n2:
             continue
         if q["samples"] == p["samples"]:
             p["converged"], p["af_change"] = q["converged"], q["af_change"]
             return
-        d_af = abs(p["amplification_factor"] - q["amplification_factor"]) / p["amplification_factor"]
+        af = p["amplification_factor"]
+        d_af = abs(af - q["amplification_factor"]) / af
         d_pk = abs(p["peak_m"] - q["peak_m"]) / p["peak_m"]
         p["af_change"] = float(d_af)
         p["converged"] = bool(max(d_af, d_pk) < rtol)

@@ -103,7 +103,8 @@ def run(args) -> int:
             peaks = sw.peaks[n]
             out["unbalance"]["nodes"].append({"node": n, "z_m": float(s.rotor.node_z[n]),
                                               "major_semi_axis_m": a.tolist(),
-                                              "phase_lag_x_deg": phase_lag_deg(s.rotor, r, n).tolist(),
+                                              "phase_lag_x_deg":
+                                                  phase_lag_deg(s.rotor, r, n).tolist(),
                                               "peaks": peaks})
             text.append(f"node {n} (z = {s.rotor.node_z[n]:.3f} m): max {a.max() * 1e6:.2f} um at "
                         f"{sw.speeds_rad_s[np.argmax(a)] * RPM:.0f} rpm"
