@@ -3,6 +3,7 @@ holds numbers only (a crafted pickle runs no code, a damaged file is one line)."
 
 import json
 import pickle
+import re
 import warnings
 import zipfile
 
@@ -290,11 +291,28 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
                  "--json"]) == 0
     one = json.loads(capsys.readouterr().out)
     assert one["out_of_domain"] is False
-    # outside the box: one warning line as the user reads it, not Python's warning format
-    assert main(["rom", "predict", str(model), "--at", "speed_rpm=30000", "load_N=2500"]) == 0
-    err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and err[0].startswith("tpjb: warning: rom.predict: 1 of 1 points lie "
-                                               "outside the training box")
+    # outside the box: one warning line as the user reads it, not Python's warning format,
+    # and the table says so in one line
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=20000", "load_N=2500"]) == 0
+    out, err = capsys.readouterr()
+    assert len(err.splitlines()) == 1 and err.startswith("tpjb: warning: rom.predict: 1 of 1 "
+                                                         "points lie outside the training box")
+    assert out.splitlines()[1] == "  EXTRAPOLATED: the point lies outside the training box"
+    # more than one span (6000-16000 rpm) outside: refused, unless --extrapolate
+    far = ["rom", "predict", str(model), "--at", "speed_rpm=30000", "load_N=2500"]
+    assert main(far) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == ("tpjb: error: --at speed_rpm=30000: more than one span outside "
+                                 "the training box [6000, 16000]; --extrapolate evaluates it "
+                                 "anyway\n")
+    assert main(far + ["--extrapolate"]) == 0
+    assert len(capsys.readouterr().err.splitlines()) == 1
+    # the text gives 5 significant digits with the unit; the JSON the full numbers
+    assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "load_N=2500"]) == 0
+    text = capsys.readouterr().out
+    kyy = re.search(r"^  Kyy_N_m +(\S+) N/m$", text, re.M).group(1)
+    assert kyy == f"{one['outputs']['Kyy_N_m']:.5g}"
+    assert re.search(r"^  eccentricity_ratio +\S+$", text, re.M)
     # several --at flags add up, and give what a direct prediction gives
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "--at", "load_N=2500",
                  "--json"]) == 0

@@ -4,6 +4,7 @@
     tpjb laws show LAWS.json [--json]
     tpjb laws report LAWS.json [--test STORE2] [--measured [CSV]] [--json] [--plot DIR]
     tpjb laws export LAWS.json --out F.casadi [--outputs a,b,..]
+    tpjb laws predict LAWS.json --at NAME=VALUE [NAME=VALUE ...] [--at ...] [--extrapolate] [--json]
     tpjb demo [--out DIR] [--samples N] [--test-samples M] [--workers K]
 
 Exit codes: 0 done, 2 bad input (one line naming what is wrong).
@@ -13,6 +14,8 @@ from __future__ import annotations
 
 import json
 import sys
+
+from tpjb.cli.predict import add_point_arguments
 
 
 def register(pl) -> None:
@@ -46,6 +49,10 @@ def register(pl) -> None:
     e.add_argument("--out", required=True, metavar="F.casadi", help="file for casadi.Function.save")
     e.add_argument("--outputs", metavar="a,b,..", help="comma-separated outputs (default: all)")
     e.set_defaults(run=_export)
+    p = ls.add_parser("predict", help="outputs at one operating point")
+    p.add_argument("laws", metavar="LAWS.json")
+    add_point_arguments(p)
+    p.set_defaults(run=_predict)
 
 
 def _fit(args) -> int:
@@ -127,6 +134,18 @@ def _export(args) -> int:
     save_function(f, args.out, "--out")
     print(f"wrote {args.out}: casadi.Function {f.name()} inputs {', '.join(f.name_in())}; "
           f"outputs {', '.join(f.name_out())}")
+    return 0
+
+
+def _predict(args) -> int:
+    from tpjb.cli.predict import point, report
+    from tpjb.surrogates.laws.bearing import load
+
+    laws = load(args.laws)
+    values = point(args.at, laws.names_, laws.low_, laws.high_, args.extrapolate)
+    X = laws.inputs({k: [v] for k, v in values.items()})
+    out = {k: v[0].item() for k, v in laws.predict(X).items()}
+    print(report(f"laws {args.laws}", values, out, bool(laws.out_of_domain(X)[0]), args.json))
     return 0
 
 

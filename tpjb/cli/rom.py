@@ -2,7 +2,7 @@
 
     tpjb rom fit STORE --out MODEL.npz [--method rbf|gp|mlp] [--energy E] [--no-fields]
     tpjb rom report MODEL.npz --test STORE2 [--json] [--plot DIR]
-    tpjb rom predict MODEL.npz --at NAME=VALUE [NAME=VALUE ...] [--at ...] [--json]
+    tpjb rom predict MODEL.npz --at NAME=VALUE [NAME=VALUE ...] [--at ...] [--extrapolate] [--json]
 
 The model file is one .npz of arrays with a JSON header (``rom.model_file``); a pickle is
 refused. Exit codes: 0 done, 2 bad input (one line naming what is wrong).
@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import json
 import sys
+
+from tpjb.cli.predict import add_point_arguments
 
 
 # --method names -> the regressions of rom.regression they stand for (the one place the names
@@ -46,9 +48,7 @@ def register(pr) -> None:
     r.set_defaults(run=_report)
     p = rs.add_parser("predict", help="outputs at one operating point")
     p.add_argument("model", metavar="MODEL.npz")
-    p.add_argument("--at", nargs="+", action="extend", required=True, metavar="NAME=VALUE",
-                   help="parameter values, one pair each (repeat --at or list several)")
-    p.add_argument("--json", action="store_true")
+    add_point_arguments(p)
     p.set_defaults(run=_predict)
 
 
@@ -99,31 +99,14 @@ def _report(args) -> int:
 
 
 def _predict(args) -> int:
-    from tpjb.errors import ConfigError
-
+    from tpjb.cli.predict import point, report
     from tpjb.rom.reduced import load
 
     model = load(args.model)
-    values = {}
-    for item in args.at:
-        name, sep, v = item.partition("=")
-        if not sep:
-            raise ConfigError(f"--at: expected NAME=VALUE, got {item!r}")
-        if name in values:
-            raise ConfigError(f"--at {name}: given more than once")
-        try:
-            values[name] = float(v)
-        except ValueError:
-            raise ConfigError(f"--at {name}: not a number: {v!r}") from None
-    pred = model.predict(values)
+    values = point(args.at, model.names_, model.low_, model.high_, args.extrapolate)
+    pred = model.predict({k: [v] for k, v in values.items()})
     out = {k: v[0].tolist() for k, v in pred.outputs.items()}
     std = {k: v[0].tolist() for k, v in pred.std.items()}
-    if args.json:
-        print(json.dumps({"outputs": out, "std": std,
-                          "out_of_domain": bool(pred.out_of_domain[0])}, indent=2))
-    else:
-        flag = "  OUT OF THE TRAINING DOMAIN (extrapolated)" if pred.out_of_domain[0] else ""
-        print(f"reduced model at {values}{flag}")
-        for k, v in out.items():
-            print(f"  {k:28s} {v}")
+    print(report(f"reduced model {args.model}", values, out, bool(pred.out_of_domain[0]),
+                 args.json, {"std": std}))
     return 0
