@@ -1,17 +1,68 @@
 """The bundled example cases, shipped as package data so that an installed ``tpjb`` (and
-``tpjb demo``) finds them: ``tpjb.examples.path("test_rig_5pad_lop.toml")``."""
+``tpjb demo``) finds them: ``tpjb.examples.path("test_rig_5pad_lop.toml")``; ``tpjb
+examples`` lists them (``CASES``) and copies them into a folder (``copy``)."""
 
 from pathlib import Path
 
 FOLDER = Path(__file__).resolve().parent
 
+# every bundled file with its one-line description: what `tpjb examples` prints
+# (tests/test_examples.py holds it to the files in FOLDER)
+CASES = {
+    "test_rig_5pad_lop.toml": "the seed's test-rig bearing (Table 6.2: 5 pads, load on pivot, "
+                              "8000 rpm, 2200 N), isothermal",
+    "test_rig_tehd.toml": "the same bearing with the seed's Step-3 TEHD physics (VG46 at 40 C)",
+    "fillon1992_4pad_lbp.toml": "the 4-pad load-between-pivots bearing of Fillon, Bligoud & "
+                                "Frene (1992), TEHD",
+    "gejb200m05_step1.toml": "the seed's Step-1 bearing GEJB200M-05 (Table 7.1) on its four "
+                             "supply sumps",
+    "gejb200m05_step1_calibrated.toml": "the same, its supply calibrated on the 12 measured "
+                                        "flows (tpjb calibrate flow-rates)",
+    "test_rig_space.toml": "training space: the TEHD test-rig bearing over speed, load, supply "
+                           "pressure and temperature",
+    "test_rig_geometry_space.toml": "training space: the test-rig bearing over speed, load and "
+                                    "geometry",
+    "gejb200m05_space.toml": "training space: the Step-1 bearing over speed, load, supply "
+                             "pressure and temperature",
+    "gejb200m05_calibrated_space.toml": "training space: the same over the calibrated case",
+    "gejb200m05_laws.json": "heuristic laws fitted on gejb200m05_space.toml (256 runs)",
+    "gejb200m05_calibrated_laws.json": "heuristic laws fitted on "
+                                       "gejb200m05_calibrated_space.toml",
+    "test_rig_rotor.toml": "the seed's test-rig rotor on two full-model bearings",
+    "network_test_plant.toml": "the seed's lube-oil test plant, ideal-orifice bearings",
+    "network_test_plant_laws.toml": "the same plant with the Step-1 laws as its bearings",
+    "network_10_bearings.toml": "a plant with 10 bearings on one header",
+}
+
 
 def path(name: str) -> Path:
     """The bundled file ``name`` (e.g. ``"gejb200m05_space.toml"``)."""
-    p = FOLDER / name
-    if not p.is_file():
+    if name not in CASES:
         from tpjb.errors import ConfigError
 
-        raise ConfigError(f"examples: no bundled file {name!r} (have: "
-                          f"{', '.join(sorted(f.name for f in FOLDER.iterdir() if f.suffix in ('.toml', '.json')))})")
-    return p
+        raise ConfigError(f"examples: no bundled file {name!r} (have: {', '.join(sorted(CASES))})")
+    return FOLDER / name
+
+
+def copy(folder) -> list[Path]:
+    """Copy every bundled file into ``folder`` (created if missing) and return the copies.
+    Nothing is overwritten: if one of the names exists there, a ConfigError names the first
+    and nothing is copied. Each file is written under a temporary name and renamed."""
+    import shutil
+
+    from tpjb.errors import ConfigError
+    from tpjb.io import atomic_output, check_output_dir
+
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"examples --copy: {folder} exists and is not a folder")
+    targets = [folder / name for name in CASES]
+    taken = next((t for t in targets if t.exists() or t.is_symlink()), None)
+    if taken is not None:
+        raise ConfigError(f"examples --copy: {taken} exists; nothing copied (copy into an empty "
+                          "folder, or move it away)")
+    check_output_dir(folder, "examples --copy")
+    for t in targets:
+        with atomic_output(t, "examples --copy") as tmp:
+            shutil.copyfile(FOLDER / t.name, tmp)
+    return targets

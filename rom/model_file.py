@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 from tpjb.io import atomic_output
 
 from .estimator import one_line
@@ -178,7 +178,7 @@ def _block(blocks: dict, name: str, arrays: dict, d: int, m: int) -> list:
 def _read_npz(path: Path) -> tuple[dict, dict]:
     """(header, arrays) of the file, no pickle allowed."""
     if not path.is_file():
-        raise ConfigError(f"model file not found: {path}")
+        raise MissingFile("model file", path)
     if _is_pickle(path):
         raise ConfigError(_pickle_refusal(path))
     with open(path, "rb") as fh:

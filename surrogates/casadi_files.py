@@ -25,7 +25,7 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 from tpjb.io import write_text
 
 _CHECK, _PROTOCOL = 123456789012345, 3
@@ -57,7 +57,7 @@ def load_function(path, where: str, allow_external: bool = False,
     try:
         text = path.read_bytes()
     except FileNotFoundError:
-        raise ConfigError(f"{where}: file not found: {path}") from None
+        raise MissingFile(where, path) from None
     except OSError as e:
         raise ConfigError(f"{where}: cannot read {path} ({e.strerror})") from None
     if allow_external:

@@ -227,7 +227,7 @@ def test_other_files_and_an_object_array_are_refused_without_unpickling(models, 
     trunc.write_bytes(models["rbf"].save(tmp_path / "m.npz").read_bytes()[:5000])
     with pytest.raises(ConfigError, match="not a readable .npz"):
         load(trunc)
-    with pytest.raises(ConfigError, match="model file not found"):
+    with pytest.raises(ConfigError, match="model file: file not found"):
         load(tmp_path / "none.npz")
     with pytest.raises(ConfigError, match="must end in .npz"):
         models["rbf"].save(tmp_path / "m.pkl")

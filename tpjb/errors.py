@@ -7,6 +7,8 @@ let a caller filter what it expects (``warnings.simplefilter("ignore", Extrapola
 the CLI prints each as one ``warning: ...`` line.
 """
 
+from pathlib import PurePath
+
 
 class ConfigError(ValueError):
     """Bad input: the message names the field and its admissible range, on one line."""
@@ -22,6 +24,17 @@ class ConvergenceError(RuntimeError):
 
 class BudgetExceeded(ConvergenceError):
     """A solve ran past its wall-time budget (``tpjb.budget``)."""
+
+
+class MissingFile(ConfigError):
+    """An input file that is not there. A relative path under ``examples/`` is most likely a
+    command copied from the documentation, run outside a checkout: the message says how to
+    get the bundled cases (they ship inside the package, not in the working folder)."""
+
+    def __init__(self, what: str, path):
+        hint = ("; the bundled cases: `tpjb examples --copy examples`"
+                if PurePath(path).parts[:1] == ("examples",) else "")
+        super().__init__(f"{what}: file not found: {path}{hint}")
 
 
 class InputTypeError(ConfigError, TypeError):

@@ -14,7 +14,7 @@ import math
 import operator
 from numbers import Real
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 
 
 def check_integer(value, field: str, lo: int, hi: int) -> int:
@@ -47,7 +47,7 @@ def read_toml(path, what: str) -> dict:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except FileNotFoundError:
-        raise ConfigError(f"{what}: file not found: {path}") from None
+        raise MissingFile(what, path) from None
     except IsADirectoryError:
         raise ConfigError(f"{what}: {path} is a folder, expected a TOML file") from None
     except OSError as e:

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 from tpjb.io import write_text
 
 from .provenance import provenance
@@ -62,7 +62,7 @@ def load_design(path) -> Design:
     try:
         d = json.loads(Path(path).read_text())
     except FileNotFoundError:
-        raise ConfigError(f"design: file not found: {path}") from None
+        raise MissingFile("design", path) from None
     except IsADirectoryError:
         raise ConfigError(f"design: {path} is a folder, expected a design file (JSON)") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
@@ -195,7 +195,7 @@ def design_from_csv(space: Space, path) -> Design:
         with open(path, newline="") as fh:
             rows = list(csv.DictReader(fh))
     except FileNotFoundError:
-        raise ConfigError(f"design csv: file not found: {path}") from None
+        raise MissingFile("design csv", path) from None
     missing = [nm for nm in space.names if rows and nm not in rows[0]]
     if not rows or missing:
         raise ConfigError(f"design csv: needs columns {', '.join(space.names)}"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning
+from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, MissingFile
 from tpjb.io import write_text
 from tpjb.rom.guards import generous_box
 from tpjb.schema import short_repr, validated
@@ -552,7 +552,7 @@ def load(path) -> BearingLaws:
             raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file")
         d = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ConfigError(f"laws: file not found: {path}") from None
+        raise MissingFile("laws", path) from None
     except OSError as e:
         raise ConfigError(f"{what}: cannot read it ({e.strerror})") from None
     except UnicodeDecodeError:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 from tpjb.schema import check_number
 
 from .oil import Oil
@@ -715,7 +715,7 @@ def load_bearing_function(path, where: str, allow_external: bool = False):
     may hold compiled or external code, which CasADi loads and runs (see casadi_files)."""
     suffix = path.suffix.lower()
     if not path.exists():
-        raise ConfigError(f"{where}: file not found: {path}")
+        raise MissingFile(where, path)
     model = None  # a fitted surrogate, which knows its training box
     if suffix == ".casadi":
         from tpjb.surrogates.casadi_files import load_function

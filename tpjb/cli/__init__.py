@@ -36,6 +36,8 @@ COMMANDS = {
              "heuristic flow / stiffness / damping laws: fit, show, validate, export to CasADi"),
     "network": ("tpjb.cli.network", "register",
                 "lube-oil supply network: solve, simulate, optimise"),
+    "examples": ("tpjb.cli.examples", "register",
+                 "list the bundled cases, or copy them into a folder"),
     "demo": ("tpjb.cli.laws", "register_demo",
              "end to end on the bundled Step-1 bearing and test plant: full-model sweep, "
              "POD + laws, CasADi plant solved and optimised"),

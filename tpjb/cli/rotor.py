@@ -26,7 +26,8 @@ RPM = 30 / math.pi
 
 
 def register(p) -> None:
-    p.add_argument("config", metavar="CONFIG.toml", help="rotor system (TOML, see docs/rotor.md)")
+    p.add_argument("config", metavar="CONFIG.toml",
+                   help="rotor system (TOML; a bundled one: test_rig_rotor.toml, see `tpjb examples`)")
     p.add_argument("--campbell", action="store_true", help="damped modes vs speed, critical speeds")
     p.add_argument("--unbalance", action="store_true", help="unbalance response, API 617 figures")
     p.add_argument("--runup", action="store_true", help="nonlinear run-up transient (full-model "
@@ -53,7 +54,8 @@ def run(args) -> int:
         check_output_dir(args.plot, "--plot")
     morton = args.morton or args.morton_steady is not None or args.morton_transient is not None
     if morton and s.morton is None:
-        raise ConfigError("--morton: the rotor config needs a [morton] section (see docs/rotor.md)")
+        raise ConfigError("--morton: the rotor config needs a [morton] section (as the bundled "
+                          "test_rig_rotor.toml has: `tpjb examples --copy DIR`)")
     do_c = args.campbell or not (args.unbalance or args.runup or args.static or morton)
     crit = None
     out, text = {"rotor_mass_kg": s.rotor.mass_kg, "bearing_loads_N": s.reactions_N.tolist()}, []
