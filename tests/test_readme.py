@@ -29,8 +29,18 @@ LONG = (
 )
 
 
-def blocks(lang: str) -> list[str]:
-    return re.findall(rf"^```{lang}\n(.*?)^```$", README, re.S | re.M)
+CLI_MD = (ROOT / "docs" / "cli.md").read_text()
+
+
+def blocks(lang: str, text: str = README) -> list[str]:
+    return re.findall(rf"^```{lang}\n(.*?)^```$", text, re.S | re.M)
+
+
+def cli_md_example(command: str) -> tuple[str, str]:
+    """(command line, the text block after it) of docs/cli.md's example of ``command``."""
+    m = re.search(rf"^```sh\n({re.escape(command)} .*?)\n```\n\n```text\n(.*?)^```$", CLI_MD,
+                  re.S | re.M)
+    return m.group(1), m.group(2)
 
 
 def shell_blocks() -> list[list[str]]:
@@ -44,14 +54,19 @@ def shell_blocks() -> list[list[str]]:
     return out
 
 
+def bash(cmd: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``cmd`` run in bash, as pasted, with this Python's ``tpjb`` first on the PATH."""
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    return subprocess.run(["bash", "-c", cmd], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
 def run_shell(cmds: list[str], cwd: Path) -> str:
     """Run ``cmds`` one after the other in bash, as pasted, with this Python's ``tpjb`` first
     on the PATH; each must exit 0. Returns the output of them all."""
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
     text = []
     for cmd in cmds:
-        p = subprocess.run(["bash", "-c", cmd], cwd=cwd, env=env, capture_output=True,
-                           text=True, timeout=300)
+        p = bash(cmd, cwd)
         assert p.returncode == 0, f"{cmd!r} exited {p.returncode}:\n{p.stderr[-2000:]}"
         text.append(p.stdout)
     return "\n".join(text)
@@ -143,6 +158,26 @@ def test_small_workflow_end_to_end(workdir):
     kxx_law = float(f(speed_rpm=8000, load_N=2200, clearance_m=7e-5, preload=0.44,
                       L_over_D=0.4, pivot_offset=0.5)["Kxx_N_m"])
     assert abs(kxx_rom / kxx_full - 1) < 0.2 and abs(kxx_law / kxx_full - 1) < 0.2
+    # docs/cli.md's slip of units on this model: refused in the one line it shows
+    cmd, shown = cli_md_example("tpjb rom predict")
+    p = bash(cmd, workdir)
+    assert (p.returncode, p.stdout, p.stderr) == (2, "", shown)
+
+
+def test_cli_md_laws_predict_prints_what_the_page_shows(workdir):
+    cmd, shown = cli_md_example("tpjb laws predict")
+    assert run_shell([cmd], workdir) == shown
+
+
+def test_cli_md_commands_parse():
+    """Every command docs/cli.md shows is one the parsers take (options and arguments)."""
+    from tpjb.cli import build_parser
+
+    lines = [c for b in blocks("sh", CLI_MD) for c in b.splitlines() if c.startswith("tpjb ")]
+    assert len(lines) >= 2
+    for line in lines:
+        argv = line.split()[1:]
+        build_parser(argv[0]).parse_args(argv)  # argparse exits 2 on a stale option
 
 
 def test_network_optimum_is_the_readme_figure(workdir):
