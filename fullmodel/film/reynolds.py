@@ -568,8 +568,13 @@ class PadFilm:
         pwall = c.p_cavitation_Pa + self.P0 * pb
         pface = np.where((g.fa >= 0) & (g.fb >= 0), 0.5 * (p[g.fa] + p[np.maximum(g.fb, 0)]), pwall)
         dth = g.pad.arc_rad / g.n_theta
+        # The cell's gradient is the difference of its face pressures, in cavitated cells too:
+        # it is continuous in the cell's own pressure (inside the pad it does not involve it),
+        # so a front cell at p = p_cav, theta = 1 has the same gradient in either state. Zeroing it in cavitated cells made
+        # the shear and the dissipation's cross-film term jump when such a cell switched,
+        # which is what made the layered TEHD iteration cycle between two cavitation sets
+        # (docs/physics.md). Deep in a cavitated zone both faces sit at p_cav and it vanishes.
         dpdx = (pface[g.east_face] - pface[g.west_face]) / (g.radius * dth)
-        dpdx = np.where(full, dpdx, 0.0)
         couette = mu_c * self.U * shear * frac / hc
         tau = couette + (0.5 if self.profile is None else self.profile.shear_share) * hc * dpdx
         torque = g.radius * np.sum(tau * g.area)

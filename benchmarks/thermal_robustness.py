@@ -1,0 +1,146 @@
+"""Robustness of the coupled static TEHD solve (issue 31 item 2): does it converge?
+
+Sweeps, each case a cold start through ``solve_static``:
+
+* Fillon, Bligoud & Frene 1992 (examples/fillon1992_4pad_lbp.toml), 1000-4000 rpm in
+  1000 rpm steps x cavitation {reynolds, jfo} x viscosity {the ISO VG32 grade's Walther law,
+  the file's exponential fit} x film profile {layers (10), parabolic (reference)};
+* the seed test rig (examples/test_rig_tehd.toml, its nu40/nu100 Walther law) 4000-20000 rpm
+  in 2000 rpm steps x cavitation {jfo, reynolds}, layered (and parabolic for reference).
+  Laminar only: the config refuses ``[turbulence]`` with layers, so the rig's turbulent
+  variant is not part of the sweep.
+
+Per case: converged or not (with the solver's message and last change when not), outer
+iterations, wall time, the maximum pad temperature, and two checks of the answer: the heat
+balance of the converged fields (|dissipation - convected - into pads - into journal| over
+the dissipation) and the worst complementarity violation of the cavitation sets (scaled
+pressure below p_cav, film fraction outside [0, 1], or both p > p_cav and theta < 1). At the
+end: the count of failures, the count of solves accepted while cycling (the static result's
+cycle warning; must be 0), and the slowest case.
+
+Run: python benchmarks/thermal_robustness.py [--quick]
+``--quick``: the formerly failing Fillon 4000 rpm ISO VG32 cases (layers, both cavitation
+models) and the rig at 8000 rpm, for a test or CI.
+"""
+
+import argparse
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from tpjb.errors import ConvergenceError  # noqa: E402
+from tpjb.fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel.film.lubricant import Lubricant  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+FILLON = ROOT / "examples" / "fillon1992_4pad_lbp.toml"
+RIG = ROOT / "examples" / "test_rig_tehd.toml"
+
+
+def variant(case, rpm, cavitation, profile, grade=None):
+    """``case`` at ``rpm`` with the cavitation model, the film profile and optionally the
+    lubricant of an ISO VG ``grade`` (its density and thermal properties as well)."""
+    out = replace(case, operating=replace(case.operating, speed_rpm=float(rpm)),
+                  solver=replace(case.solver, cavitation=cavitation))
+    th = replace(out.physics.thermal, film_profile=profile)
+    out = replace(out, physics=replace(out.physics, thermal=th))
+    if grade is not None:
+        out = replace(out, lubricant=Lubricant.from_grade(grade))
+    return out
+
+
+def cases(quick=False):
+    """(label, case) of the sweep."""
+    fillon, rig = load_case(FILLON), load_case(RIG)
+    out = []
+    if quick:
+        for cav in ("reynolds", "jfo"):
+            out.append((f"fillon 4000 {cav:8s} VG32  layers",
+                        variant(fillon, 4000, cav, "layers", "ISO VG32")))
+        out.append(("rig     8000 jfo      file  layers   ", variant(rig, 8000, "jfo", "layers")))
+        return out
+    for profile in ("layers", "parabolic"):
+        for visc in ("VG32", "file"):
+            for cav in ("reynolds", "jfo"):
+                for rpm in (1000, 2000, 3000, 4000):
+                    out.append((f"fillon {rpm:5d} {cav:8s} {visc:5s} {profile:9s}",
+                                variant(fillon, rpm, cav, profile,
+                                        "ISO VG32" if visc == "VG32" else None)))
+    for profile in ("layers", "parabolic"):
+        for cav in ("jfo", "reynolds"):
+            for rpm in range(4000, 20001, 2000):
+                out.append((f"rig    {rpm:5d} {cav:8s} file  {profile:9s}",
+                            variant(rig, rpm, cav, profile)))
+    return out
+
+
+def heat_balance_error(r) -> float:
+    """|dissipation - (convected + into pads + into journal)| / dissipation of a result."""
+    h = r.heat_balance_W
+    if not h:
+        return float("nan")
+    return abs(h["dissipation"] - h["convected_by_oil"] - h["into_pads"]
+               - h["into_journal"]) / h["dissipation"]
+
+
+def complementarity(r, case) -> float:
+    """Worst violation of p >= p_cav, 0 <= theta <= 1, (p - p_cav)(1 - theta) = 0 over the
+    films of a result, pressures scaled by the film's largest pressure."""
+    pc = case.solver.cavitation_pressure_Pa
+    worst = 0.0
+    for s in r.equilibrium.films:
+        p = (s.pressure_Pa - pc) / max(s.max_pressure_Pa - pc, 1.0)
+        th = s.film_fraction
+        worst = max(worst, float(max(0.0, -p.min())), float(max(0.0, th.max() - 1.0)),
+                    float(max(0.0, -th.min())), float(np.max(np.maximum(p, 0.0) * (1.0 - th))))
+    return worst
+
+
+def run(label, case):
+    t0 = time.perf_counter()
+    try:
+        r = solve_static(case)
+    except ConvergenceError as e:
+        return dict(label=label, ok=False, time=time.perf_counter() - t0, msg=str(e))
+    cyc = [w for w in r.warnings if "cycling" in w]
+    return dict(label=label, ok=True, time=time.perf_counter() - t0, it=r.outer_iterations,
+                T=r.max_pad_temperature_C, heat=heat_balance_error(r),
+                comp=complementarity(r, case), cycle=bool(cyc), msg="; ".join(r.warnings))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    rows = []
+    print(f"{'case':34s} {'status':>9s} {'outer':>5s} {'time[s]':>8s} {'T_max[C]':>9s} "
+          f"{'heat bal.':>9s} {'compl.':>8s}")
+    for label, case in cases(args.quick):
+        row = run(label, case)
+        rows.append(row)
+        if row["ok"]:
+            status = "CYCLE" if row["cycle"] else "converged"
+            print(f"{label:34s} {status:>9s} {row['it']:5d} {row['time']:8.1f} {row['T']:9.2f} "
+                  f"{row['heat']:9.1e} {row['comp']:8.1e}" + (f"  ({row['msg']})" if row["msg"]
+                                                               else ""), flush=True)
+        else:
+            print(f"{label:34s} {'FAILED':>9s} {'':5s} {row['time']:8.1f}  {row['msg']}",
+                  flush=True)
+    failed = [r for r in rows if not r["ok"]]
+    cycles = [r for r in rows if r["ok"] and r["cycle"]]
+    slow = max(rows, key=lambda r: r["time"])
+    print(f"\n{len(rows)} cases: {len(failed)} failed, {len(cycles)} accepted while cycling; "
+          f"slowest: {slow['label'].strip()} ({slow['time']:.1f} s); total "
+          f"{time.perf_counter() - t0:.0f} s")
+    return 1 if failed or cycles else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
