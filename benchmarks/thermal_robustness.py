@@ -15,8 +15,8 @@ iterations, wall time, the maximum pad temperature, and two checks of the answer
 balance of the converged fields (|dissipation - convected - into pads - into journal| over
 the dissipation) and the worst complementarity violation of the cavitation sets (scaled
 pressure below p_cav, film fraction outside [0, 1], or both p > p_cav and theta < 1). At the
-end: the count of failures, the count of solves accepted while cycling (the static result's
-cycle warning; must be 0), and the slowest case.
+end: the count of failures, the count of solves accepted while cycling (an answer whose last
+outer change is not below the tolerances tol_K, tol_m; must be 0), and the slowest case.
 
 Run: python benchmarks/thermal_robustness.py [--quick]
 ``--quick``: the formerly failing Fillon 4000 rpm ISO VG32 cases (layers, both cavitation
@@ -108,10 +108,13 @@ def run(label, case):
         r = solve_static(case)
     except ConvergenceError as e:
         return dict(label=label, ok=False, time=time.perf_counter() - t0, msg=str(e))
-    cyc = [w for w in r.warnings if "cycling" in w]
+    # an answer accepted above the outer tolerances (the cycle rule removed in issue 31 did
+    # that, with a warning) counts as an accepted cycle
+    th, st = case.physics.thermal, r.coupled
+    cyc = st is not None and not (st.change_K < th.tol_K and st.change_m < th.tol_m)
     return dict(label=label, ok=True, time=time.perf_counter() - t0, it=r.outer_iterations,
                 T=r.max_pad_temperature_C, heat=heat_balance_error(r),
-                comp=complementarity(r, case), cycle=bool(cyc), msg="; ".join(r.warnings))
+                comp=complementarity(r, case), cycle=cyc, msg="; ".join(r.warnings))
 
 
 def main():

@@ -74,7 +74,7 @@ def at(case, rpm, profile="layers", layers=10, mesh=None):
 
 def t_max(case):
     """Maximum pad temperature [C], or None with the reason when the solve fails; the
-    solve's warnings are printed (a coupled solve that ended cycling states its accuracy)."""
+    solve's warnings (plausibility, unloaded pads) are printed."""
     try:
         r = solve_static(case)
     except ConvergenceError as e:

@@ -26,7 +26,7 @@ from tpjb.fullmodel.film.equilibrium import (
 from tpjb.fullmodel.film.geometry import N_JOURNAL
 from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.fullmodel.thermal.tehd import (
-    OUTER_CYCLE_ITERS, CoupledState, effective_clearance, max_pad_temperature, pad_model,
+    CoupledState, effective_clearance, max_pad_temperature, pad_model,
     radial_pad_loads, solve_coupled,
 )
 from .config import Case
@@ -233,21 +233,7 @@ def _result(case, bearing, eq, misaligned, t0, st=None) -> StaticResult:
         pads=pads, equilibrium=eq, bearing=bearing, coupled=st, **_sump_fields(case, eq),
         **_coupled_fields(case, bearing, st),
         warnings=plausibility_warnings(max(s.max_pressure_Pa for s in eq.films), hmin,
-                                       g.clearance_m) + _unloaded_warning(eq)
-        + _cycle_warning(st, case.physics.thermal))
-
-
-def _cycle_warning(st, thermal) -> list:
-    """A coupled solve accepted while its changes cycle between cavitation sets
-    (``tehd.OUTER_CYCLE_K``) is as accurate as the largest change of that cycle, not its
-    tolerance."""
-    if st is None or (st.change_K < thermal.tol_K and st.change_m < thermal.tol_m):
-        return []
-    cycle = st.history[-OUTER_CYCLE_ITERS:]
-    dT, dm = max(h[0] for h in cycle), max(h[1] for h in cycle)
-    return [f"the coupled solve ended cycling between two cavitation sets: its last "
-            f"{len(cycle)} outer changes reached {dT:.3g} K and {dm * 1e6:.3g} um (tolerances "
-            f"{thermal.tol_K:g} K, {thermal.tol_m * 1e6:g} um), the accuracy of this answer"]
+                                       g.clearance_m) + _unloaded_warning(eq))
 
 
 def _unloaded_warning(eq) -> list:

@@ -3,6 +3,8 @@ Couette flow against its closed form, second-order convergence in the layers, ex
 conservation, and the option's place in a full thermal solve."""
 
 import math
+from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -303,18 +305,16 @@ def test_cross_film_sections_are_the_layers_of_the_mid_plane(solved, tmp_path):
     assert "cross_film.png" in names
 
 
-def test_outer_iteration_accepts_only_a_small_stationary_cycle():
-    """The coupled solve's cycle rule (``tehd._cycling``): a change that keeps falling is not
-    a cycle; one that alternates between two small values (a cell switching cavitation) is,
-    once it has done so for OUTER_CYCLE_ITERS iterations; a large or length-carrying
-    alternation is not."""
-    from tpjb.fullmodel.thermal.tehd import OUTER_CYCLE_ITERS, _cycling
+def test_outer_iteration_returns_only_answers_within_its_tolerances():
+    """No cycle is accepted: a coupled solve stopped before its changes fall below tol_K and
+    tol_m (the bundled Fillon case needs 13 outer iterations at 4000 rpm) fails and states
+    its last change, instead of returning that iterate."""
+    from tpjb.errors import ConvergenceError
+    from tpjb.fullmodel import load_case
 
-    falling = [(10.0 * 0.7 ** k, 0.0) for k in range(40)]
-    assert not _cycling(falling)
-    cycle = [(5.0, 1e-7), (0.3, 1e-8)] + [(0.0183, 0.0) if k % 3 else (0.0019, 0.0)
-                                          for k in range(OUTER_CYCLE_ITERS + 6)]
-    assert _cycling(cycle)
-    assert not _cycling(cycle[:OUTER_CYCLE_ITERS])
-    assert not _cycling([(10 * h, m) for h, m in cycle])
-    assert not _cycling([(h, 5e-8) for h, _ in cycle])
+    case = load_case(Path(__file__).resolve().parents[1] / "examples" / "fillon1992_4pad_lbp.toml")
+    th = replace(case.physics.thermal, film_profile="layers", max_iter=8)
+    case = replace(case, physics=replace(case.physics, thermal=th))
+    with pytest.raises(ConvergenceError, match=r"not converged in 8 outer iterations "
+                                               r"\(last change [0-9.e-]+ K, [0-9.e-]+ m"):
+        solve_static(case)

@@ -224,7 +224,8 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
     x = c.initial()
     stages = [c.kind == "T", None] if c.elastic else [None]
     history, halvings, it = [], 0, 0
-    eq = good = None
+    eq = good = last_sets = None
+    switched = []  # film cells that changed cavitation state in each outer map
     for stage in stages:
         mixer = _Anderson(th.relaxation)
         while True:
@@ -233,7 +234,8 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
                 dT, dm = history[-1] if history else (np.inf, np.inf)
                 raise ConvergenceError(
                     f"coupled {physics.physics} solve not converged in {th.max_iter} outer "
-                    f"iterations (last change {dT:.3g} K, {dm:.3g} m)", residual=dT)
+                    f"iterations (last change {dT:.3g} K, {dm:.3g} m{_switching(switched)})",
+                    residual=dT)
             check(f"coupled {physics.physics} solve, outer iteration {it}",
                   history[-1][0] if history else float("nan"))
             try:
@@ -256,6 +258,11 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
                 mixer = _Anderson(th.relaxation)
                 continue
             good = x
+            sets = [f.full for f in eq.films]
+            if last_sets is not None:
+                switched.append(sum(int((a != b_).sum()) for a, b_ in zip(sets, last_sets)
+                                    if a.shape == b_.shape))
+            last_sets = sets
             if stage is not None:
                 gx = np.where(stage, gx, x)
             dT, dm = c.changes(x, gx)
@@ -264,7 +271,7 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
                 progress(it, dT, dm)
             if stage is not None and dT < THD_FIRST_K:
                 break
-            if stage is None and ((dT < th.tol_K and dm < th.tol_m) or _cycling(history)):
+            if stage is None and dT < th.tol_K and dm < th.tol_m:
                 return c.state(x, b, eq, heat, it, history)
             # the cold-start map overshoots by ~100 K (dissipation at the supply viscosity):
             # temperature steps are capped so that each equilibrium starts near the last
@@ -272,33 +279,26 @@ def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lu
                            min(1.0, MAX_STEP_K / max(th.relaxation * dT, 1e-300)))
 
 
+def _switching(switched) -> str:
+    """How many film cells the cavitation sets switched over the last outer iterations of a
+    failed solve, for its diagnosis: a map that jumps when a cell switches has no fixed point
+    to fall to, and its changes cycle (the layered film's heat source did so until issue 31,
+    see ``reynolds.PadFilm._post``); a map continuous across the switch converges through it."""
+    last = switched[-SWITCH_WINDOW:]
+    if not last or not any(last):
+        return ""
+    return (f"; the cavitation sets switched {sum(last)} film cells over the last "
+            f"{len(last)} outer iterations")
+
+
 THD_FIRST_K = 0.5
+SWITCH_WINDOW = 12
 MAX_HALVINGS = 8
 # Inside the outer iteration an equilibrium stalled by the cavitation sets' non-smoothness (a
 # starved sump switching cells at the inlet) is accepted at a scaled residual of 1e-3; the
 # returned result states its residual.
 OUTER_STALL_TOL = 1e-3
 MAX_STEP_K = 25.0
-# A fixed point that lies between two cavitation sets (a cell that cavitates at one iterate
-# and not at the next) makes the map discontinuous, and the changes cycle instead of falling.
-# When the last OUTER_CYCLE_ITERS changes all stay below OUTER_CYCLE_K (and the lengths below
-# OUTER_CYCLE_M) without halving the lowest change before them, the answer is accepted, and
-# the static result warns with the cycle's largest change.
-OUTER_CYCLE_K = 0.05
-OUTER_CYCLE_M = 1e-8
-OUTER_CYCLE_ITERS = 12
-
-
-def _cycling(history) -> bool:
-    """Whether the outer changes ``history`` [(K, m), ...] cycle below the stall bounds."""
-    if len(history) <= OUTER_CYCLE_ITERS:
-        return False
-    last = np.array(history[-OUTER_CYCLE_ITERS:])
-    before = min(h[0] for h in history[:-OUTER_CYCLE_ITERS])
-    return bool(last[:, 0].max() < OUTER_CYCLE_K and last[:, 1].max() < OUTER_CYCLE_M
-                and last[:, 0].min() >= 0.5 * before)
-
-
 class _Coupling:
     """The fixed-point map of the coupled solve over one state vector: film temperatures
     [C] per pad, pivot deflections, journal growth and pad face displacements (lengths in
