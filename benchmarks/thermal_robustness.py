@@ -4,7 +4,8 @@ Sweeps, each case a cold start through ``solve_static``:
 
 * Fillon, Bligoud & Frene 1992 (examples/fillon1992_4pad_lbp.toml), 1000-4000 rpm in
   1000 rpm steps x cavitation {reynolds, jfo} x viscosity {the ISO VG32 grade's Walther law,
-  the file's exponential fit} x film profile {layers (10), parabolic (reference)};
+  the file's exponential fit, a constant viscosity} x film profile {layers (10), parabolic
+  (reference)};
 * the seed test rig (examples/test_rig_tehd.toml, its nu40/nu100 Walther law) 4000-20000 rpm
   in 2000 rpm steps x cavitation {jfo, reynolds}, layered (and parabolic for reference).
   Laminar only: the config refuses ``[turbulence]`` with layers, so the rig's turbulent
@@ -41,17 +42,18 @@ from tpjb.fullmodel.film.lubricant import Lubricant  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 FILLON = ROOT / "examples" / "fillon1992_4pad_lbp.toml"
 RIG = ROOT / "examples" / "test_rig_tehd.toml"
+VG32 = Lubricant.from_grade("ISO VG32")  # Walther's law of the grade, its density and heat
 
 
-def variant(case, rpm, cavitation, profile, grade=None):
-    """``case`` at ``rpm`` with the cavitation model, the film profile and optionally the
-    lubricant of an ISO VG ``grade`` (its density and thermal properties as well)."""
+def variant(case, rpm, cavitation, profile, lubricant=None):
+    """``case`` at ``rpm`` with the cavitation model, the film profile and optionally another
+    ``lubricant``."""
     out = replace(case, operating=replace(case.operating, speed_rpm=float(rpm)),
                   solver=replace(case.solver, cavitation=cavitation))
     th = replace(out.physics.thermal, film_profile=profile)
     out = replace(out, physics=replace(out.physics, thermal=th))
-    if grade is not None:
-        out = replace(out, lubricant=Lubricant.from_grade(grade))
+    if lubricant is not None:
+        out = replace(out, lubricant=lubricant)
     return out
 
 
@@ -62,16 +64,22 @@ def cases(quick=False):
     if quick:
         for cav in ("reynolds", "jfo"):
             out.append((f"fillon 4000 {cav:8s} VG32  layers",
-                        variant(fillon, 4000, cav, "layers", "ISO VG32")))
+                        variant(fillon, 4000, cav, "layers", VG32)))
         out.append(("rig     8000 jfo      file  layers   ", variant(rig, 8000, "jfo", "layers")))
         return out
+    # the file's fit is the exponential law; the constant law (its 40 C value) couples the
+    # temperatures only through the solids' deformation
+    # (an extra beyond issue 31's sweep, counted apart: with nothing to thin the oil as it
+    # heats, the journal's growth closes the clearance above about 3000 rpm, 50 of 78 um left
+    # at 3000 rpm, and neither film profile has a steady state at 4000 rpm)
+    laws = {"VG32": VG32, "file": None,
+            "const": Lubricant.constant(float(fillon.lubricant.viscosity(40.0)), 860.0)}
     for profile in ("layers", "parabolic"):
-        for visc in ("VG32", "file"):
+        for visc, lub in laws.items():
             for cav in ("reynolds", "jfo"):
                 for rpm in (1000, 2000, 3000, 4000):
                     out.append((f"fillon {rpm:5d} {cav:8s} {visc:5s} {profile:9s}",
-                                variant(fillon, rpm, cav, profile,
-                                        "ISO VG32" if visc == "VG32" else None)))
+                                variant(fillon, rpm, cav, profile, lub)))
     for profile in ("layers", "parabolic"):
         for cav in ("jfo", "reynolds"):
             for rpm in range(4000, 20001, 2000):
@@ -136,12 +144,21 @@ def main():
         else:
             print(f"{label:34s} {'FAILED':>9s} {'':5s} {row['time']:8.1f}  {row['msg']}",
                   flush=True)
-    failed = [r for r in rows if not r["ok"]]
+    extra = [r for r in rows if " const " in r["label"]]
+    brief = [r for r in rows if " const " not in r["label"]]
+    failed = [r for r in brief if not r["ok"]]
     cycles = [r for r in rows if r["ok"] and r["cycle"]]
     slow = max(rows, key=lambda r: r["time"])
-    print(f"\n{len(rows)} cases: {len(failed)} failed, {len(cycles)} accepted while cycling; "
-          f"slowest: {slow['label'].strip()} ({slow['time']:.1f} s); total "
-          f"{time.perf_counter() - t0:.0f} s")
+    print(f"\n{len(brief)} cases of the sweep: {len(failed)} failed; {len(rows)} cases in all: "
+          f"{len(cycles)} accepted while cycling; slowest: {slow['label'].strip()} "
+          f"({slow['time']:.1f} s); total {time.perf_counter() - t0:.0f} s")
+    if extra:
+        ok = {r["label"]: r["ok"] for r in extra}
+        bad = [r for r in extra if not r["ok"]]
+        layers_only = [r for r in bad if "layers" in r["label"]
+                       and ok[r["label"].replace("layers   ", "parabolic")]]
+        print(f"extra, constant viscosity: {len(extra)} cases, {len(bad)} without a steady state "
+              f"(layers failing where the parabola converges: {len(layers_only)})")
     return 1 if failed or cycles else 0
 
 

@@ -73,3 +73,17 @@ def test_fillon_4000_rpm_vg32_layers_converges_with_its_heat_balance_closed(cavi
         cavitated += int((~full).sum())
     assert cavitated > 0  # the upper pads do cavitate: the sets are exercised
     assert 60.0 < r.max_pad_temperature_C < 80.0
+
+
+def test_robustness_sweep_quick_subset():
+    """``benchmarks/thermal_robustness.py --quick``: the formerly failing cases and the rig
+    at 8000 rpm, layered; no failure, no answer accepted above the outer tolerances."""
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "thermal_robustness.py"
+    out = subprocess.run([sys.executable, str(script), "--quick"], capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "3 cases of the sweep: 0 failed" in out.stdout
+    assert "0 accepted while cycling" in out.stdout
