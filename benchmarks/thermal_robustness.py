@@ -5,17 +5,19 @@ Sweeps, each case a cold start through ``solve_static``:
 * Fillon, Bligoud & Frene 1992 (examples/fillon1992_4pad_lbp.toml), 1000-4000 rpm in
   1000 rpm steps x cavitation {reynolds, jfo} x viscosity {the ISO VG32 grade's Walther law,
   the file's exponential fit, a constant viscosity} x film profile {layers (10), parabolic
-  (reference)};
+  (reference)}; and at 4000 rpm on 60 x 24 cells per pad ("fillon2"), layered;
 * the seed test rig (examples/test_rig_tehd.toml, its nu40/nu100 Walther law) 4000-20000 rpm
   in 2000 rpm steps x cavitation {jfo, reynolds}, layered (and parabolic for reference).
   Laminar only: the config refuses ``[turbulence]`` with layers, so the rig's turbulent
   variant is not part of the sweep.
 
 Per case: converged or not (with the solver's message and last change when not), outer
-iterations, wall time, the maximum pad temperature, and two checks of the answer: the heat
+iterations, wall time, the maximum pad temperature, and three checks of the answer: the heat
 balance of the converged fields (|dissipation - convected - into pads - into journal| over
 the dissipation) and the worst complementarity violation of the cavitation sets (scaled
-pressure below p_cav, film fraction outside [0, 1], or both p > p_cav and theta < 1). At the
+pressure below p_cav, film fraction outside [0, 1], or both p > p_cav and theta < 1) and the
+scaled residual of the final equilibrium (force / load; inside the outer iteration a Newton
+stalled by the cavitation sets is accepted up to ``tehd.OUTER_STALL_TOL`` = 1e-3). At the
 end: the count of failures, the count of solves accepted while cycling (an answer whose last
 outer change is not below the tolerances tol_K, tol_m; must be 0), and the slowest case.
 
@@ -80,6 +82,12 @@ def cases(quick=False):
                 for rpm in (1000, 2000, 3000, 4000):
                     out.append((f"fillon {rpm:5d} {cav:8s} {visc:5s} {profile:9s}",
                                 variant(fillon, rpm, cav, profile, lub)))
+    # the doubled mesh at the highest speed, where the bundled file used to end on a cycle
+    for visc, lub in (("VG32", VG32), ("file", None)):
+        for cav in ("reynolds", "jfo"):
+            fine = replace(fillon, solver=replace(fillon.solver, n_theta=60, n_z=24))
+            out.append((f"fillon2 4000 {cav:8s} {visc:5s} layers   ",
+                        variant(fine, 4000, cav, "layers", lub)))
     for profile in ("layers", "parabolic"):
         for cav in ("jfo", "reynolds"):
             for rpm in range(4000, 20001, 2000):
@@ -122,7 +130,7 @@ def run(label, case):
     cyc = st is not None and not (st.change_K < th.tol_K and st.change_m < th.tol_m)
     return dict(label=label, ok=True, time=time.perf_counter() - t0, it=r.outer_iterations,
                 T=r.max_pad_temperature_C, heat=heat_balance_error(r),
-                comp=complementarity(r, case), cycle=cyc, msg="; ".join(r.warnings))
+                comp=complementarity(r, case), res=r.residual, cycle=cyc, msg="; ".join(r.warnings))
 
 
 def main():
@@ -132,14 +140,14 @@ def main():
     t0 = time.perf_counter()
     rows = []
     print(f"{'case':34s} {'status':>9s} {'outer':>5s} {'time[s]':>8s} {'T_max[C]':>9s} "
-          f"{'heat bal.':>9s} {'compl.':>8s}")
+          f"{'heat bal.':>9s} {'compl.':>8s} {'eq. res.':>8s}")
     for label, case in cases(args.quick):
         row = run(label, case)
         rows.append(row)
         if row["ok"]:
             status = "CYCLE" if row["cycle"] else "converged"
             print(f"{label:34s} {status:>9s} {row['it']:5d} {row['time']:8.1f} {row['T']:9.2f} "
-                  f"{row['heat']:9.1e} {row['comp']:8.1e}" + (f"  ({row['msg']})" if row["msg"]
+                  f"{row['heat']:9.1e} {row['comp']:8.1e} {row['res']:8.1e}" + (f"  ({row['msg']})" if row["msg"]
                                                                else ""), flush=True)
         else:
             print(f"{label:34s} {'FAILED':>9s} {'':5s} {row['time']:8.1f}  {row['msg']}",
