@@ -87,3 +87,14 @@ def test_robustness_sweep_quick_subset():
     assert out.returncode == 0, out.stdout + out.stderr
     assert "3 cases of the sweep: 0 failed" in out.stdout
     assert "0 accepted while cycling" in out.stdout
+
+
+def test_a_failed_solve_states_the_cells_its_cavitation_sets_switched():
+    """The failure's diagnosis counts the cells switched over the last SWITCH_WINDOW outer
+    maps, and says nothing when the sets held still (the cause lies elsewhere then)."""
+    from tpjb.fullmodel.thermal.tehd import SWITCH_WINDOW, _switching
+
+    assert _switching([]) == "" and _switching([0] * 30) == ""
+    msg = _switching([50] + [2, 0] * SWITCH_WINDOW)
+    assert msg == (f"; the cavitation sets switched {SWITCH_WINDOW} film cells over the last "
+                   f"{SWITCH_WINDOW} outer iterations")
