@@ -96,6 +96,9 @@ class StaticResult:
     max_pad_temperature_at: dict | None = None  # pad (1-based), theta_deg, z_m
     max_film_temperature_C: float | None = None
     outlet_temperature_C: list[float] | None = None  # per pad, flow-weighted at the trailing edge
+    # the oil leaving the bearing, mixed (sides and sump leakage): the supply temperature plus
+    # the heat the oil carries over rho cp (at the supply temperature) times the fresh flow
+    drain_temperature_C: float | None = None
     inlet_temperature_C: list[float] | None = None   # per pad: its feeding sump (eq 5.7)
     journal_temperature_C: float | None = None
     effective_clearance_m: float | None = None       # bearing clearance of the deformed pads
@@ -290,10 +293,21 @@ def _coupled_fields(case: Case, bearing: Bearing, st: CoupledState | None) -> di
         max_pad_temperature_at={"pad": k + 1, "theta_deg": th, "z_m": z},
         max_film_temperature_C=max(float(p.film_C.max()) for p in h.pads),
         outlet_temperature_C=[p.outlet_C for p in h.pads],
+        drain_temperature_C=_drain_temperature(case.lubricant, Ts, h),
         inlet_temperature_C=[p.inlet_C for p in h.pads], journal_temperature_C=h.journal_C,
         heat_balance_W={"dissipation": h.dissipation_W, "convected_by_oil": h.convected_W,
                         "into_pads": h.pad_heat_W, "into_journal": h.journal_heat_W})
     return out
+
+
+def _drain_temperature(lubricant, Ts: float, heat) -> float | None:
+    """Mixed-cup temperature of the oil leaving the bearing [C]: in steady state the fresh oil
+    leaves, carrying the films' convected heat (``heat_balance.BearingHeat``)."""
+    fresh = float(heat.fresh_flow_m3_s.sum())
+    if fresh <= 0.0:
+        return None
+    return Ts + heat.convected_W / (float(lubricant.density(Ts) * lubricant.specific_heat(Ts))
+                                    * fresh)
 
 
 def _sump_fields(case: Case, eq: Equilibrium) -> dict:

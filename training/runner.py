@@ -101,7 +101,10 @@ def scalar_outputs(case, r) -> dict:
         out.update(max_pad_temperature_C=r.max_pad_temperature_C,
                    max_film_temperature_C=r.max_film_temperature_C,
                    outlet_temperature_C=r.outlet_temperature_C,
-                   journal_temperature_C=r.journal_temperature_C)
+                   journal_temperature_C=r.journal_temperature_C,
+                   oil_heat_W=r.heat_balance_W["convected_by_oil"])
+        if r.drain_temperature_C is not None:
+            out["drain_temperature_C"] = r.drain_temperature_C
     if r.effective_clearance_m is not None:
         out.update(effective_clearance_m=r.effective_clearance_m,
                    effective_preload=r.effective_preload)

@@ -26,6 +26,7 @@ DIMENSIONLESS = {
     "eccentricity_ratio": ("one", "log"),
     "min_film_thickness_m": ("clearance", "log"),
     "power_loss_W": ("power", "log"),
+    "oil_heat_W": ("power", "log"),   # the part of the power loss the oil carries away (TEHD)
     "max_pad_temperature_C": ("temperature", "log"),
     "outlet_temperature_C": ("temperature", "log"),
     **{f"K{a}{b}_N_m": ("stiffness", None) for a in "xy" for b in "xy"},

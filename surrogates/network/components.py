@@ -541,8 +541,9 @@ class Bearing(Element):
     """A bearing between its inlet node and its drain, optionally behind a supply restrictor
     orifice (one internal pressure: the bearing's supply pressure). The bearing law gives the
     supply flow from the gauge supply pressure above the drain, the inlet temperature, the
-    speed and the load. The oil leaves at ``outlet_temperature_C`` or, when the law gives the
-    power loss, heated by P / (rho cp Q).
+    speed and the load. The oil leaves (``drain_temperature_C``) heated by H / (rho cp Q), H the
+    heat the law says the oil carries (``oil_heat_W``, else ``power_loss_W``), or at the
+    law's ``outlet_temperature_C``.
 
     Limits (used by ``simulate`` and ``optimise``): ``min_flow_l_min``, and where the law
     provides them ``max_pad_temperature_C`` and ``min_film_thickness_m``."""
@@ -599,18 +600,22 @@ class Bearing(Element):
         return r
 
     def outlet_temperatures(self, s):
-        out = self.law(s, self.supply_pressure(s))
-        if "power_loss_W" in out:
+        return [self._drain_temperature(s, self.law(s, self.supply_pressure(s)))]
+
+    @staticmethod
+    def _drain_temperature(s, out):
+        # the heat the oil carries (a thermal law's share of the power loss, else all of it)
+        heat = out.get("oil_heat_W", out.get("power_loss_W"))
+        if heat is not None:
             # even in q (as the cooler): the friction heat goes into the oil that crosses the
             # bearing, bounded by P / (rho cp EPS_Q) where next to nothing crosses it
-            return [s.T_from + out["power_loss_W"] / (s.rho * s.cp * sabs(s.q[0], EPS_Q))]
-        if "outlet_temperature_C" in out:
-            return [out["outlet_temperature_C"]]
-        return [s.T_from]
+            return s.T_from + heat / (s.rho * s.cp * sabs(s.q[0], EPS_Q))
+        return out.get("outlet_temperature_C", s.T_from)
 
     def outputs(self, s):
         p_b = self.supply_pressure(s)
         out = dict(self.law(s, p_b))
+        out["drain_temperature_C"] = self._drain_temperature(s, out)
         out["supply_pressure_Pa"] = p_b
         out["supply_temperature_C"] = s.T_from
         out["flow_l_min"] = s.q[0] / Q_SCALE

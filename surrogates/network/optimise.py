@@ -15,7 +15,10 @@
 The last two keep every bearing where its surrogate is claimed valid: a drained sump starves
 its pad, where the laws' K and C are not fitted, and outside the box a surrogate extrapolates.
 Both are on by default; a plant relaxes them explicitly (``min_sump_pressure_fraction = 0``,
-``inside_box = false``), and the report says so. The full model confirms the optimum
+``inside_box = false``), and the report says so. So are the bearings' own limits, the pad
+temperature and the minimum film, wherever the law gives them: a bearing's own values, else
+``[optimise.limits]``, else ``DEFAULT_LIMITS``; ``relax = [...]`` in ``[optimise.limits]``
+drops one, printed as RELAXED, and a law without the output is reported as NOT APPLIED. The full model confirms the optimum
 (``verify.verify_optimum``).
 
 The network equations are constraints of one NLP (simultaneous approach: IPOPT sees them and
@@ -33,6 +36,8 @@ TOML::
                                          # variables when there is no [variables] table)
     min_sump_pressure_fraction = 0.02    # every sump >= 2 % of its bearing's supply pressure
     sump_backoff_fraction = 0.0025       # ... in the surrogate: >= 2 % + 0.25 % (its error)
+    pad_temperature_backoff_K = 1.0      # the surrogate's pad temperature <= limit - 1 K and
+    film_backoff_fraction = 0.02         # its film >= limit (1 + 2 %): the full model within
     inside_box = true                    # surrogate inputs inside their training box
     verify_flow_tolerance = 0.02         # full-model check: flow within 2 % of the full model,
     verify_coefficient_tolerance = 0.05  # K and C within 5 % of their direct terms
@@ -41,6 +46,7 @@ TOML::
     [optimise.limits]                    # defaults for the bearings that do not set their own
     max_pad_temperature_C = 90.0
     min_film_thickness_m = 2e-5
+    relax = ["min_film_thickness_m"]     # limits left out of the problem (reported RELAXED)
 """
 
 from __future__ import annotations
@@ -62,6 +68,13 @@ MIN_SUMP_PRESSURE_FRACTION = 0.02
 # pressure), so that the full model meets the margin where the constraint is active: twice
 # the largest held-out error of the bundled laws' weakest sump (0.124 %, docs/laws.md)
 SUMP_BACKOFF_FRACTION = 0.0025
+# The bearing limits where neither the bearing nor [optimise.limits] sets one. ASSUMED generic
+# design values: babbitted pads are usually held to about 110-120 C at the hottest point
+# (tin babbitt softens and creeps above 130 C), and 20 um is a usual minimum-film allowance
+# for journals of 100-300 mm against surface finish, misalignment and particles.
+DEFAULT_LIMITS = {"max_pad_temperature_C": 110.0, "min_film_thickness_m": 2e-5}
+LIMIT_OUTPUTS = tuple(DEFAULT_LIMITS)
+LIMIT_NAMES = {"max_pad_temperature_C": "pad temperature", "min_film_thickness_m": "film"}
 
 
 @dataclass
@@ -134,18 +147,33 @@ def _setup(net, cases, variables, objective):
                                                     MIN_SUMP_PRESSURE_FRACTION, 0.0, 0.5, True),
                 "sump_backoff_fraction": t.num("sump_backoff_fraction", SUMP_BACKOFF_FRACTION,
                                                0.0, 0.5, True),
+                "pad_temperature_backoff_K": t.num("pad_temperature_backoff_K", 1.0, 0.0, 50.0,
+                                                   True),
+                "film_backoff_fraction": t.num("film_backoff_fraction", 0.02, 0.0, 0.5, True),
                 "inside_box": t.flag("inside_box", True),
                 "tolerances": {"flow": t.num("verify_flow_tolerance", 0.02, 0.0, 1.0),
                                "coefficients": t.num("verify_coefficient_tolerance", 0.05, 0.0,
                                                      1.0)}}
     lt = t.sub("limits") or Table({}, "optimise.limits")
-    limits = {"max_pad_temperature_C": lt.data.get("max_pad_temperature_C"),
-              "min_film_thickness_m": lt.data.get("min_film_thickness_m")}
-    for k, v in limits.items():
-        if v is not None:
-            lt.num(k, lo=0.0)
+    defaults = {"max_pad_temperature_C": lt.num("max_pad_temperature_C",
+                                                DEFAULT_LIMITS["max_pad_temperature_C"], -50.0,
+                                                300.0),
+                "min_film_thickness_m": lt.num("min_film_thickness_m",
+                                               DEFAULT_LIMITS["min_film_thickness_m"], 0.0, 1e-2)}
+    relax = lt.data.get("relax", [])
+    lt.used.add("relax")
+    if not isinstance(relax, list) or any(r not in LIMIT_OUTPUTS for r in relax):
+        raise ConfigError(f"optimise.limits.relax: must be a list of {', '.join(LIMIT_OUTPUTS)}, "
+                          f"got {relax!r}")
     lt.done()
     t.done()
+    limits = {}
+    for b in net.bearings:
+        own = {"max_pad_temperature_C": b.element.max_pad_temperature_C,
+               "min_film_thickness_m": b.element.min_film_thickness_m}
+        limits[b.name] = {k: None if k in relax else (own[k] if own[k] is not None else defaults[k])
+                          for k in LIMIT_OUTPUTS}
+    validity["limits"], validity["relaxed_limits"] = limits, list(relax)
     return cs, variables, obj, limits, validity
 
 
@@ -219,12 +247,15 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
         for b in net.bearings:
             el = b.element
             specs = [("flow_l_min", ">=", el.min_flow_l_min, 1.0, "l/min")]
-            T_max = el.max_pad_temperature_C if el.max_pad_temperature_C is not None else limits["max_pad_temperature_C"]
-            h_min = el.min_film_thickness_m if el.min_film_thickness_m is not None else limits["min_film_thickness_m"]
+            # a surrogate is held inside its limits by the verification's tolerances, so that
+            # the full model meets them where the constraint is active
+            T_max, h_min = (limits[b.name][k] for k in LIMIT_OUTPUTS)
             if T_max is not None and f"{b.name}.max_pad_temperature_C" in out_idx:
-                specs.append(("max_pad_temperature_C", "<=", T_max, 1.0, "C"))
+                specs.append(("max_pad_temperature_C", "<=",
+                              T_max - validity["pad_temperature_backoff_K"], 1.0, "C"))
             if h_min is not None and f"{b.name}.min_film_thickness_m" in out_idx:
-                specs.append(("min_film_thickness_m", ">=", h_min, 1e-6, "um"))
+                specs.append(("min_film_thickness_m", ">=",
+                              h_min * (1.0 + validity["film_backoff_fraction"]), 1e-6, "um"))
             if isinstance(el, SurrogateBearing):
                 specs += _validity_specs(b, c.name, b0, asm, out_idx, validity, variables)
             for key, sense, limit, unit, uname in specs:
@@ -330,10 +361,18 @@ def _validity_summary(net, validity) -> dict:
         relaxed.append("sump margin (min_sump_pressure_fraction = 0)")
     if bearings and not validity["inside_box"]:
         relaxed.append("training box (inside_box = false)")
+    relaxed += [f"{LIMIT_NAMES[k]} limit (optimise.limits.relax)"
+                for k in validity.get("relaxed_limits", [])]
     no_sumps = [b.name for b in bearings if f"{b.name}.sump1_fraction" not in outputs]
     no_box = [b.name for b in bearings if not b.element.bounds]
     unchecked = ([f"no sump outputs, no margin: {', '.join(no_sumps)}"] if no_sumps else []) + \
         ([f"no training box known: {', '.join(no_box)}"] if no_box else [])
+    for k in LIMIT_OUTPUTS:
+        if k in validity.get("relaxed_limits", []):
+            continue
+        lacking = [b.name for b in bearings if f"{b.name}.{k}" not in outputs]
+        if lacking:
+            unchecked.append(f"no {k} output, no {LIMIT_NAMES[k]} limit: {', '.join(lacking)}")
     return {**validity, "surrogate_bearings": [b.name for b in bearings], "relaxed": relaxed,
             "unconstrained": unchecked}
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 from tpjb.training.runner import COEFFICIENTS
 
 # outputs compared as relative errors in a full-model verification (K and C: of the direct term)
-RELATIVE = ("supply_flow_m3_s", "power_loss_W", "eccentricity_ratio")
+RELATIVE = ("supply_flow_m3_s", "power_loss_W", "eccentricity_ratio", "min_film_thickness_m")
 
 
 def format_optimum(res, verbose=False) -> str:
@@ -99,9 +99,13 @@ def plot_optimum(res, net, out_dir):
 
 def format_verification(v: dict) -> str:
     """The verification as a table: per case and bearing, both models and the errors."""
+    tol = v["tolerances"]
     lines = [f"full-model verification ({v['runs']} runs, {v['wall_s']:.1f} s; tolerances: flow "
-             f"{100 * v['tolerances']['flow']:g} %, K and C {100 * v['tolerances']['coefficients']:g} "
-             f"% of the direct term, sumps >= {100 * v['min_sump_pressure_fraction']:g} % of supply)"]
+             f"{100 * tol['flow']:g} %, K and C {100 * tol['coefficients']:g} % of the direct "
+             f"term, minimum film {100 * tol.get('film', 0.02):g} %, pad temperature "
+             f"{tol.get('pad_temperature_K', 1.0):g} K, drain temperature "
+             f"{tol.get('outlet_temperature_K', 0.5):g} K, sumps >= "
+             f"{100 * v['min_sump_pressure_fraction']:g} % of supply)"]
     if not v["surrogate_bearings"]:
         return ("full-model verification: no surrogate bearing (ideal-orifice bearings are "
                 "their own model): nothing to verify")
@@ -112,12 +116,16 @@ def format_verification(v: dict) -> str:
             pt = e["point"]
             lines.append(f"  {name} [{case}]: " + ", ".join(f"{k} {x:.6g}" for k, x in pt.items()))
             s, f, err = e["surrogate"], e["full_model"], e["errors"]
-            for k in RELATIVE + ("max_pad_temperature_C",) + COEFFICIENTS:
+            for k in RELATIVE + ("max_pad_temperature_C", "drain_temperature_C") + COEFFICIENTS:
                 if k in err:
                     unit = "K" if k.endswith("_C") else "%"
                     val = err[k] if unit == "K" else 100 * err[k]
                     lines.append(f"    {k:24s} surrogate {s[k]:12.6g}  full {f[k]:12.6g}  "
                                  f"error {val:+7.2f} {unit}")
+            for k, limit in e.get("limits", {}).items():
+                sense, scale, unit = ("<=", 1.0, "C") if k.startswith("max") else (">=", 1e6, "um")
+                lines.append(f"    limit {k:18s} {sense} {scale * limit:g} {unit}: full model "
+                             f"{scale * f[k]:.6g} {unit}")
             if "sump_fractions" in f:
                 lines.append("    sumps [% of supply]     surrogate " + " ".join(
                     f"{100 * x:5.2f}" for x in s.get("sump_fractions", [])) + "   full " + " ".join(

@@ -35,7 +35,11 @@ from tpjb.training.runner import COEFFICIENTS
 from tpjb.surrogates.network.components import SurrogateBearing
 from tpjb.surrogates.network.report import RELATIVE
 
-TOLERANCES = {"flow": 0.02, "coefficients": 0.05}
+# flow and film relative, K and C of the direct term, temperatures in K
+TOLERANCES = {"flow": 0.02, "coefficients": 0.05, "film": 0.02, "pad_temperature_K": 1.0,
+              "outlet_temperature_K": 0.5}
+TEMPERATURES = {"max_pad_temperature_C": "pad_temperature_K",
+                "drain_temperature_C": "outlet_temperature_K"}
 
 
 def verify_optimum(net, result, tolerances=None, progress=None) -> dict:
@@ -46,6 +50,7 @@ def verify_optimum(net, result, tolerances=None, progress=None) -> dict:
 
     tol = {**TOLERANCES, **result.validity.get("tolerances", {}), **(tolerances or {})}
     margin = result.validity.get("min_sump_pressure_fraction", 0.0)
+    limits = result.validity.get("limits", {})
     surrogates = [b for b in net.bearings if isinstance(b.element, SurrogateBearing)]
     missing = [b.name for b in surrogates if b.element.case is None]
     t0 = time.perf_counter()
@@ -70,7 +75,7 @@ def verify_optimum(net, result, tolerances=None, progress=None) -> dict:
                     progress(f"full model: bearing {b.name} [{r.case}] at " + ", ".join(
                         f"{k} {v:.6g}" for k, v in point.items()))
                 done[key] = _full_model(d)
-            entry = _compare(b, r, done[key], point, margin, tol)
+            entry = _compare(b, r, done[key], point, margin, tol, limits.get(b.name, {}))
             cases[r.case][b.name] = entry
             failures += [f"{b.name} [{r.case}]: {f}" for f in entry["failures"]]
     return {"passed": not failures, "failures": failures, "tolerances": tol,
@@ -107,7 +112,7 @@ def _full_model(case_dict):
         return None, str(e), time.perf_counter() - t0
 
 
-def _compare(b, r, run, point, margin, tol) -> dict:
+def _compare(b, r, run, point, margin, tol, limits) -> dict:
     case, full, wall = run
     sur = {k.split(".", 1)[1]: v for k, v in r.values.items() if k.startswith(f"{b.name}.")}
     entry = {"point": point, "surrogate": {}, "full_model": {}, "errors": {}, "failures": [],
@@ -116,15 +121,19 @@ def _compare(b, r, run, point, margin, tol) -> dict:
         entry["failures"].append(f"the full model gives no answer at this point ({full})")
         return entry
     p_s = point.get("supply_pressure_Pa", case.supply.supply_pressure_Pa if case.supply else None)
-    for k in RELATIVE + ("max_pad_temperature_C",) + COEFFICIENTS:
+    for k in RELATIVE + tuple(TEMPERATURES) + COEFFICIENTS:
         if k in sur and k in full:
             entry["surrogate"][k], entry["full_model"][k] = float(sur[k]), float(full[k])
     for k in RELATIVE:
         if k in entry["full_model"]:
             entry["errors"][k] = entry["surrogate"][k] / entry["full_model"][k] - 1.0
-    if "max_pad_temperature_C" in entry["full_model"]:
-        entry["errors"]["max_pad_temperature_C"] = (entry["surrogate"]["max_pad_temperature_C"]
-                                                    - entry["full_model"]["max_pad_temperature_C"])
+    for k in TEMPERATURES:
+        if k in entry["full_model"]:
+            entry["errors"][k] = entry["surrogate"][k] - entry["full_model"][k]
+    # the bearing's own limits are checked on the full model, whatever the surrogate gives
+    entry["limits"] = {k: v for k, v in limits.items() if v is not None and k in full}
+    for k in entry["limits"]:
+        entry["full_model"].setdefault(k, float(full[k]))
     for m in "KC":
         names = [k for k in COEFFICIENTS if k.startswith(m) and k in entry["full_model"]]
         if not names:
@@ -148,6 +157,20 @@ def _failures(entry, margin, tol) -> list:
     if "supply_flow_m3_s" in e and abs(e["supply_flow_m3_s"]) > tol["flow"]:
         out.append(f"supply flow {100 * e['supply_flow_m3_s']:+.2f} % off the full model "
                    f"(tolerance {100 * tol['flow']:g} %)")
+    if "min_film_thickness_m" in e and abs(e["min_film_thickness_m"]) > tol["film"]:
+        out.append(f"minimum film {100 * e['min_film_thickness_m']:+.2f} % off the full model "
+                   f"(tolerance {100 * tol['film']:g} %)")
+    for k, key in TEMPERATURES.items():
+        if k in e and abs(e[k]) > tol[key]:
+            out.append(f"{k.removesuffix('_C').replace('_', ' ')} {e[k]:+.2f} K off the full "
+                       f"model (tolerance {tol[key]:g} K)")
+    full, lim = entry["full_model"], entry.get("limits", {})
+    if "max_pad_temperature_C" in lim and full["max_pad_temperature_C"] > lim["max_pad_temperature_C"]:
+        out.append(f"pad temperature {full['max_pad_temperature_C']:.2f} C in the full model, "
+                   f"above the bearing's limit {lim['max_pad_temperature_C']:g} C")
+    if "min_film_thickness_m" in lim and full["min_film_thickness_m"] < lim["min_film_thickness_m"]:
+        out.append(f"minimum film {1e6 * full['min_film_thickness_m']:.2f} um in the full model, "
+                   f"below the bearing's limit {1e6 * lim['min_film_thickness_m']:g} um")
     bad = [k for k in COEFFICIENTS if k in e and abs(e[k]) > tol["coefficients"]]
     if bad:
         worst = max(bad, key=lambda k: abs(e[k]))
