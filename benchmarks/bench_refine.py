@@ -1,8 +1,9 @@
 """Full-model runs needed for a confirmed network optimum: adaptive refinement against uniform
 designs.
 
-The test plant examples/network_test_plant_laws.toml (two GEJB200M-05 bearings on laws fitted
-over examples/gejb200m05_space.toml, full-model case examples/gejb200m05_step1.toml):
+The test plant examples/network_test_plant_laws.toml on the isothermal Step-1 laws (two
+GEJB200M-05 bearings on laws fitted over examples/gejb200m05_space.toml, full-model case
+examples/gejb200m05_step1.toml; ``tpjb.examples.laws_plant("isothermal")``):
 
 * refinement (``tpjb.workflows.refine``, as ``tpjb network refine``) from 32 Sobol runs, 8 new
   runs per iteration, until the full model confirms the optimum (budget 256): the runs in
@@ -29,7 +30,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
-from tpjb.schema import read_toml  # noqa: E402
+from tpjb.examples import laws_plant  # noqa: E402
 from tpjb.training.design import extend, make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
@@ -64,12 +65,12 @@ def main():
     args = ap.parse_args()
     folder = out_folder(args.store)
     space = load_space(SPACE)
-    plant, root = PLANT, None
+    plant, root = laws_plant("isothermal"), PLANT.parent
     if args.coefficient_tolerance is not None:
-        plant, root = read_toml(PLANT, "network"), PLANT.parent
         plant["optimise"]["verify_coefficient_tolerance"] = args.coefficient_tolerance
-    print(f"plant {PLANT.name}" + (f" (K, C tolerance {args.coefficient_tolerance:g})"
-                                   if root else "")
+    print(f"plant {PLANT.name}, isothermal laws" + (
+        f" (K, C tolerance {args.coefficient_tolerance:g})"
+        if args.coefficient_tolerance is not None else "")
           + f", space {SPACE.name}, {WORKERS} workers, stores in {folder}")
 
     t0 = time.perf_counter()

@@ -3,7 +3,9 @@
 Two plants, their bearings the committed heuristic laws of the seed's GEJB200M-05
 (examples/gejb200m05_laws.json, full-model case examples/gejb200m05_step1.toml):
 
-* the test plant examples/network_test_plant_laws.toml as it is (two bearings, two cases);
+* the test plant examples/network_test_plant_laws.toml (two bearings, two cases) on those
+  isothermal laws (``tpjb.examples.laws_plant("isothermal")``; its bundled TEHD bearings are
+  benchmarks/physics_side_by_side.py's);
 * the 10-bearing plant examples/network_10_bearings.toml with its orifice bearings swapped
   for the laws behind a 10 mm restrictor at 981 N (as benchmarks/bench_network.py does).
 
@@ -20,7 +22,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
-from tpjb.errors import ConvergenceError
+from tpjb.errors import ConvergenceError  # noqa: E402
+from tpjb.examples import laws_plant  # noqa: E402
 from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.network import make_network  # noqa: E402
 from tpjb.surrogates.network.optimise import optimise  # noqa: E402
@@ -70,7 +73,7 @@ def report(name: str, data: dict) -> None:
 
 
 def main():
-    report("test plant", read_toml(EXAMPLES / "network_test_plant_laws.toml", "network"))
+    report("test plant", laws_plant("isothermal"))
     report("10-bearing plant (laws)", ten_bearings())
 
 

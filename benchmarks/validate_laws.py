@@ -7,10 +7,12 @@ flows next to the full model and the two lumped formulas. Writes, per space, int
 laws.json, show.txt (the formulas), report.txt, report.json, laws_parity.png and, for
 Step 1, laws_flow_measured.png; and bench.txt from benchmarks/bench_laws.py.
 
-    python benchmarks/validate_laws.py [--spaces step1,rig_tehd,rig_geometry] [--work DIR]
+    python benchmarks/validate_laws.py [--spaces step1,step1_tehd,rig_tehd,rig_geometry] [--work DIR]
                                        [--out docs/laws]
 
 step1:    examples/gejb200m05_space.toml, 256 + 64 runs (about 10 s on 2 cores)
+step1_tehd: examples/gejb200m05_tehd_space.toml (the Step-1 bearing in TEHD), 256 + 64 runs;
+          its laws.json is the bundled examples/gejb200m05_tehd_laws.json
 rig_tehd: examples/test_rig_space.toml (TEHD test rig on its sumps), 320 + 100 runs (about
           4 min on 2 cores)
 rig_geometry: examples/test_rig_geometry_space.toml (isothermal test rig over speed, load,
@@ -31,20 +33,51 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from tpjb.fullmodel.validation.flow_rates import default_data, read_rows  # noqa: E402
 from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
 from tpjb.surrogates.laws.report import format_report, held_out, measured, plot  # noqa: E402
+from tpjb.schema import read_toml  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-SPACES = {"step1": ("gejb200m05_space.toml", 256, 64, True),
+# space file, training runs, held-out runs, and for the Step-1 bearing the case whose full
+# model stands beside the laws at the measured rows (None: the bundled Step-1 case; False:
+# not a Step-1 space, no measured rows)
+SPACES = {"step1": ("gejb200m05_space.toml", 256, 64, None),
+          "step1_tehd": ("gejb200m05_tehd_space.toml", 256, 64, "gejb200m05_step1_tehd.toml"),
           "rig_tehd": ("test_rig_space.toml", 320, 100, False),
           "rig_geometry": ("test_rig_geometry_space.toml", 256, 64, False)}
 
 
+def _temperatures_in_kelvin(laws, arrays, space) -> str:
+    """The pad and drain temperatures' held-out errors in K over the runs whose sumps all hold
+    pressure (the laws' claimed region): the drain temperature is the plant's, the supply
+    temperature plus the oil's heat over rho cp Q of the laws."""
+    if "max_pad_temperature_C" not in laws.laws_:
+        return ""
+    import numpy as np
+
+    from tpjb.fullmodel.config import make_case
+
+    X = {k: arrays["inputs"][:, i] for i, k in enumerate(arrays["names"])}
+    o = arrays["outputs"]
+    fed = np.all(np.asarray(o["sump_pressure_Pa"]) > 0, axis=1)
+    P = laws.predict(X, ["max_pad_temperature_C", "oil_heat_W", "supply_flow_m3_s"])
+    lub = make_case(space.case_dict({})).lubricant
+    Ts = X["supply_temperature_C"]
+    drain = Ts + P["oil_heat_W"] / (lub.density(Ts) * lub.specific_heat(Ts) * P["supply_flow_m3_s"])
+    lines = [f"\ntemperatures in K over the {int(fed.sum())} runs with every sump pressurised:"]
+    for name, law, full in (("max pad temperature", P["max_pad_temperature_C"],
+                             o["max_pad_temperature_C"]),
+                            ("drain temperature", drain, o["drain_temperature_C"])):
+        e = np.abs(law - full)[fed]
+        lines.append(f"  {name:20s} p95 {np.percentile(e, 95):.4f} K, max {e.max():.4f} K")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--spaces", default="step1,rig_tehd,rig_geometry")
+    ap.add_argument("--spaces", default="step1,step1_tehd,rig_tehd,rig_geometry")
     ap.add_argument("--work", default="laws_work", help="folder for the stores (resumed)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "laws"))
     ap.add_argument("--workers", type=int, default=None)
@@ -52,7 +85,7 @@ def main():
     for key in args.spaces.split(","):
         if key not in SPACES:
             sys.exit(f"--spaces: must name {', '.join(SPACES)}, got {key!r}")
-        fname, n_train, n_test, with_measured = SPACES[key]
+        fname, n_train, n_test, measured_case = SPACES[key]
         space = load_space(ROOT / "examples" / fname)
         work, out = Path(args.work) / key, Path(args.out) / key
         out.mkdir(parents=True, exist_ok=True)
@@ -67,8 +100,10 @@ def main():
         (out / "show.txt").write_text(laws.describe() + "\n")
         arrays = stores[1].to_arrays()
         h = held_out(laws, arrays)
-        m = measured(laws, read_rows(default_data())) if with_measured else None
-        text = format_report(h, m)
+        m = None if measured_case is False else measured(
+            laws, read_rows(default_data()), case=measured_case and read_toml(
+                ROOT / "examples" / measured_case, "case"), case_name=measured_case)
+        text = format_report(h, m) + _temperatures_in_kelvin(laws, arrays, space)
         print(f"== {key}: {fname}, {n_train} training / {n_test} held-out runs")
         print(text)
         (out / "report.txt").write_text(text + "\n")

@@ -18,6 +18,8 @@ CASES = {
                              "supply sumps",
     "gejb200m05_step1_calibrated.toml": "the same, its supply calibrated on the 12 measured "
                                         "flows (tpjb calibrate flow-rates)",
+    "gejb200m05_step1_tehd.toml": "the calibrated Step-1 bearing with the full TEHD physics "
+                                  "(30 mm steel pads, ASSUMED)",
     "test_rig_space.toml": "training space: the TEHD test-rig bearing over speed, load, supply "
                            "pressure and temperature",
     "test_rig_geometry_space.toml": "training space: the test-rig bearing over speed, load and "
@@ -25,14 +27,42 @@ CASES = {
     "gejb200m05_space.toml": "training space: the Step-1 bearing over speed, load, supply "
                              "pressure and temperature",
     "gejb200m05_calibrated_space.toml": "training space: the same over the calibrated case",
-    "gejb200m05_laws.json": "heuristic laws fitted on gejb200m05_space.toml (256 runs)",
+    "gejb200m05_tehd_space.toml": "training space: the same box over the TEHD Step-1 bearing",
+    "gejb200m05_laws.json": "heuristic laws fitted on gejb200m05_space.toml (256 runs), "
+                            "isothermal film",
+    "gejb200m05_tehd_laws.json": "heuristic laws fitted on gejb200m05_tehd_space.toml (256 "
+                                 "TEHD runs), with pad temperature, drain heat and film",
     "gejb200m05_calibrated_laws.json": "heuristic laws fitted on "
                                        "gejb200m05_calibrated_space.toml",
     "test_rig_rotor.toml": "the seed's test-rig rotor on two full-model bearings",
     "network_test_plant.toml": "the seed's lube-oil test plant, ideal-orifice bearings",
-    "network_test_plant_laws.toml": "the same plant with the Step-1 laws as its bearings",
+    "network_test_plant_laws.toml": "the same plant with the TEHD Step-1 laws as its bearings",
     "network_10_bearings.toml": "a plant with 10 bearings on one header",
 }
+
+
+# what each physics puts behind the test plant's bearings: the laws and their full-model case
+LAWS_PLANT_BEARINGS = {"tehd": ("gejb200m05_tehd_laws.json", "gejb200m05_step1_tehd.toml"),
+                       "isothermal": ("gejb200m05_laws.json", "gejb200m05_step1.toml")}
+
+
+def laws_plant(physics: str = "tehd") -> dict:
+    """The test plant of ``network_test_plant_laws.toml`` as a mapping, its bearings on the
+    TEHD laws (as bundled) or on the isothermal Step-1 laws (``"isothermal"``: the film at
+    the supply temperature, the seed's Step-1 setting); for
+    ``make_network(d, tpjb.examples.FOLDER)``."""
+    import tomllib
+
+    if physics not in LAWS_PLANT_BEARINGS:
+        from tpjb.errors import ConfigError
+
+        raise ConfigError(f"examples.laws_plant: physics must be one of "
+                          f"{', '.join(LAWS_PLANT_BEARINGS)}, got {physics!r}")
+    d = tomllib.loads(path("network_test_plant_laws.toml").read_text())
+    laws, case = LAWS_PLANT_BEARINGS[physics]
+    for b in d["bearing"]:
+        b.update(file=laws, case=case)
+    return d
 
 
 def path(name: str) -> Path:

@@ -67,3 +67,25 @@ def transient_cli(tmp_path, case: dict):
     cfg, out = tmp_path / "case.toml", tmp_path / "series.csv"
     cfg.write_text(_toml(case))
     return main(["transient", str(cfg), "--csv", str(out)]), out
+
+
+def isothermal_laws_plant_text() -> str:
+    """examples/network_test_plant_laws.toml on the isothermal Step-1 laws and case (the
+    seed's Step-1 setting, ``tpjb.examples.laws_plant("isothermal")``), their paths absolute,
+    for the command line: the plant whose findings (a drained optimum without the margin, no
+    2 % design at 65 C) the verification and refinement tests hold."""
+    import json
+
+    from tpjb.examples import LAWS_PLANT_BEARINGS, path
+
+    text = path("network_test_plant_laws.toml").read_text()
+    for tehd, iso in zip(LAWS_PLANT_BEARINGS["tehd"], LAWS_PLANT_BEARINGS["isothermal"]):
+        assert f'"{tehd}"' in text
+        text = text.replace(f'"{tehd}"', json.dumps(str(path(iso))))
+    return text
+
+
+def isothermal_laws_plant() -> dict:
+    from tpjb.examples import laws_plant
+
+    return laws_plant("isothermal")

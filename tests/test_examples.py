@@ -14,7 +14,7 @@ BUNDLED = sorted(p.name for p in FOLDER.iterdir() if p.suffix in (".toml", ".jso
 
 
 def test_the_table_is_the_bundled_files():
-    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 15
+    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 18
     assert path("test_rig_5pad_lop.toml") == FOLDER / "test_rig_5pad_lop.toml"
     with pytest.raises(ConfigError, match="no bundled file 'x.toml'"):
         path("x.toml")
@@ -32,7 +32,7 @@ def test_examples_lists_every_file_with_its_description(capsys):
 def test_copy_is_byte_equal_and_never_overwrites(tmp_path, capsys):
     dest = tmp_path / "new" / "examples"  # parents created
     assert main(["examples", "--copy", str(dest)]) == 0
-    assert capsys.readouterr().out == f"copied 15 files into {dest}\n"
+    assert capsys.readouterr().out == f"copied {len(BUNDLED)} files into {dest}\n"
     assert sorted(p.name for p in dest.iterdir()) == BUNDLED  # no temporary left behind
     for name in BUNDLED:
         assert (dest / name).read_bytes() == (FOLDER / name).read_bytes(), name

@@ -257,14 +257,14 @@ if __name__ == "__main__":  # the long profile: every mutant of every committed 
 def test_a_network_bearing_on_a_damaged_laws_file_is_exit_2(tmp_path, capsys):
     """The bundled plant with its bearings' laws file damaged (a coefficient set to NaN)."""
     plant = (ROOT / "examples" / "network_test_plant_laws.toml").read_text()
-    d = json.loads(FILES[0].read_text())
-    (tmp_path / "gejb200m05_laws.json").write_text(
+    d = json.loads((ROOT / "examples" / "gejb200m05_tehd_laws.json").read_text())
+    (tmp_path / "gejb200m05_tehd_laws.json").write_text(
         json.dumps(_with(d, ("flow", "draw", "coef", 0), math.nan)))
     (tmp_path / "plant.toml").write_text(plant)
     assert main(["network", "solve", str(tmp_path / "plant.toml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].endswith(
-        "gejb200m05_laws.json: flow.draw.coef[0]: must be a finite number, got nan"), err
+        "gejb200m05_tehd_laws.json: flow.draw.coef[0]: must be a finite number, got nan"), err
 
 
 @pytest.mark.parametrize("what, want", [("directory", "cannot read it"),

@@ -294,10 +294,15 @@ def test_non_convergence_names_the_worst_equation():
 
 
 def _plant_failure(branch, key, value) -> str:
-    """The message of the laws plant's failed design solve with one branch value changed:
-    its bearings' friction heat has no steady state without oil (the orifice plant's
-    bearings, which heat nothing, stand still at the mixed temperature)."""
+    """The message of the laws plant's failed design solve with one branch value changed, on
+    the isothermal laws (the seed's Step-1 setting, all the friction heat into the oil): its
+    bearings' heat has no steady state without oil (the orifice plant's bearings, which heat
+    nothing, stand still at the mixed temperature; the TEHD laws, far outside their box at a
+    standstill, extrapolate the oil's heat to a few watts and the state found is flagged as
+    outside the oil's range instead)."""
     data = read_toml(LAWS_PLANT, "network")
+    for b in data["bearing"]:
+        b.update(file="gejb200m05_laws.json", case="gejb200m05_step1.toml")
     next(b for b in data["branch"] if b["name"] == branch)[key] = value
     with pytest.raises(ConvergenceError) as e:
         make_network(data, PLANT.parent).solve("design")

@@ -12,13 +12,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tpjb.surrogates.network.report import format_optimum
-from tpjb.surrogates.network import load_network
+from tpjb.examples import laws_plant
+from tpjb.surrogates.network import load_network, make_network
 from tpjb.surrogates.network.components import (Q_SCALE, CheckValve, Cooler, DisplacementPump,
                                                 Filter, Orifice, OrificeBearing, Pipe, Port,
                                                 PressureControlValve, ReliefValve,
                                                 TemperatureControlValve, CentrifugalPump)
 from tpjb.surrogates.network.optimise import optimise
+from tpjb.surrogates.network.report import format_optimum
 
 ROOT = Path(__file__).resolve().parents[1]
 LAWS_PLANT = ROOT / "examples" / "network_test_plant_laws.toml"
@@ -165,10 +166,11 @@ def test_out_into_a_missing_folder_is_one_line_exit_2_before_any_work(tmp_path):
 
 
 def test_the_report_states_the_start_s_violations_and_only_the_active_constraints(capsys):
-    """The laws plant's start (12 mm, 5.4 bar) drains sump 4 below its 0.75 % margin (0.5 %
-    plus the surrogate's backoff): that is why the optimum takes more flow. The report lists
-    those violations, and at the optimum the active constraints only, unless --verbose."""
-    net = load_network(LAWS_PLANT)
+    """The laws plant's start (12 mm, 5.4 bar) on the isothermal laws drains sump 4 below its
+    0.75 % margin (0.5 % plus the surrogate's backoff): that is why the optimum takes more
+    flow. The report lists those violations, and at the optimum the active constraints only,
+    unless --verbose."""
+    net = make_network(laws_plant("isothermal"), LAWS_PLANT.parent)
     res = optimise(net)
     assert res.objective_optimum > res.objective_start
     names = {v["name"] for v in res.start_violations}

@@ -1,5 +1,6 @@
 """Surrogate optima held to the full model: validity constraints in the network optimiser
-(sump margins, training box) and the full-model verification of the optimum."""
+(sump margins, training box) and the full-model verification of the optimum, on the test
+plant with the isothermal Step-1 laws (tests/test_tehd_plant.py has the TEHD ones)."""
 
 import json
 import re
@@ -14,12 +15,14 @@ from tpjb.surrogates.network import make_network
 from tpjb.surrogates.network.optimise import optimise
 from tpjb.workflows.verify import verify_optimum
 
+from conftest import isothermal_laws_plant, isothermal_laws_plant_text
+
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant_laws.toml"
 
 
 def plant(**optimise_keys):
-    data = read_toml(PLANT, "network")
+    data = isothermal_laws_plant()
     data["optimise"] = {**data["optimise"], **optimise_keys}
     return make_network(data, PLANT.parent)
 
@@ -46,9 +49,7 @@ def test_a_drained_optimum_cannot_pass_silently():
 
 
 def test_cli_verify_exit_4_and_json_key(tmp_path, capsys):
-    text = PLANT.read_text()
-    for name in ("gejb200m05_laws.json", "gejb200m05_step1.toml"):  # written elsewhere
-        text = text.replace(f'"{name}"', json.dumps(str(PLANT.parent / name)))
+    text = isothermal_laws_plant_text()  # written elsewhere: absolute paths
     text = re.sub(r"(?m)^min_sump_pressure_fraction = .*$", "min_sump_pressure_fraction = 0.0", text)
     net_file = tmp_path / "plant.toml"
     net_file.write_text(text)
@@ -65,7 +66,7 @@ def test_an_optimum_without_a_full_model_case_is_not_confirmed(tmp_path, capsys)
     """A surrogate bearing that names no full-model case leaves the optimum unchecked: not an
     answer (exit 4, saying why), unless the user skips the check (--no-verify), and then the
     output says the optimum is not confirmed."""
-    data = read_toml(PLANT, "network")
+    data = isothermal_laws_plant()
     del data["bearing"][1]["case"]
     net = make_network(data, PLANT.parent)
     v = verify_optimum(net, optimise(net))
@@ -73,9 +74,7 @@ def test_an_optimum_without_a_full_model_case_is_not_confirmed(tmp_path, capsys)
     assert v["failures"] == ["bearing 'bearing_DE' names no full-model case, so the optimum "
                              "cannot be checked (give its [[bearing]] case = FILE, the "
                              "bearing's tpjb case)"]
-    text = PLANT.read_text()
-    for name in ("gejb200m05_laws.json", "gejb200m05_step1.toml"):
-        text = text.replace(f'"{name}"', json.dumps(str(PLANT.parent / name)))
+    text = isothermal_laws_plant_text()
     net_file = tmp_path / "plant.toml"
     net_file.write_text(text)
     assert main(["network", "optimise", str(net_file), "--no-verify"]) == 0
@@ -85,7 +84,7 @@ def test_an_optimum_without_a_full_model_case_is_not_confirmed(tmp_path, capsys)
 
 
 def test_a_case_outside_the_surrogate_box_is_refused_unless_relaxed():
-    data = read_toml(PLANT, "network")
+    data = isothermal_laws_plant()
     data["case"][0]["speed_rpm"] = 7000.0  # the laws' box: 2000 .. 6000 rpm
     with pytest.raises(ConfigError, match=r"speed_rpm = 7000 outside the training box \[2000, "
                                           r"6000\].*inside_box = false"):
@@ -133,7 +132,7 @@ def test_a_state_outside_the_oil_s_range_or_a_law_s_box_is_never_silent():
     """A 6 mm, 100 m riser starves the bearings (a few Pa of supply pressure, far below the
     laws' 1 bar): their oil leaves above 250 C, where the property laws are held at their
     edge. The steady result says both."""
-    data = read_toml(PLANT, "network")
+    data = isothermal_laws_plant()
     riser = next(b for b in data["branch"] if b["name"] == "riser")
     riser.update(diameter_m=0.006, length_m=100.0)
     r = make_network(data, PLANT.parent).solve("design")

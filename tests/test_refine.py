@@ -19,6 +19,8 @@ from tpjb.training.space import make_space
 from tpjb.training.store import Store
 from tpjb.workflows.refine import RADIUS_UNIT, refine
 
+from conftest import isothermal_laws_plant, isothermal_laws_plant_text
+
 ROOT = Path(__file__).resolve().parents[1]
 PLANT = ROOT / "examples" / "network_test_plant_laws.toml"
 STEP1 = ROOT / "examples" / "gejb200m05_step1.toml"
@@ -44,8 +46,9 @@ def coarse(tmp_path_factory):
 
 
 def plant(case, **optimise):
-    """The test plant's mapping with its bearings' full-model case the coarse one."""
-    data = read_toml(PLANT, "network")
+    """The test plant's mapping (isothermal laws) with its bearings' full-model case the
+    coarse one."""
+    data = isothermal_laws_plant()
     for b in data["bearing"]:
         b["case"] = str(case)
     data["optimise"] = {**data["optimise"], **OPTIMISE, **optimise}
@@ -164,10 +167,8 @@ def test_cli_budget_spent_is_exit_4_and_a_crash_resumes(coarse, tmp_path, capsys
     pending = append(store.design(), [[6.0e5, 55.0], [9.0e5, 45.0]])
     with store.lock():
         store.attach(pending)   # the design saved, its new runs not: as a crash leaves it
-    text = PLANT.read_text()
-    for name in ("gejb200m05_laws.json",):
-        text = text.replace(f'"{name}"', json.dumps(str(PLANT.parent / name)))
-    text = text.replace('"gejb200m05_step1.toml"', json.dumps(str(case)))
+    text = isothermal_laws_plant_text()
+    text = text.replace(json.dumps(str(PLANT.parent / "gejb200m05_step1.toml")), json.dumps(str(case)))
     for k in OPTIMISE:
         text = re.sub(rf"(?m)^{k}\s*=.*$", "", text)
     text = re.sub(r"(?m)^\[optimise\].*$", "[optimise]\n" + "\n".join(

@@ -1,8 +1,9 @@
 """``tpjb demo``: the toolkit's main job end to end on the bundled Step-1 bearing and plant.
 
 1. full-model sweep: a Sobol training design and an LHS test design over
-   ``examples/gejb200m05_space.toml`` (the seed's GEJB200M-05 on its sumps: speed, load,
-   supply pressure and temperature), run into crash-safe stores with a progress bar;
+   ``examples/gejb200m05_tehd_space.toml`` (the seed's GEJB200M-05 on its sumps with the full
+   TEHD physics: speed, load, supply pressure and temperature), run into crash-safe stores
+   with a progress bar;
 2. reduced model: POD of the fields and RBF regressions (``rom.ReducedBearing``), checked
    on the test runs;
 3. heuristic laws (``surrogates.laws``): fitted, checked on the test runs and against the
@@ -10,7 +11,8 @@
 4. plant: the seed's test plant (``examples/network_test_plant_laws.toml``) with both
    bearings as the laws just fitted, solved at every case, simulated through a pump trip, and
    its supply restrictors and pressure set-point optimised with IPOPT, every sump held above
-   its margin, and the optimum re-solved with the full model (``workflows.verify``).
+   its margin and every bearing inside its pad-temperature and film limits, and the optimum
+   re-solved with the TEHD full model (``workflows.verify``).
 
 Everything is written into one folder (stores, models, reports, plots, ``summary.json``);
 a run into an existing folder resumes its stores.
@@ -58,8 +60,8 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     t0 = time.perf_counter()
     summary = {}
 
-    _say(f"[1/4] full-model sweep: {n_train} training + {n_test} test runs of the GEJB200M-05")
-    space = load_space(example("gejb200m05_space.toml"))
+    _say(f"[1/4] full-model sweep: {n_train} training + {n_test} TEHD runs of the GEJB200M-05")
+    space = load_space(example("gejb200m05_tehd_space.toml"))
     stores = []
     for name, n, method, seed in (("train", n_train, "sobol", 0), ("test", n_test, "lhs", 7)):
         st = Store(out / f"store_{name}")
@@ -88,7 +90,8 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     laws.save(out / "laws.json")
     write_text(out / "laws.txt", laws.describe() + "\n", "demo")
     h = held_out(laws, test_arrays)
-    m = measured(laws, read_rows(default_data()))
+    m = measured(laws, read_rows(default_data()), case=space.case_dict({}),
+                 case_name="the TEHD Step-1 case (examples/gejb200m05_step1_tehd.toml)")
     write_text(out / "laws_report.txt", format_report(h, m) + "\n", "demo")
     plot(laws, h, m, test_arrays, out)
     summary["laws"] = {"held_out_max": {k: v["max"] for k, v in h["outputs"].items()},
@@ -127,10 +130,24 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
             "objective": opt.objective, "start": opt.objective_start,
             "optimum": opt.objective_optimum, "unit": opt.objective_unit, "active": opt.active,
             "status": opt.ipopt_status, "validity": opt.validity,
-            "full_model": {k: opt.full_model[k] for k in ("passed", "failures", "runs", "wall_s")}}
+            "full_model": {k: opt.full_model[k] for k in ("passed", "failures", "runs", "wall_s")},
+            "bearing_limits": _limits_in_the_full_model(opt.full_model)}
     summary["wall_s"] = time.perf_counter() - t0
     write_text(out / "summary.json", json.dumps(summary, indent=1, default=float), "demo")
     return summary
+
+
+def _limits_in_the_full_model(v: dict) -> dict:
+    """Per bearing limit: the limit and the full model's worst value over the optimised cases
+    (the hottest pad, the thinnest film)."""
+    out = {}
+    for bearings in v["cases"].values():
+        for e in bearings.values():
+            for k, limit in e.get("limits", {}).items():
+                worst = max if k.startswith("max") else min
+                x = e["full_model"][k]
+                out[k] = {"limit": limit, "full_model": worst(out.get(k, {}).get("full_model", x), x)}
+    return out
 
 
 def format_summary(s: dict, out) -> str:
@@ -144,9 +161,10 @@ def format_summary(s: dict, out) -> str:
                "every sump pressurised)",
              "  heuristic laws, max held-out error: " + ", ".join(
                  f"{k} {100 * v:.2f} %" for k, v in laws["held_out_max"].items()
-                 if k in ("supply_flow_m3_s", "power_loss_W", "Kxx_N_m", "Cxx_N_s_m"))
-             + f" (power, K, C over the {laws['n_in_range']} of {laws['n_test']} runs with "
-               "every sump pressurised)",
+                 if k in ("supply_flow_m3_s", "power_loss_W", "max_pad_temperature_C",
+                          "Kxx_N_m", "Cxx_N_s_m"))
+             + f" (power, pad temperature (of its rise), K, C over the {laws['n_in_range']} of "
+               f"{laws['n_test']} runs with every sump pressurised)",
              "  supply flow vs measured (Table 6.1), mean |rel err|: " + ", ".join(
                  f"{k} {100 * v['mean_abs_rel_error']:.2f} %" for k, v in laws["measured"].items())]
     for case, v in plant["steady"].items():
@@ -163,7 +181,18 @@ def format_summary(s: dict, out) -> str:
     lines.append(f"  optimum ({o['status']}): {o['objective']} {o['start']:.2f} -> "
                  f"{o['optimum']:.2f} {o['unit']}; active: {'; '.join(o['active'])}")
     fm = o["full_model"]
-    lines.append(f"  optimum in the full model ({fm['runs']} runs, network_optimum.txt): "
+    lines.append(f"  optimum in the TEHD full model ({fm['runs']} runs, network_optimum.txt): "
                  + ("confirmed" if fm["passed"] else f"NOT confirmed, {len(fm['failures'])} "
                     f"failure(s), first: {fm['failures'][0]}"))
+    lim = o.get("bearing_limits", {})
+    if lim:
+        shown = []
+        if "max_pad_temperature_C" in lim:
+            x = lim["max_pad_temperature_C"]
+            shown.append(f"hottest pad {x['full_model']:.1f} C (limit {x['limit']:g} C)")
+        if "min_film_thickness_m" in lim:
+            x = lim["min_film_thickness_m"]
+            shown.append(f"thinnest film {1e6 * x['full_model']:.1f} um (limit "
+                         f"{1e6 * x['limit']:g} um)")
+        lines.append("  the bearings' limits at the optimum, full model: " + ", ".join(shown))
     return "\n".join(lines)
