@@ -12,7 +12,9 @@ Step 1, laws_flow_measured.png; and bench.txt from benchmarks/bench_laws.py.
 
 step1:    examples/gejb200m05_space.toml, 256 + 64 runs (about 10 s on 2 cores)
 step1_tehd: examples/gejb200m05_tehd_space.toml (the Step-1 bearing in TEHD), 256 + 64 runs;
-          its laws.json is the bundled examples/gejb200m05_tehd_laws.json
+          its laws.json is the bundled examples/gejb200m05_tehd_laws.json, and with --rom its
+          rom.npz (an RBF reduced model with its fields, rom_report.txt) the bundled
+          examples/gejb200m05_tehd_rom.npz
 rig_tehd: examples/test_rig_space.toml (TEHD test rig on its sumps), 320 + 100 runs (about
           4 min on 2 cores)
 rig_geometry: examples/test_rig_geometry_space.toml (isothermal test rig over speed, load,
@@ -33,6 +35,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from tpjb.fullmodel.validation.flow_rates import default_data, read_rows  # noqa: E402
 from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
 from tpjb.surrogates.laws.report import format_report, held_out, measured, plot  # noqa: E402
+from tpjb.rom.reduced import ReducedBearing  # noqa: E402
+from tpjb.rom.regression import RBFInterpolant  # noqa: E402
+from tpjb.rom.report import format_report as format_rom  # noqa: E402
+from tpjb.rom.report import held_out as rom_held_out  # noqa: E402
 from tpjb.schema import read_toml  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
@@ -81,6 +87,8 @@ def main():
     ap.add_argument("--work", default="laws_work", help="folder for the stores (resumed)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "laws"))
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--rom", action="store_true", help="also fit an RBF reduced model (with "
+                    "its fields) on each training store: rom.npz, rom_report.txt")
     args = ap.parse_args()
     for key in args.spaces.split(","):
         if key not in SPACES:
@@ -111,6 +119,12 @@ def main():
             {"held_out": {k: v for k, v in h.items() if k != "predictions"}, "measured": m},
             indent=1))
         plot(laws, h, m, arrays, out)
+        if args.rom:
+            rom = ReducedBearing(RBFInterpolant()).fit(stores[0])
+            rom.save(out / "rom.npz")
+            rom_text = format_rom(rom_held_out(rom, arrays))
+            (out / "rom_report.txt").write_text(rom_text + "\n")
+            print(rom_text)
         laws_file = (out / "laws.json").resolve()  # named from the repository: no machine path
         shown = laws_file.relative_to(ROOT) if laws_file.is_relative_to(ROOT) else laws_file
         bench = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_laws.py"),

@@ -32,6 +32,8 @@ CASES = {
                             "isothermal film",
     "gejb200m05_tehd_laws.json": "heuristic laws fitted on gejb200m05_tehd_space.toml (256 "
                                  "TEHD runs), with pad temperature, drain heat and film",
+    "gejb200m05_tehd_rom.npz": "reduced model (POD + RBF, with its fields) on the same 256 "
+                               "TEHD runs",
     "gejb200m05_calibrated_laws.json": "heuristic laws fitted on "
                                        "gejb200m05_calibrated_space.toml",
     "test_rig_rotor.toml": "the seed's test-rig rotor on two full-model bearings",

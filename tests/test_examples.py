@@ -10,11 +10,11 @@ from tpjb.cli import COMMANDS, build_parser, main
 from tpjb.errors import ConfigError
 from tpjb.examples import CASES, FOLDER, path
 
-BUNDLED = sorted(p.name for p in FOLDER.iterdir() if p.suffix in (".toml", ".json"))
+BUNDLED = sorted(p.name for p in FOLDER.iterdir() if p.suffix in (".toml", ".json", ".npz"))
 
 
 def test_the_table_is_the_bundled_files():
-    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 18
+    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 19
     assert path("test_rig_5pad_lop.toml") == FOLDER / "test_rig_5pad_lop.toml"
     with pytest.raises(ConfigError, match="no bundled file 'x.toml'"):
         path("x.toml")
@@ -91,7 +91,7 @@ def test_no_help_points_at_a_file_the_wheel_lacks():
 
 def test_the_bundled_files_point_at_pages_and_sections_that_exist():
     root = Path(__file__).resolve().parents[1]
-    for name in BUNDLED:
+    for name in (n for n in BUNDLED if not n.endswith(".npz")):  # text files
         text = " ".join(line.lstrip("# ") for line in (FOLDER / name).read_text().splitlines())
         assert "README" not in text, name  # its sections move; the docs pages hold the detail
         for page, section in re.findall(r"docs/(\w+\.md)(?:, \"([^\"]+)\")?", text):
