@@ -324,15 +324,15 @@ def test_bad_input_is_one_line_exit_2(step1, rig, tmp_path, capsys):
 
 
 def test_laws_as_bearings_of_the_lube_oil_network():
-    """The bundled test plant with its two bearings as the committed GEJB200M-05 laws: each
-    bearing's flow is the law at the bearing's own supply pressure and temperature, and the
-    pump delivers at least what the bearings take (the relief valve takes the rest)."""
+    """The bundled test plant with its two bearings as the committed GEJB200M-05 (TEHD) laws:
+    each bearing's flow is the law at the bearing's own supply pressure and temperature, and
+    the pump delivers at least what the bearings take (the relief valve takes the rest)."""
     from pathlib import Path
 
     from tpjb.surrogates.network.network import load_network
 
     root = Path(__file__).resolve().parents[1] / "examples"
-    laws = load(root / "gejb200m05_laws.json")
+    laws = load(root / "gejb200m05_tehd_laws.json")
     r = load_network(root / "network_test_plant_laws.toml").solve("design")
     v = r.values
     total = 0.0
