@@ -74,7 +74,7 @@ def plot_optimum(res, net, out_dir):
     from tpjb.io import check_output_dir, save_figure
 
     out = check_output_dir(out_dir, "plot")
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
     names = list(res.variables)
     x = np.arange(len(names))
     rel = lambda key: [res.variables[k][key] / res.variables[k]["high"] for k in names]  # noqa: E731
@@ -82,17 +82,20 @@ def plot_optimum(res, net, out_dir):
     ax[0].bar(x + 0.2, rel("optimum"), 0.4, label="optimum")
     ax[0].set_xticks(x, names, rotation=60, ha="right", fontsize=7)
     ax[0].set_ylabel("value / upper bound")
-    ax[0].legend()
     bearings = [b.name for b in net.bearings]
     xb = np.arange(len(bearings))
     for i, r in enumerate(res.steady):
         ax[1].bar(xb + (i - len(res.steady) / 2 + 0.5) * 0.8 / len(res.steady),
                   [r.values[f"{b}.flow_l_min"] for b in bearings], 0.8 / len(res.steady), label=r.case)
     for j, b in enumerate(net.bearings):
-        ax[1].hlines(b.element.min_flow_l_min, j - 0.45, j + 0.45, color="k", lw=1)
+        ax[1].hlines(b.element.min_flow_l_min, j - 0.45, j + 0.45, color="k", lw=1,
+                     label="minimum flow" if j == 0 else None)
     ax[1].set_xticks(xb, bearings, rotation=60, ha="right", fontsize=7)
-    ax[1].set_ylabel("bearing flow at the optimum [l/min] (bars: minimum)")
-    ax[1].legend(fontsize=7)
+    ax[1].set_ylabel("bearing flow at the optimum [l/min]")
+    # the legends above the axes: bars at their bound (value / upper bound = 1, flows on
+    # their minimum) reach the top, where a legend inside would cover them
+    for a in ax:
+        a.legend(loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=3, fontsize=7, frameon=False)
     fig.tight_layout()
     return save_figure(fig, out / "network_optimum.png", "plot", dpi=120)
 
