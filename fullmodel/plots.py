@@ -10,6 +10,8 @@ import numpy as np
 
 from tpjb.io import check_output_dir, save_figure
 
+DIVERGING = "coolwarm"  # the map of a signed field that changes sign (``colour_scale``)
+
 
 def plot_fields(result, out_dir: str | Path) -> list[Path]:
     """Write pressure.png, film_thickness.png and film_fraction.png (and the thermal ones)
@@ -64,31 +66,36 @@ def field_figures(result):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.colors import Normalize
 
     films, grids = result.equilibrium.films, [f.grid for f in result.bearing.films]
-    specs = [("pressure", "pressure [MPa]", [s.pressure_Pa / 1e6 for s in films], "viridis"),
+    # (name, colour-bar label, per-pad values, sequential map, whether zero is meaningful):
+    # a field whose zero means something (ambient pressure, no deformation) is drawn
+    # diverging about zero where it changes sign (``colour_scale``)
+    specs = [("pressure", "pressure [MPa]", [s.pressure_Pa / 1e6 for s in films], "viridis",
+              True),
              ("film_thickness", "film thickness [um]", [s.film_thickness_m * 1e6 for s in films],
-              "magma"),
-             ("film_fraction", "film fraction [-]", [s.film_fraction for s in films], "Blues")]
+              "magma", False),
+             ("film_fraction", "film fraction [-]", [s.film_fraction for s in films], "Blues",
+              False)]
     heat = None if result.coupled is None else result.coupled.heat
     if heat is not None:
         specs += [("film_temperature", "film temperature [C]", [p.film_C for p in heat.pads],
-                   "inferno"),
+                   "inferno", False),
                   ("pad_temperature", "pad face temperature [C]", [p.pad_face_C for p in heat.pads],
-                   "inferno")]
+                   "inferno", False)]
     if result.coupled is not None and result.coupled.deformation_m is not None:
+        # one-signed: blue the thinner film, red the thicker one, as on the diverging map
         specs.append(("deformation", "film thickness change [um]",
                       [d.reshape(g.n_theta, g.n_z) * 1e6
-                       for d, g in zip(result.coupled.deformation_m, grids)], "coolwarm"))
-    for name, label, vals, cmap in specs:
+                       for d, g in zip(result.coupled.deformation_m, grids)], None, True))
+    for name, label, vals, cmap, signed in specs:
         lo, hi = (0.0, 1.0) if name == "film_fraction" else (
             min(v.min() for v in vals), max(v.max() for v in vals))
         if hi - lo <= 1e-12 * max(abs(lo), abs(hi)):
             # a uniform field: a narrow band around it (a zero-width scale has no colours)
             d = 1e-3 * max(abs(lo), 1.0)
             lo, hi = lo - d, hi + d
-        norm = Normalize(lo, hi)
+        cmap, norm = colour_scale(lo, hi, cmap, signed)
         fig, ax = plt.subplots(figsize=(10, 3.2), constrained_layout=True)
         meshes = [ax.pcolormesh(np.degrees(np.unwrap(g.theta_faces)), g.z_faces * 1e3, v.T,
                                 cmap=cmap, norm=norm, shading="flat")
@@ -99,6 +106,23 @@ def field_figures(result):
         ax.set_title(f"{label.split(' [')[0]}: {result.speed_rpm:g} rpm, load "
                      f"{np.hypot(*result.load_N):.0f} N, eps = {result.eccentricity_ratio:.3f}")
         yield name, fig, meshes
+
+
+def colour_scale(lo: float, hi: float, cmap: str | None, signed: bool):
+    """(colour map, norm) of a field over [lo, hi]. A signed field (``signed``: its zero means
+    something) that changes sign is drawn on a diverging map centred at zero, so the neutral
+    colour is zero and equal magnitudes have equal depth; any other field on a sequential map
+    over its range (a diverging map over one-signed data would put a false zero at the centre).
+    ``cmap`` None: a one-signed signed field is blue below zero (deepest the most negative),
+    red above, the two halves of the diverging map."""
+    from matplotlib.colors import Normalize
+
+    if signed and lo < 0.0 < hi:
+        m = max(-lo, hi)
+        return DIVERGING, Normalize(-m, m)
+    if cmap is None:
+        cmap = "Blues_r" if hi <= 0.0 else "Reds"
+    return cmap, Normalize(lo, hi)
 
 
 def _midlines(result):
