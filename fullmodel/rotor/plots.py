@@ -90,6 +90,16 @@ def plot_bode(speeds_rad_s, nodes, path, critical_rad_s=()):
     return _save(fig, ph, path, "speed [rpm]", "phase lag, x probe [deg]")
 
 
+def fft_extent_cpm(f_cpm, spec, top_rpm, harmonics=3.0, fraction=0.01) -> float:
+    """The right end of an FFT axis: up to ``harmonics`` times the top running speed, or
+    further to the highest frequency whose amplitude is above ``fraction`` of the peak, with a
+    tenth to spare, never past the Nyquist frequency. The resampled spectrum runs to a
+    Nyquist frequency far above the rotor's content, which an axis over all of it squeezes
+    against the left edge."""
+    content = f_cpm[spec >= fraction * spec.max()].max() if spec.max() > 0 else 0.0
+    return float(min(f_cpm[-1], 1.1 * max(harmonics * top_rpm, content)))
+
+
 def plot_runup(tr, s, path):
     """Run-up of ``tr`` (a ``RotorTransient``) at the first response node: amplitude against
     speed, the orbit about the static position, the FFT of the last quarter; the written path."""
@@ -102,7 +112,9 @@ def plot_runup(tr, s, path):
     axes[0].set_xlabel("speed [rpm]")
     axes[0].set_ylabel(f"|displacement| at z = {s.rotor.node_z[n]:.3f} m [um]")
     axes[1].plot(x, y, lw=0.5)
-    axes[1].set_aspect("equal")
+    # equal scales by widening the data limits, not by shrinking the box to a sliver (whose
+    # x tick labels then overrun each other)
+    axes[1].set_aspect("equal", adjustable="datalim")
     axes[1].set_xlabel("x [um]")
     axes[1].set_ylabel("y [um]")
     axes[1].set_title("orbit (about the static position)")
@@ -112,6 +124,7 @@ def plot_runup(tr, s, path):
     spec = np.abs(np.fft.rfft((xs - xs.mean()) * np.hanning(t.size))) * 2 / t.size
     f = np.fft.rfftfreq(t.size, t[1] - t[0])
     axes[2].semilogy(f * 60, spec + 1e-12)
+    axes[2].set_xlim(0.0, fft_extent_cpm(f * 60, spec, tr.speed_rad_s.max() * RPM))
     axes[2].set_xlabel("frequency [cpm]")
     axes[2].set_ylabel("x amplitude [um]")
     axes[2].set_title("FFT, last quarter of the run-up")
