@@ -52,6 +52,13 @@ class Event:
     target: str          # pump or parameter name
     value: float = 0.0
 
+    def label(self) -> str:
+        """The event in words, e.g. ``trip pump_A at 2 s``, ``set tank.temperature_C = 70 at
+        5 s``."""
+        what = f"set {self.target} = {self.value:g}" if self.action == "set" else \
+            f"{self.action} {self.target}"
+        return f"{what} at {self.t_s:g} s"
+
 
 @dataclass
 class SimulationResult:
@@ -79,7 +86,7 @@ class SimulationResult:
         import matplotlib.pyplot as plt
 
         out = check_output_dir(out_dir, "plot")
-        fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+        fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
         for b in net.bearings:
             line, = ax[0].plot(self.t, self.columns[f"{b.name}.flow_m3_s"] / Q_SCALE, label=b.name)
             if b.element.min_flow_l_min > 0:
@@ -94,10 +101,16 @@ class SimulationResult:
         ax[2].set_ylabel("pump speed [rpm]")
         ax[2].set_xlabel("t [s]")
         for a in ax:
-            a.legend(fontsize=7)
+            # beside the axes: inside, the legend of many nodes covers the curves
+            a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
             a.grid(alpha=0.3)
             for e in self.events:
                 a.axvline(e.t_s, color="k", lw=0.5, alpha=0.5)
+        for e in self.events:  # what each line is, once, at the top panel's top
+            ax[0].annotate(e.label(), (e.t_s, 1.0), xycoords=("data", "axes fraction"),
+                           xytext=(2, -2), textcoords="offset points", ha="left", va="top",
+                           rotation=90, fontsize=7,
+                           bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})
         fig.tight_layout()
         return [save_figure(fig, out / "network_transient.png", "plot", dpi=120)]
 
