@@ -16,7 +16,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from tpjb.rom.reduced import load  # noqa: E402
+from tpjb.rom.reduced import ReducedBearing  # noqa: E402
 from tpjb.rom.regression import GaussianProcess  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
 
@@ -36,7 +36,7 @@ def main():
     ap.add_argument("--store", help="training store (default: the one the model was fitted on)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    m = load(args.model)
+    m = ReducedBearing.load(args.model)
     t_load = time.perf_counter() - t0
     rng = np.random.default_rng(0)
     X = m.low_ + (m.high_ - m.low_) * rng.random((10_000, len(m.names_)))

@@ -34,8 +34,8 @@ from tpjb.fullmodel.rotor.config import load_rotor  # noqa: E402
 from tpjb.rom.reduced import ReducedBearing  # noqa: E402
 from tpjb.rom.regression import RBFInterpolant  # noqa: E402
 from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
-from tpjb.surrogates.rotor_opt import (COEFFICIENTS, optimise, system_model, training_box,  # noqa: E402
-                                  verify)
+from tpjb.surrogates.protocol import training_box  # noqa: E402
+from tpjb.surrogates.rotor_opt import COEFFICIENTS, optimise, system_model, verify  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402

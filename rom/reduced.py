@@ -70,7 +70,6 @@ import inspect
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -81,9 +80,12 @@ from sklearn.base import clone
 from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning
 from tpjb.fullmodel.config import make_case
 
+from . import model_file
 from .guards import generous_box, saturate
+from .model_file import FORMAT, PODS, VERSION, block, estimator_state, fitted, known, need, shape_of
 from .pod import POD
-from .regression import RBFInterpolant
+from .prediction import Prediction
+from .regression import REGRESSIONS, RBFInterpolant
 
 # outputs fitted through their logarithm (positive by physics)
 LOG_OUTPUTS = ("eccentricity_ratio", "min_film_thickness_m", "max_pressure_Pa", "power_loss_W",
@@ -99,21 +101,10 @@ FIELDS = ("pressure_Pa", "film_thickness_m", "film_fraction", "film_temperature_
 SKIP_OUTPUTS = ("sump_pressure_Pa",)
 REGIONS = ("pressurised", "all")
 INPUT_TRANSFORMS = ("linear", "log", "ln_viscosity")
+TRANSFORMS = ("orifice", "log", "kelvin", "linear")  # of the outputs
 # inputs the outputs follow near power laws of: logarithms where the box is positive
 POWER_LAW_INPUTS = ("speed_rpm", "load_N", "supply_pressure_Pa")
 OUT_OF_DOMAIN_TOL = 1e-9
-
-
-@dataclass
-class Prediction:
-    """Outputs (n,) or (n, k) per name, their error indicators, and the domain flags."""
-
-    outputs: dict
-    std: dict
-    out_of_domain: np.ndarray
-    distance: np.ndarray  # to the nearest training point, in the unit box of the inputs
-    out_of_box: np.ndarray  # L1 distance outside the training box, in spans of each input
-    fields: dict = field(default_factory=dict)
 
 
 class ReducedBearing:
@@ -464,12 +455,10 @@ class ReducedBearing:
                 s = S[:, sl]
                 up = self._inverse(kind, T[:, sl] + s, Xg)
                 err[k] = np.abs(up - v).reshape(out[k].shape)
-        pred = Prediction(out, err, ood, self._tree.query(self._unit(self._features(Xg)))[0],
-                          self.out_of_box(list(X.T)))
         self._warn_drained(out)
-        if fields:
-            pred.fields = self.fields(X, _checked=True)
-        return pred
+        return Prediction(out, ood, self.out_of_box(list(X.T)), std=err,
+                          distance=self._tree.query(self._unit(self._features(Xg)))[0],
+                          fields=self.fields(X, _checked=True) if fields else None)
 
     def _scalars(self, Zg, std: bool):
         """(values, std or None) of every scalar column (``columns_``) at the guarded features
@@ -568,13 +557,178 @@ class ReducedBearing:
         return t
 
     # -- persistence ---------------------------------------------------------------------
-    def save(self, path) -> Path:
-        """One ``.npz`` file: arrays and a JSON header with the store's provenance and the fit
-        settings (``rom.model_file``). Only a model of the toolkit's regressions can be saved."""
-        from .model_file import write
-
+    def to_state(self) -> tuple[dict, dict]:
+        """(header, arrays): the fitted model as plain JSON values and named numpy arrays, the
+        ``.npz`` file's entries (``rom.model_file``). Only a model of the toolkit's regressions
+        has one: another estimator could be stored only as a pickle."""
         self._check()
-        return write(self, path)
+        template = {"class": known(self.estimator, REGRESSIONS),
+                    "params": self.estimator.plain_params()}
+        arrays = {"features": self.features_}
+        blocks = {}
+        for name, models in [("scalar", self.scalar_models_), ("sump", self.sump_models_)] + \
+                [(f"coef.{k}", m) for k, m in self.coef_models_.items()]:
+            blocks[name] = []
+            for i, est in enumerate(models):
+                entry, a = estimator_state(est, f"{name}.{i}", REGRESSIONS)
+                blocks[name].append(entry)
+                arrays.update(a)
+        pods = {}
+        for k, pod in self.pods_.items():
+            pods[k], a = estimator_state(pod, f"pod.{k}", PODS)
+            arrays.update(a)
+        header = {
+            "format": FORMAT, "version": VERSION,
+            "settings": {"energy": self.energy, "fields": bool(self.with_fields),
+                         "outputs": None if self.outputs is None else list(self.outputs),
+                         "region": self.region},
+            "estimator": template, "space": self.space_.to_dict(), "names": self.names_,
+            "inputs": self.input_transforms_,
+            "outputs": {k: {"shape": list(self.output_shapes_[k]), "transform": self.transforms_[k],
+                            "columns": [sl.start, sl.stop]} for k, sl in self.columns_.items()
+                        if k not in self.sump_names_},
+            "sump_outputs": self.sump_names_, "weakest_sump_input": self.weakest_sump_input_,
+            "n_fed": self.n_fed_,
+            "fields": {k: {"shape": list(self.field_shapes_[k])} for k in self.pods_},
+            "estimators": blocks, "pods": pods,
+            "provenance": self.provenance_, "fit_time_s": self.fit_time_s_}
+        return header, arrays
+
+    @classmethod
+    def from_state(cls, h: dict, arrays: dict) -> "ReducedBearing":
+        """The fitted model of a state (``to_state``'s, or a file's), every entry checked
+        (``rom.model_file``); a problem is one ConfigError line naming the entry. A version 1
+        state is read as it was fitted (``rom.model_file``)."""
+        from tpjb.training.space import make_space
+
+        settings = need(h, "settings", dict, "header")
+        template = need(h, "estimator", dict, "header")
+        est_cls = REGRESSIONS.get(need(template, "class", str, "estimator"))
+        if est_cls is None:
+            raise ConfigError(f"estimator: unknown class {template['class']!r} (known: "
+                              f"{', '.join(REGRESSIONS)})")
+        est = est_cls.from_params(need(template, "params", dict, "estimator"))
+        outputs = settings.get("outputs")
+        if outputs is not None and not (isinstance(outputs, list) and all(isinstance(k, str) for k in outputs)):
+            raise ConfigError("settings.outputs: must be null or a list of names")
+        v1 = h.get("version") == 1
+        region = "all" if v1 else need(settings, "region", str, "settings")
+        if region not in REGIONS:
+            raise ConfigError(f"settings.region: must be one of {', '.join(REGIONS)}, got {region!r}")
+        model = cls(est, energy=need(settings, "energy", (int, float), "settings"),
+                    fields=need(settings, "fields", bool, "settings"), outputs=outputs,
+                    region=region)
+        sp = need(h, "space", dict, "header")
+        if not isinstance(sp.get("base"), dict) or "case" in sp["base"]:
+            raise ConfigError("space.base: must hold the case tables themselves (a model file names "
+                              "no other file)")
+        try:
+            space = make_space(sp)
+        except (KeyError, TypeError, AttributeError) as e:
+            raise ConfigError(f"space: malformed ({type(e).__name__}: {e})") from None
+        except ConfigError as e:
+            raise ConfigError(f"space: {e}") from None
+        if need(h, "names", list, "header") != space.names:
+            raise ConfigError(f"names: {h['names']} differ from the space's {space.names}")
+        model._set_space(space, _input_transforms(h, space, v1))
+        if not v1 and model.input_transforms_.get("supply_temperature_C") == "ln_viscosity" and \
+                model.lubricant_.law != "walther":
+            raise ConfigError("inputs.supply_temperature_C: ln_viscosity needs a Walther lubricant, "
+                              f"the base case's is {model.lubricant_.law}")
+        d = len(space.names)
+        Z = arrays.get("features")
+        if Z is None or Z.dtype.kind != "f" or Z.ndim != 2 or Z.shape[0] < 2 or Z.shape[1] != d \
+                or not np.all(np.isfinite(Z)):
+            raise ConfigError(f"features: must be a finite float array (n >= 2, {d})"
+                              + ("" if Z is None else f", got {Z.dtype} {Z.shape}"))
+        model._set_training_points(Z)
+
+        model.output_shapes_, model.transforms_, model.columns_ = {}, {}, {}
+        m = 0
+        for k, o in need(h, "outputs", dict, "header").items():
+            where = f"outputs.{k}"
+            shape = shape_of(o, where)
+            kind = need(o, "transform", str, where)
+            if kind not in TRANSFORMS or (kind == "orifice" and not model.orifice_CdA_):
+                raise ConfigError(f"{where}.transform: {kind!r} is not one of {', '.join(TRANSFORMS)} "
+                                  "(orifice needs a supply section in the base case)")
+            cols = need(o, "columns", list, where)
+            if cols != [m, m + math.prod(shape)]:
+                raise ConfigError(f"{where}.columns: must be {[m, m + math.prod(shape)]}, got {cols}")
+            model.output_shapes_[k], model.transforms_[k] = shape, kind
+            model.columns_[k] = slice(m, m + math.prod(shape))
+            m += math.prod(shape)
+        if m == 0:
+            raise ConfigError("outputs: none")
+        blocks = need(h, "estimators", dict, "header")
+        sumps = [] if v1 else need(h, "sump_outputs", list, "header")
+        if sumps != [f"sump{i + 1}_fraction" for i in range(len(sumps))]:
+            raise ConfigError(f"sump_outputs: must be sump1_fraction, sump2_fraction, ..., got {sumps}")
+        if sumps and not model.orifice_CdA_:
+            raise ConfigError("sump_outputs: sump fractions need a supply section in the base case")
+        weakest = False if v1 else need(h, "weakest_sump_input", bool, "header")
+        if weakest and not sumps:
+            raise ConfigError("weakest_sump_input: true needs sump_outputs")
+        model.sump_names_, model.weakest_sump_input_ = sumps, weakest
+        model.sump_models_ = block(blocks, "sump", arrays, d, len(sumps)) if sumps else []
+        d_r = d + weakest  # the inputs of the other regressions
+        model.scalar_models_ = block(blocks, "scalar", arrays, d_r, m)
+        for i, k in enumerate(sumps):
+            model.columns_[k] = slice(m + i, m + i + 1)
+            model.output_shapes_[k], model.transforms_[k] = (), "linear"
+
+        pods = need(h, "pods", dict, "header")
+        model.pods_, model.coef_models_, model.field_shapes_ = {}, {}, {}
+        for k, f in need(h, "fields", dict, "header").items():
+            shape = shape_of(f, f"fields.{k}")
+            pod = fitted(pods.get(k), f"pod.{k}", PODS, arrays)
+            if pod.n_features_in_ != math.prod(shape):
+                raise ConfigError(f"pod.{k}: {pod.n_features_in_} features, the field shape "
+                                  f"{list(shape)} has {math.prod(shape)}")
+            model.field_shapes_[k], model.pods_[k] = shape, pod
+            model.coef_models_[k] = block(blocks, f"coef.{k}", arrays, d_r, pod.n_modes_)
+        model.provenance_ = need(h, "provenance", dict, "header")
+        n = need(model.provenance_, "n_samples", int, "provenance")
+        n_fed = n if v1 else need(h, "n_fed", int, "header")
+        if not 2 <= n_fed <= n or (region == "all" and n_fed != n):
+            raise ConfigError(f"n_fed: must be in 2..{n} (n_samples)" + (" and equal n_samples for "
+                              "region 'all'" if region == "all" else "") + f", got {n_fed}")
+        model._set_fed(n_fed, n)
+        model.fit_time_s_ = float(need(h, "fit_time_s", (int, float), "header"))
+        return model
+
+    def save(self, path) -> Path:
+        """One ``.npz`` file of ``to_state``: arrays and a JSON header with the store's
+        provenance and the fit settings (``rom.model_file``). Only a model of the toolkit's
+        regressions can be saved."""
+        return model_file.write(*self.to_state(), path)
+
+    @classmethod
+    def load(cls, path, where: str = "rom") -> "ReducedBearing":
+        """A fitted model from its ``.npz`` file, checked as it is read (``rom.model_file``); a
+        pickle is refused unread. ``where`` starts the one-line error of a bad file."""
+        header, arrays = model_file.read(path, where)
+        try:
+            return cls.from_state(header, arrays)
+        except ConfigError as e:
+            raise ConfigError(f"{where}: {Path(path)}: {e}") from None
+
+
+def _input_transforms(h: dict, space, v1: bool) -> dict:
+    """How each input enters the regressions: as the header says (checked), or, in a version 1
+    state, a logarithm for the log-scale parameters alone."""
+    if v1:
+        return {p.name: "log" if p.scale == "log" else "linear" for p in space.parameters}
+    t = need(h, "inputs", dict, "header")
+    if list(t) != space.names:
+        raise ConfigError(f"inputs: must name the space's parameters {space.names}, got {list(t)}")
+    for p in space.parameters:
+        kind = t[p.name]
+        if kind not in INPUT_TRANSFORMS or (kind == "log" and not p.low > 0) or \
+                (kind == "ln_viscosity" and p.name != "supply_temperature_C"):
+            raise ConfigError(f"inputs.{p.name}: {kind!r} is not one of {', '.join(INPUT_TRANSFORMS)} "
+                              "(log needs a positive box, ln_viscosity is the supply temperature's)")
+    return t
 
 
 def _predict_block(models, Z, std: bool):
@@ -594,10 +748,3 @@ def _casadi_block(models, z, name: str):
 
     return ca.vertcat(*[m.to_casadi(name)(z) for m in models])
 
-
-def load(path, where: str = "rom") -> ReducedBearing:
-    """A fitted model from its ``.npz`` file, checked as it is read (``rom.model_file``); a
-    pickle is refused unread. ``where`` starts the one-line error of a bad file."""
-    from .model_file import read
-
-    return read(path, where)

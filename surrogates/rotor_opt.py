@@ -5,8 +5,8 @@ optimum against the full bearing model.
 The plant is ``M q'' + (C_r + Omega G) q' + K_r q = f`` (``fullmodel.rotor``: constant numpy
 matrices, SI units, node coordinates x, y, theta_x, theta_y) with each bearing adding its
 2 x 2 stiffness K [N/m] and damping C [N s/m] at its journal node (``dF = -K dq - C dq/dt``).
-K and C come from a ``casadi.Function`` surrogate (``BearingLaws.to_casadi``,
-``ReducedBearing.to_casadi``), with one named scalar input per parameter in its unit
+K and C come from a surrogate (``surrogates.protocol.Surrogate``: a ``BearingLaws`` or
+``ReducedBearing``, through its ``to_casadi``) or a bare ``casadi.Function``, with one named scalar input per parameter in its unit
 (``speed_rpm`` [rpm] plus the geometry: ``clearance_m`` [m], ``preload`` [-], ``L_over_D``
 [-], ``pivot_offset`` [-], ...) and the named outputs ``Kxx_N_m`` ... ``Cyy_N_s_m``. The
 design variables are some of those inputs, bounded by the surrogate's training box; the
@@ -50,17 +50,12 @@ from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF, Rotor
 from tpjb.fullmodel.rotor.rotordynamics import (
     damped_modes, full_model_bearing, major_semi_axis, unbalance_response,
 )
+from tpjb.surrogates.protocol import casadi_of
 # the surrogate outputs each bearing passes to EigenCallback, in that order
 from tpjb.training.runner import COEFFICIENTS
 
 DESIGN = ("clearance_m", "preload", "L_over_D", "pivot_offset")
 OSCILLATORY = 1e-7  # |Im| / |lambda| above which a root is a mode (as in damped_modes)
-
-
-def training_box(rom) -> dict[str, tuple[float, float]]:
-    """Name -> (low, high) of a fitted surrogate's parameter space (``ReducedBearing`` or
-    ``BearingLaws``: both carry ``names_``, ``low_``, ``high_``): the validity box."""
-    return {n: (float(lo), float(hi)) for n, lo, hi in zip(rom.names_, rom.low_, rom.high_)}
 
 
 @dataclass(frozen=True)
@@ -212,7 +207,7 @@ class RotorBearingModel:
     bearings : list of SurrogateBearing
     surrogate : casadi.Function with named inputs (``speed_rpm`` and every design variable
         among them) and the named outputs ``COEFFICIENTS``.
-    box : dict name -> (low, high), the surrogate's validity box (``training_box(rom)``).
+    box : dict name -> (low, high), the surrogate's validity box (``protocol.training_box``).
     speeds_rad_s : analysis speeds, inside the box's ``speed_rpm`` range.
     response_nodes : nodes whose unbalance response is reported.
     design : names of the design variables (surrogate inputs).
@@ -403,11 +398,17 @@ class Evaluation:
         return float(self.amplitude_m.max())
 
 
-def system_model(system, surrogate: ca.Function, box: dict, design=DESIGN, speeds_rpm=None,
+def system_model(system, surrogate, box: dict | None = None, design=DESIGN, speeds_rpm=None,
                  **options) -> RotorBearingModel:
     """The model of a ``fullmodel.rotor_config.RotorSystem``: its rotor, bearing nodes and
     response nodes; each bearing's ``load_N`` input (if the surrogate has one) at its static
-    reaction; speeds ``speeds_rpm`` (default: the system's speeds inside the box)."""
+    reaction; speeds ``speeds_rpm`` (default: the system's speeds inside the box).
+    ``surrogate``: a ``Surrogate`` (its ``to_casadi`` of the ``COEFFICIENTS``; ``box``
+    defaults to its training box) or a bare ``casadi.Function`` with ``box`` given."""
+    surrogate, known = casadi_of(surrogate, list(COEFFICIENTS))
+    box = known if box is None else box
+    if box is None:
+        raise ConfigError("rotor_opt.box: a bare casadi.Function knows no training box; give one")
     names = surrogate.name_in()
     bearings = [SurrogateBearing(b.node, {"load_N": float(w)} if "load_N" in names else {})
                 for b, w in zip(system.bearings, system.reactions_N)]

@@ -167,7 +167,7 @@ def test_committed_files_load_unchanged():
     """Every value survives the check: the loaded laws write back the file's dict, in order."""
     for f in FILES:
         d = json.loads(f.read_text())
-        assert json.dumps(load(f).to_dict(), indent=1) == json.dumps(d, indent=1)
+        assert json.dumps(load(f).to_state()[0], indent=1) == json.dumps(d, indent=1)
 
 
 def _assert_refused(tmp_path, cases):

@@ -14,7 +14,7 @@ from conftest import TEST_RIG, case_dict, train_test_stores
 from tpjb.cli import main
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.validation.flow_rates import STEP1_CASE
-from tpjb.rom.reduced import ReducedBearing, load
+from tpjb.rom.reduced import ReducedBearing
 from tpjb.rom.regression import MLP, GaussianProcess, RBFInterpolant
 from tpjb.rom.report import held_out
 from tpjb.training.design import make_design
@@ -86,7 +86,7 @@ def test_save_load_round_trip_gives_identical_predictions(models, method, tmp_pa
         a = m.predict(X, fields=True)
     path = m.save(tmp_path / "m.npz")
     assert [p.name for p in tmp_path.iterdir()] == ["m.npz"]  # no temporary file left
-    back = load(path)
+    back = ReducedBearing.load(path)
     with pytest.warns(UserWarning, match="outside the training box"):
         b = back.predict(X, fields=True)
     assert a.outputs.keys() == b.outputs.keys() and a.fields.keys() == b.fields.keys()
@@ -133,7 +133,7 @@ def test_a_crafted_pickle_runs_no_code_anywhere(crafted, stores, capsys):
     files, marker = crafted
     for f in files:
         with pytest.raises(ConfigError, match="pickle file, refused: loading a pickle can run") as e:
-            load(f)
+            ReducedBearing.load(f)
         assert "\n" not in str(e.value) and "--out MODEL.npz" in str(e.value)
         assert main(["rom", "predict", str(f), "--at", "speed_rpm=9000", "load_N=2500"]) == 2
         assert main(["rom", "report", str(f), "--test", str(stores[1].path)]) == 2
@@ -185,7 +185,7 @@ def test_a_damaged_model_file_is_one_line_naming_what_is_wrong(models, tmp_path,
     src = models["rbf"].save(tmp_path / "m.npz")
     bad = _edit(src, tmp_path / "bad.npz", edit)
     with pytest.raises(ConfigError, match=message) as e:
-        load(bad)
+        ReducedBearing.load(bad)
     assert str(e.value).startswith(f"rom: {bad}") and "\n" not in str(e.value)
 
 
@@ -203,7 +203,7 @@ def test_a_version_1_file_loads_as_it_was_fitted(stores, tmp_path, monkeypatch):
         h["settings"].pop("region")
         h["estimators"].pop("sump")
         h["version"] = 1
-    old = load(_edit(m.save(tmp_path / "m.npz"), tmp_path / "v1.npz", to_v1))
+    old = ReducedBearing.load(_edit(m.save(tmp_path / "m.npz"), tmp_path / "v1.npz", to_v1))
     assert (old.region, old.n_fed_, old.sump_names_, old.input_transforms_) == \
         ("all", 40, [], m.input_transforms_)
     X = stores[1].to_arrays()["inputs"]
@@ -216,19 +216,19 @@ def test_other_files_and_an_object_array_are_refused_without_unpickling(models, 
     text = tmp_path / "x.npz"
     text.write_bytes(b"not a model")
     with pytest.raises(ConfigError, match="is not a tpjb reduced model"):
-        load(text)
+        ReducedBearing.load(text)
     obj = tmp_path / "obj.npz"
     with open(obj, "wb") as fh:
         np.savez(fh, header=np.array("{}"), features=np.array([_Marker(tmp_path / "m")], dtype=object))
     with pytest.raises(ConfigError, match="allow_pickle") as e:
-        load(obj)
+        ReducedBearing.load(obj)
     assert "\n" not in str(e.value) and not (tmp_path / "m").exists()
     trunc = tmp_path / "trunc.npz"
     trunc.write_bytes(models["rbf"].save(tmp_path / "m.npz").read_bytes()[:5000])
     with pytest.raises(ConfigError, match="not a readable .npz"):
-        load(trunc)
+        ReducedBearing.load(trunc)
     with pytest.raises(ConfigError, match="model file: file not found"):
-        load(tmp_path / "none.npz")
+        ReducedBearing.load(tmp_path / "none.npz")
     with pytest.raises(ConfigError, match="must end in .npz"):
         models["rbf"].save(tmp_path / "m.pkl")
     assert zipfile.is_zipfile(tmp_path / "m.npz")
@@ -317,7 +317,7 @@ def test_cli_fit_report_predict(stores, tmp_path, capsys):
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "--at", "load_N=2500",
                  "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == one
-    direct = load(model).predict({"speed_rpm": [9000.0], "load_N": [2500.0]}).outputs
+    direct = ReducedBearing.load(model).predict({"speed_rpm": [9000.0], "load_N": [2500.0]}).outputs
     assert one["outputs"]["Kyy_N_m"] == direct["Kyy_N_m"][0]
     assert main(["rom", "predict", str(model), "--at", "speed_rpm=9000", "load_N=2500",
                  "--at", "speed_rpm=12000"]) == 2
@@ -490,7 +490,7 @@ def test_the_region_and_sump_outputs_survive_save_and_load(step1, tmp_path):
     X = step1["test"]["inputs"]
     for region in ("pressurised", "all"):
         m = step1[region]
-        back = load(m.save(tmp_path / f"{region}.npz"))
+        back = ReducedBearing.load(m.save(tmp_path / f"{region}.npz"))
         assert (back.region, back.n_fed_, back.sump_names_, back.weakest_sump_input_,
                 back.input_transforms_) == (m.region, m.n_fed_, m.sump_names_,
                                             m.weakest_sump_input_, m.input_transforms_)

@@ -14,8 +14,8 @@ from tpjb.fullmodel.rotor.config import load_rotor
 from tpjb.fullmodel.rotor.rotordynamics import LinearBearing, damped_modes, unbalance_response
 from tpjb.rom.reduced import ReducedBearing
 from tpjb.rom.regression import RBFInterpolant
-from tpjb.surrogates.rotor_opt import (COEFFICIENTS, EigenCallback, optimise, system_model,
-                                  training_box, verify)
+from tpjb.surrogates.protocol import training_box
+from tpjb.surrogates.rotor_opt import COEFFICIENTS, EigenCallback, optimise, system_model, verify
 from tpjb.training.design import make_design
 from tpjb.training.runner import run
 from tpjb.training.space import load_space

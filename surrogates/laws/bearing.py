@@ -1,6 +1,6 @@
 """``BearingLaws``: every heuristic law a training store supports, fitted, evaluated in numpy
-and exported to CasADi, with its groups, constants, fitted range and provenance; ``load``
-reads one from its JSON file. SI units in and out."""
+and exported to CasADi, with its groups, constants, fitted range and provenance;
+``BearingLaws.load`` (also ``load``) reads one from its JSON file. SI units in and out."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ import numpy as np
 from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, MissingFile
 from tpjb.io import write_text
 from tpjb.rom.guards import generous_box
+from tpjb.rom.prediction import Prediction
 from tpjb.schema import short_repr, validated
 from tpjb.surrogates.oil import NP, Oil, Ops
 from .file import DIMENSIONLESS, FILE_MAX_BYTES, FORMAT, LAWS_FILE, SYMBOLS
@@ -337,9 +338,12 @@ class BearingLaws:
                 out[k] = v + q["T"] if kind == "temperature" else v
         return out
 
-    def predict(self, points, outputs=None) -> dict:
+    def predict(self, points, outputs=None) -> Prediction:
         """Outputs (SI, temperatures in C) at ``points``: (n, d) array in ``names_`` order or a
-        dict of arrays. Points outside the fitted box are evaluated and warned about."""
+        dict of arrays. Points outside the fitted box are evaluated and warned about. The
+        ``Prediction`` maps the outputs asked for (the validity outputs among them by
+        default) and carries ``out_of_domain`` and ``out_of_box``; the laws have no std,
+        nearest-point distance or fields."""
         X = self.inputs(points)
         ood = self.out_of_domain(X)
         if ood.any():
@@ -357,7 +361,9 @@ class BearingLaws:
                               "laws drain a sump; the response surfaces (K, C, ...) hold where "
                               "every sump is pressurised and extrapolate there",
                               DrainedSumpWarning, stacklevel=2)
-        return {k: np.broadcast_to(np.asarray(out[k], float), (len(X),)).copy() for k in names}
+        values = {k: np.broadcast_to(np.asarray(out[k], float), (len(X),)).copy() for k in names}
+        return Prediction(values, ood, np.broadcast_to(np.asarray(out["out_of_box"], float),
+                                                       (len(X),)).copy())
 
     def _output_names(self, outputs):
         names = self.outputs_ if outputs is None else list(outputs)
@@ -381,7 +387,9 @@ class BearingLaws:
                            {"cse": True})
 
     # -- persistence and printing --------------------------------------------------------
-    def to_dict(self) -> dict:
+    def to_state(self) -> tuple[dict, dict]:
+        """(the JSON file's dict, no arrays): the laws are a few coefficients, kept readable in
+        the JSON file rather than as arrays."""
         self._check()
         return {"format": FORMAT, "degree": self.degree, "flow_degree": self.flow_degree,
                 "names": self.names_,
@@ -392,13 +400,16 @@ class BearingLaws:
                 "surface_features": self.surface_features_, "n_fed": self.n_fed_,
                 "laws": {k: {"kind": self.kinds_[k], **law.to_dict()}
                          for k, law in self.laws_.items()},
-                "range": self.range_, "provenance": self.provenance_, "base_hash": self.base_hash_}
+                "range": self.range_, "provenance": self.provenance_,
+                "base_hash": self.base_hash_}, {}
 
     @classmethod
-    def from_dict(cls, d, what: str = "laws") -> "BearingLaws":
-        """From ``to_dict``'s dict, checked against ``LAWS_FILE`` and then evaluated over the
-        fitted box, where every output must be finite (a problem: one ConfigError line
-        starting with ``what``)."""
+    def from_state(cls, d, arrays=None, what: str = "laws") -> "BearingLaws":
+        """From ``to_state``'s dict (``arrays``: none, as ``to_state`` gives), checked against
+        ``LAWS_FILE`` and then evaluated over the fitted box, where every output must be
+        finite (a problem: one ConfigError line starting with ``what``)."""
+        if arrays:
+            raise ConfigError(f"{what}: the laws hold no arrays, got {', '.join(arrays)}")
         d = validated(LAWS_FILE, d, what)
         law = cls(d["degree"], d["flow_degree"])
         law.names_, law.low_, law.high_ = d["names"], d["low"], d["high"]
@@ -431,8 +442,37 @@ class BearingLaws:
                                   "constant)")
 
     def save(self, path) -> Path:
-        """JSON file, written atomically."""
-        return write_text(path, json.dumps(self.to_dict(), indent=1), "laws")
+        """JSON file of ``to_state``, written atomically."""
+        return write_text(path, json.dumps(self.to_state()[0], indent=1), "laws")
+
+    @classmethod
+    def load(cls, path) -> "BearingLaws":
+        """A fitted ``BearingLaws`` from its JSON file, checked against ``LAWS_FILE``: a bad
+        file is one ConfigError line naming the file and what is wrong."""
+        what = f"laws: {path}"
+        try:
+            if Path(path).stat().st_size > FILE_MAX_BYTES:
+                raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file")
+            d = json.loads(Path(path).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise MissingFile("laws", path) from None
+        except OSError as e:
+            raise ConfigError(f"{what}: cannot read it ({e.strerror})") from None
+        except UnicodeDecodeError:
+            raise ConfigError(f"{what}: not a text file, not a laws file") from None
+        except RecursionError:
+            raise ConfigError(f"{what}: nested too deeply, not a laws file") from None
+        except json.JSONDecodeError as e:
+            raise ConfigError(f"{what}: not valid JSON ({e})") from None
+        except ValueError:  # Python refuses to convert integers of over 4300 digits
+            raise ConfigError(f"{what}: holds an integer of thousands of digits, not a laws file") \
+                from None
+        if not isinstance(d, dict) or "format" not in d:
+            raise ConfigError(f"{what}: not a tpjb laws file (no \"format\": \"{FORMAT}\")")
+        if d["format"] != FORMAT:
+            raise ConfigError(f"{what}: format {short_repr(d['format'])}, this toolkit reads "
+                              f"{FORMAT} (refit with tpjb laws fit)")
+        return cls.from_state(d, what=what)
 
     def describe(self) -> str:
         """The laws as formulas with their coefficient tables and range of validity."""
@@ -543,30 +583,6 @@ class BearingLaws:
         return ["      " + "   ".join(terms[j:j + 4]) for j in range(0, len(terms), 4)]
 
 
-def load(path) -> BearingLaws:
-    """A fitted ``BearingLaws`` from its JSON file, checked against ``LAWS_FILE``: a bad file
-    is one ConfigError line naming the file and what is wrong."""
-    what = f"laws: {path}"
-    try:
-        if Path(path).stat().st_size > FILE_MAX_BYTES:
-            raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file")
-        d = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise MissingFile("laws", path) from None
-    except OSError as e:
-        raise ConfigError(f"{what}: cannot read it ({e.strerror})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{what}: not a text file, not a laws file") from None
-    except RecursionError:
-        raise ConfigError(f"{what}: nested too deeply, not a laws file") from None
-    except json.JSONDecodeError as e:
-        raise ConfigError(f"{what}: not valid JSON ({e})") from None
-    except ValueError:  # Python refuses to convert integers of over 4300 digits
-        raise ConfigError(f"{what}: holds an integer of thousands of digits, not a laws file") \
-            from None
-    if not isinstance(d, dict) or "format" not in d:
-        raise ConfigError(f"{what}: not a tpjb laws file (no \"format\": \"{FORMAT}\")")
-    if d["format"] != FORMAT:
-        raise ConfigError(f"{what}: format {short_repr(d['format'])}, this toolkit reads {FORMAT} "
-                          "(refit with tpjb laws fit)")
-    return BearingLaws.from_dict(d, what)
+
+# the name the laws' many callers (commands, benchmarks, tests) read a file by
+load = BearingLaws.load

@@ -34,8 +34,9 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
-from tpjb.errors import ConfigError, MissingFile
+from tpjb.errors import ConfigError
 from tpjb.schema import check_number
+from tpjb.surrogates.protocol import casadi_of, load_surrogate
 
 from .oil import Oil
 
@@ -664,7 +665,7 @@ class SurrogateBearing(Bearing):
     fixed: dict = field(default_factory=dict)
     file: str = ""
     min_pressure_Pa: float = 1e3
-    bounds: dict | None = None   # training box {input: (low, high)} where known (.npz, .json)
+    bounds: dict | None = None   # training box {input: (low, high)} of a Surrogate (.npz, .json)
     case: str | None = None      # the full-model case of the bearing (verification of optima)
     kind = "surrogate"
 
@@ -677,28 +678,41 @@ class SurrogateBearing(Bearing):
                                           t.flag("allow_external_code"))
         fixed_t = t.sub("fixed")
         fixed = {} if fixed_t is None else {k: fixed_t.num(k) for k in fixed_t.data}
-        names = f.name_in()
-        missing = [k for k in names if k not in SET_BY_NETWORK and k not in fixed]
-        if missing:
-            raise ConfigError(f"{where}.fixed: the bearing law {path.name} has input(s) "
-                              f"{', '.join(missing)} that the network does not set (it sets "
-                              f"{', '.join(SET_BY_NETWORK)}); give them under [bearing.fixed]")
-        unused = [k for k in fixed if k not in names]
-        if unused:
-            raise ConfigError(f"{where}.fixed.{unused[0]}: not an input of {path.name} "
-                              f"(inputs: {', '.join(names)})")
-        if "supply_flow_m3_s" not in f.name_out():
-            raise ConfigError(f"{where}.file: the bearing law {path.name} has no output "
-                              f"'supply_flow_m3_s' (outputs: {', '.join(f.name_out())})")
-        case = None
+        b = cls._checked(f, bounds, where, fixed, path.name, file=str(path),
+                         min_pressure_Pa=t.num("min_pressure_Pa", 1e3, 0.0))
         if "case" in t.data:
             case = Path(root) / t.str("case")
             if not case.is_file():
                 raise ConfigError(f"{where}.case: the full-model case file {case} does not exist")
-        b = cls(function=f, fixed=fixed, file=str(path), bounds=bounds,
-                min_pressure_Pa=t.num("min_pressure_Pa", 1e3, 0.0),
-                case=None if case is None else str(case))
+            b.case = str(case)
         return b.read_common(t)
+
+    @classmethod
+    def of(cls, law, where: str = "bearing", fixed=None, **options) -> "SurrogateBearing":
+        """The element of a bearing law in Python: a ``Surrogate`` (its ``to_casadi`` and
+        training box) or a bare ``casadi.Function``; ``fixed`` and ``options`` as the fields
+        (``[bearing]`` gives them in a network file)."""
+        f, bounds = bearing_function(law, f"{where}.file")
+        return cls._checked(f, bounds, where, dict(fixed or {}), type(law).__name__, **options)
+
+    @classmethod
+    def _checked(cls, f, bounds, where, fixed, label, **options) -> "SurrogateBearing":
+        """The element of the function ``f`` (named ``label`` in errors), its inputs those the
+        network sets and ``fixed``, its outputs with ``supply_flow_m3_s``."""
+        names = f.name_in()
+        missing = [k for k in names if k not in SET_BY_NETWORK and k not in fixed]
+        if missing:
+            raise ConfigError(f"{where}.fixed: the bearing law {label} has input(s) "
+                              f"{', '.join(missing)} that the network does not set (it sets "
+                              f"{', '.join(SET_BY_NETWORK)}); give them under [bearing.fixed]")
+        unused = [k for k in fixed if k not in names]
+        if unused:
+            raise ConfigError(f"{where}.fixed.{unused[0]}: not an input of {label} "
+                              f"(inputs: {', '.join(names)})")
+        if "supply_flow_m3_s" not in f.name_out():
+            raise ConfigError(f"{where}.file: the bearing law {label} has no output "
+                              f"'supply_flow_m3_s' (outputs: {', '.join(f.name_out())})")
+        return cls(function=f, fixed=fixed, bounds=bounds, **options)
 
     def law(self, s, p_supply):
         f = self.function
@@ -716,37 +730,20 @@ class SurrogateBearing(Bearing):
 
 def load_bearing_function(path, where: str, allow_external: bool = False):
     """The casadi.Function of a bearing law file (.casadi, .npz ROM, .json law) and the
-    training box of its inputs where the file knows it. ``allow_external``: a .casadi file
-    may hold compiled or external code, which CasADi loads and runs (see casadi_files)."""
-    suffix = path.suffix.lower()
-    if not path.exists():
-        raise MissingFile(where, path)
-    model = None  # a fitted surrogate, which knows its training box
-    if suffix == ".casadi":
-        from tpjb.surrogates.casadi_files import load_function
+    training box of its inputs where the file knows it (``surrogates.protocol``)."""
+    return bearing_function(load_surrogate(path, where, allow_external), where)
 
-        f = load_function(path, where, allow_external, "allow_external_code = true")
-    elif suffix in (".npz", ".pkl", ".pickle"):  # a reduced model (a pickle is refused unread)
-        from tpjb.rom.reduced import load
 
-        model = load(path, where)
-        f = model.to_casadi()
-    elif suffix == ".json":
-        from tpjb.surrogates.laws.bearing import load as load_law
-
-        model = load_law(path)
-        f = model.to_casadi()
-    else:
-        raise ConfigError(f"{where}: must end in .casadi, .npz or .json, got {path.name!r}")
-    bounds = None if model is None else {
-        k: (float(lo), float(hi)) for k, lo, hi in zip(model.names_, model.low_, model.high_)}
+def bearing_function(law, where: str):
+    """(casadi.Function in SX with scalar inputs, training box or None) of a bearing law: a
+    ``Surrogate`` or a bare ``casadi.Function`` (``protocol.casadi_of``)."""
+    f, bounds = casadi_of(law)
     if f.is_a("MXFunction"):
         f = f.expand()  # the network is assembled in SX
     bad = [f.name_in(i) for i in range(f.n_in()) if f.size_in(i) != (1, 1)]
     if bad:
         raise ConfigError(f"{where}: the bearing law's inputs must be scalars, {bad[0]!r} is not")
     return f, bounds
-
 
 ELEMENTS = {c.kind: c for c in (Orifice, Pipe, Filter, CheckValve, ReliefValve, PressureControlValve,
                                 CentrifugalPump, DisplacementPump, Cooler, TemperatureControlValve)}

@@ -79,7 +79,7 @@ def _show(args) -> int:
     from tpjb.surrogates.laws.bearing import load
 
     laws = load(args.laws)
-    print(json.dumps(laws.to_dict(), indent=1) if args.json else laws.describe())
+    print(json.dumps(laws.to_state()[0], indent=1) if args.json else laws.describe())
     return 0
 
 

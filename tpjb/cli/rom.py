@@ -78,12 +78,12 @@ def _report(args) -> int:
     from tpjb.io import check_output_dir
     from tpjb.training.store import Store
 
-    from tpjb.rom.reduced import load
+    from tpjb.rom.reduced import ReducedBearing
     from tpjb.rom.report import format_report, held_out, plot_report
 
     if args.plot:
         check_output_dir(args.plot, "--plot")
-    model = load(args.model)
+    model = ReducedBearing.load(args.model)
     test = Store(args.test)
     if test.design().space.base_hash() != model.space_.base_hash():
         raise ConfigError(f"--test: the store {args.test} was run on another bearing case than "
@@ -100,9 +100,9 @@ def _report(args) -> int:
 
 def _predict(args) -> int:
     from tpjb.cli.predict import point, report
-    from tpjb.rom.reduced import load
+    from tpjb.rom.reduced import ReducedBearing
 
-    model = load(args.model)
+    model = ReducedBearing.load(args.model)
     values = point(args.at, model.names_, model.low_, model.high_, args.extrapolate)
     pred = model.predict({k: [v] for k, v in values.items()})
     out = {k: v[0].tolist() for k, v in pred.outputs.items()}
