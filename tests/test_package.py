@@ -105,6 +105,43 @@ def test_every_import_runs_down_the_floors():
     assert not bad, sorted(set(bad))
 
 
+def _import_graph() -> dict:
+    """Module -> the package's modules it imports (module level and lazy alike), over every
+    folder; ``tpjb/__init__``, the lazy facade over every floor, left out as above."""
+    graph = {}
+    for folder in FOLDERS.values():
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            parts = path.relative_to(ROOT / folder).with_suffix("").parts
+            pkg = next(p for p, f in FOLDERS.items() if f == folder)
+            module = ".".join([pkg, *parts]).removesuffix(".__init__")
+            if module != "tpjb":
+                graph[module] = {t for t in _imports_of(path, module) if t not in ("tpjb", module)}
+    return graph
+
+
+def test_the_import_graph_has_no_cycle():
+    """No two modules import each other, directly or round a loop: each is read, tested and
+    understood from what lies below it (depth-first search; a loop is named in full)."""
+    graph = _import_graph()
+    done, path = set(), []
+
+    def visit(m):
+        if m in path:
+            return path[path.index(m):] + [m]
+        if m in done or m not in graph:
+            return None
+        path.append(m)
+        for t in sorted(graph[m]):
+            if (loop := visit(t)) is not None:
+                return loop
+        path.pop()
+        done.add(m)
+        return None
+
+    loops = [loop for m in sorted(graph) if (loop := visit(m)) is not None]
+    assert not loops, " -> ".join(loops[0])
+
+
 def test_no_benchmark_or_library_module_imports_a_command_module():
     """The command modules (``tpjb/cli/``) parse arguments and print; what a script or a
     library needs lives below them."""
