@@ -39,7 +39,8 @@ temperature enter the groups. Files are JSON, readable and spreadsheet-friendly,
 on load against one schema (``LAWS_FILE``: keys, types, physical bounds, sizes, relations)
 and by evaluating the laws over their box; a bad file is one ConfigError line.
 
-Modules: ``forms`` (the laws' algebra), ``bearing`` (``BearingLaws`` and ``load``), ``file``
+Modules: ``forms`` (the laws' algebra), ``bearing`` (``BearingLaws`` and ``load``, the name
+of ``BearingLaws.load``), ``file``
 (the file's format and schema), ``report`` (held-out and measured errors). ``BearingLaws``
 and ``load`` are imported from here when first used.
 """
