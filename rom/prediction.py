@@ -22,7 +22,7 @@ class Prediction(Mapping):
     box of the inputs (NaN where unknown), ``out_of_box`` (n,) the L1 distance outside the
     training box in spans of each input (0 inside), and ``fields`` (per field, where asked)."""
 
-    __slots__ = ("_outputs", "std", "out_of_domain", "distance", "out_of_box", "fields")
+    __slots__ = ("_outputs", "distance", "fields", "out_of_box", "out_of_domain", "std")
 
     def __init__(self, outputs: dict, out_of_domain, out_of_box, std=None, distance=None,
                  fields=None):

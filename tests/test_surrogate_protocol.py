@@ -9,13 +9,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
-
-from tpjb.errors import ConfigError
 from tpjb.rom.prediction import Prediction
 from tpjb.rom.reduced import ReducedBearing
 from tpjb.surrogates.laws.bearing import BearingLaws
 from tpjb.surrogates.network.components import SurrogateBearing
 from tpjb.surrogates.protocol import Surrogate, load_surrogate
+
+from tpjb.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 ROM = ROOT / "examples" / "gejb200m05_tehd_rom.npz"
@@ -98,7 +98,7 @@ def test_a_prediction_is_a_read_only_mapping_over_the_outputs(surrogate):
 class FakeBearing:
     """A surrogate of no toolkit class: the flow of an orifice of 1 mm2, Cd 0.6."""
 
-    names_ = ["speed_rpm", "supply_pressure_Pa"]
+    names_ = ("speed_rpm", "supply_pressure_Pa")
     low_, high_ = np.array([1000.0, 1e5]), np.array([4000.0, 6e5])
 
     @staticmethod
@@ -112,7 +112,7 @@ class FakeBearing:
 
     def to_casadi(self, outputs=None):
         n, p = ca.SX.sym("speed_rpm"), ca.SX.sym("supply_pressure_Pa")
-        return ca.Function("fake", [n, p], [self._flow(p, ca) + 0 * n], self.names_,
+        return ca.Function("fake", [n, p], [self._flow(p, ca) + 0 * n], list(self.names_),
                            ["supply_flow_m3_s"])
 
 
@@ -121,7 +121,7 @@ def test_the_network_bearing_takes_any_object_of_the_protocol():
     assert isinstance(fake, Surrogate)
     el = SurrogateBearing.of(fake, speed_rpm=3000.0, load_N=981.0)
     assert el.bounds == {"speed_rpm": (1000.0, 4000.0), "supply_pressure_Pa": (1e5, 6e5)}
-    assert el.function.name_in() == fake.names_ and el.speed_rpm == 3000.0
+    assert el.function.name_in() == list(fake.names_) and el.speed_rpm == 3000.0
     q = float(el.function(speed_rpm=3000.0, supply_pressure_Pa=3e5)["supply_flow_m3_s"])
     assert q == pytest.approx(fake.predict([[3000.0, 3e5]])["supply_flow_m3_s"][0], rel=1e-14)
     with pytest.raises(ConfigError, match="bearing.fixed.clearance_m: not an input of FakeBearing"):
