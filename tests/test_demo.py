@@ -10,8 +10,14 @@ def test_demo_end_to_end(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--samples", "24", "--test-samples", "6",
                  "--workers", "1"]) == 0
-    text = capsys.readouterr().out
+    cap = capsys.readouterr()
+    text = cap.out
     assert "tpjb demo: done" in text
+    # warnings (few runs for the fit's degree) reach the user as one line each, never in
+    # Python's format with a source path
+    assert "Warning:" not in cap.err and ".py:" not in cap.err
+    assert all(line.startswith("tpjb: warning: ") for line in cap.err.splitlines()
+               if "warning" in line.lower())
     s = json.loads((out / "summary.json").read_text())
     assert s["sweep"]["train"]["ok"] == 24 and s["sweep"]["test"]["ok"] == 6
     # the flow law follows the full model on runs it was not fitted on
@@ -27,6 +33,9 @@ def test_demo_end_to_end(tmp_path, capsys):
         opt = json.loads((out / "network_optimum.json").read_text())
         assert all(c["slack"] >= -1e-8 for c in opt["constraints"])
         assert any("sump4_fraction" in c["name"] for c in opt["constraints"])
+        # the TEHD bearings' own limits are constraints of the optimum
+        assert any("max_pad_temperature_C <=" in c["name"] for c in opt["constraints"])
+        assert any("min_film_thickness_m >=" in c["name"] for c in opt["constraints"])
         assert opt["verification"]["max_constraint_violation"] <= 1e-8
         assert opt["full_model"]["runs"] >= 1
         assert ("confirmed" if opt["full_model"]["passed"] else "NOT confirmed") in text
