@@ -2,7 +2,7 @@
 the full bearing model.
 
     python benchmarks/rotor_opt_test_rig.py [--store DIR] [--samples 256] [--workers 2]
-                                            [--surrogate laws|rbf]
+                                            [--surrogate laws|rbf] [--physics isothermal|tehd]
 
 Builds (or reuses) a Sobol training store over ``examples/test_rig_geometry_space.toml``,
 fits the bearing surrogate (default: the heuristic K, C laws of ``surrogates.laws``, degree 3;
@@ -13,11 +13,18 @@ speed over 3000-12000 rpm; (2) minimise the peak unbalance response at the respo
 with the margin held at or above ``--min-log-dec``. Each optimum, and the seed geometry, is
 re-solved with the full model. Prints the tables and writes ``log_decrement.png``,
 ``response.png`` and ``rotor_opt.json`` into ``--out`` (default docs/rotor_opt).
+
+``--physics tehd``: the same on TEHD bearings: the space ``examples/test_rig_tehd_geometry_space.toml``
+(the bearing of ``examples/test_rig_tehd.toml``), its file's geometry as the start, every
+optimum re-solved with the TEHD full model (``docs/rotor_opt_tehd``). Each optimum's check is
+also written as ``full_model`` (passed, failures, tolerances: log decrement within 0.01 of the
+full model's, peak response within 5 %), as the network's optimiser reports it.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import math
 import sys
@@ -33,6 +40,7 @@ sys.path.insert(0, str(ROOT))
 from tpjb.fullmodel.rotor.config import load_rotor  # noqa: E402
 from tpjb.rom.reduced import ReducedBearing  # noqa: E402
 from tpjb.rom.regression import RBFInterpolant  # noqa: E402
+from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
 from tpjb.surrogates.protocol import training_box  # noqa: E402
 from tpjb.surrogates.rotor_opt import COEFFICIENTS, optimise, system_model, verify  # noqa: E402
@@ -41,7 +49,14 @@ from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
 
-SEED = {"clearance_m": 7.0e-5, "preload": 0.44, "L_over_D": 0.4, "pivot_offset": 0.5}  # Table 6.2
+# the start per physics: Table 6.2 as each bearing file reads it (examples/test_rig_5pad_lop.toml,
+# examples/test_rig_tehd.toml), the space, the bearing case the full model checks with
+PHYSICS = {"isothermal": ({"clearance_m": 7.0e-5, "preload": 0.44, "L_over_D": 0.4,
+                           "pivot_offset": 0.5}, "test_rig_geometry_space.toml", None),
+           "tehd": ({"clearance_m": 1.24e-4, "preload": 0.36, "L_over_D": 0.4,
+                     "pivot_offset": 0.5}, "test_rig_tehd_geometry_space.toml",
+                    "test_rig_tehd.toml")}
+TOLERANCES = {"log_decrement": 0.01, "peak_response": 0.05}
 UNITS = {"clearance_m": ("um", 1e6), "preload": ("-", 1.0), "L_over_D": ("-", 1.0),
          "pivot_offset": ("-", 1.0)}
 
@@ -55,12 +70,18 @@ def main(argv=None) -> int:
     ap.add_argument("--min-log-dec", type=float, default=0.15,
                     help="least margin of the response optimisation")
     ap.add_argument("--surrogate", choices=["laws", "rbf"], default="laws")
-    ap.add_argument("--out", default=str(ROOT / "docs" / "rotor_opt"))
+    ap.add_argument("--physics", choices=list(PHYSICS), default="isothermal")
+    ap.add_argument("--max-time", type=float, default=120.0, metavar="S",
+                    help="IPOPT's wall-time budget of each optimisation (default 120 s)")
+    ap.add_argument("--out", help="default docs/rotor_opt, docs/rotor_opt_tehd with --physics tehd")
     a = ap.parse_args(argv)
+    SEED, space_file, case_file = PHYSICS[a.physics]
+    a.out = a.out or str(ROOT / "docs" / ("rotor_opt" if a.physics == "isothermal"
+                                          else "rotor_opt_tehd"))
 
     tmp = None if a.store else tempfile.TemporaryDirectory()
     store = Store(a.store or tmp.name)
-    space = load_space(ROOT / "examples" / "test_rig_geometry_space.toml")
+    space = load_space(ROOT / "examples" / space_file)
     t0 = time.perf_counter()
     run(make_design(space, a.samples, "sobol", seed=0), store, workers=a.workers, progress=False)
     st = store.status()
@@ -70,6 +91,8 @@ def main(argv=None) -> int:
            else ReducedBearing(RBFInterpolant(), fields=False)).fit(store)
     t_fit = time.perf_counter() - t
     system = load_rotor(ROOT / "examples" / "test_rig_rotor.toml")
+    cases = system.bearing_cases if case_file is None else _cases_at_the_reactions(
+        read_toml(ROOT / "examples" / case_file, "case"), system.bearing_cases)
     box = training_box(rom)
     model = system_model(system, rom.to_casadi(list(COEFFICIENTS)), box,
                          speeds_rpm=np.linspace(3000.0, 12000.0, a.speeds))
@@ -81,12 +104,12 @@ def main(argv=None) -> int:
     studies = {}
     for name, kw in (("stability", {}), ("response", {"min_log_decrement": a.min_log_dec})):
         t = time.perf_counter()
-        res = optimise(model, SEED, objective=name, **kw)
+        res = optimise(model, SEED, objective=name, max_time_s=a.max_time, **kw)
         t_opt = time.perf_counter() - t
         t = time.perf_counter()
-        ver = verify(model, res.optimum, system.bearing_cases)
+        ver = verify(model, res.optimum, cases)
         studies[name] = (res, ver, t_opt, time.perf_counter() - t)
-    ver0 = verify(model, SEED, system.bearing_cases)
+    ver0 = verify(model, SEED, cases)
 
     rows = [("design", "start", *[f"opt ({n})" for n in studies])]
     for k in model.design:
@@ -112,7 +135,11 @@ def main(argv=None) -> int:
         print(f"{name}: IPOPT {res.status}, {res.iterations} iterations, {t_opt:.1f} s; objective "
               f"{res.start_objective:.4f} -> {res.optimum_objective:.4f}; active bounds: "
               f"{', '.join(res.active_bounds) or 'none'}; active constraints: "
-              f"{', '.join(res.active_constraints) or 'none'}; full-model check {t_ver:.1f} s")
+              f"{', '.join(res.active_constraints) or 'none'}; full-model check {t_ver:.1f} s: "
+              + ("confirmed" if (fm := _full_model(ver))["passed"]
+                 else "NOT confirmed: " + "; ".join(fm["failures"])))
+    if a.physics == "tehd":
+        _isothermal_optima_in_tehd(model, cases)
     worst = max(np.abs(v.surrogate.min_log_decrement_per_speed
                        - v.full.min_log_decrement_per_speed).max()
                 for v in [ver0] + [s[1] for s in studies.values()])
@@ -138,7 +165,8 @@ def main(argv=None) -> int:
                            "active_constraints": r.active_constraints,
                            "surrogate": ev(v.surrogate), "full": ev(v.full),
                            "log_decrement_error": v.log_decrement_error,
-                           "peak_response_error": v.peak_response_error}
+                           "peak_response_error": v.peak_response_error,
+                           "full_model": _full_model(v)}
                        for n, (r, v, *_) in studies.items()}}
     (out / "rotor_opt.json").write_text(json.dumps(doc, indent=1))
     print(f"wrote {out}/log_decrement.png, response.png, rotor_opt.json; "
@@ -146,6 +174,56 @@ def main(argv=None) -> int:
     if tmp is not None:
         tmp.cleanup()
     return 0
+
+
+def _isothermal_optima_in_tehd(model, cases):
+    """What the physics changes (issue 30 item 5, the rotor half): the optima found on the
+    isothermal bearings (docs/rotor_opt/rotor_opt.json, this script without --physics)
+    re-solved on the TEHD full model, beside the TEHD optima. The isothermal file reads Table
+    6.2's clearance as 70 um, the TEHD one as 124 um (examples/test_rig_tehd.toml says why),
+    so an isothermal design is a different bearing here, not only other physics."""
+    from tpjb.errors import ConvergenceError
+
+    iso = json.loads((ROOT / "docs" / "rotor_opt" / "rotor_opt.json").read_text())
+    for name, study in iso["studies"].items():
+        design = study["optimum"]
+        shown = ", ".join(f"{k} {v * UNITS[k][1]:.4g} {UNITS[k][0]}" for k, v in design.items())
+        try:
+            full = verify(model, design, cases).full
+        except ConvergenceError as e:
+            print(f"isothermal optimum ({name}: {shown}) in the TEHD full model: no solution ({e})")
+            continue
+        print(f"isothermal optimum ({name}: {shown}) in the TEHD full model: least log decrement "
+              f"{full.min_log_decrement:.4f} (isothermal full model "
+              f"{study['full']['min_log_decrement']:.4f}), peak response "
+              f"{full.peak_response_m * 1e6:.4f} um (isothermal "
+              f"{study['full']['peak_response_m'] * 1e6:.4f} um)")
+
+
+def _cases_at_the_reactions(case: dict, rotor_cases: list[dict]) -> list[dict]:
+    """``case`` for each bearing of the rotor, with that bearing's static load."""
+    out = []
+    for rc in rotor_cases:
+        d = copy.deepcopy(case)
+        d["operating"]["load_N"] = list(rc["operating"]["load_N"])
+        out.append(d)
+    return out
+
+
+def _full_model(v) -> dict:
+    """The full-model check of one optimum, in the network optimiser's shape."""
+    failures = []
+    if abs(v.log_decrement_error) > TOLERANCES["log_decrement"]:
+        failures.append(f"least log decrement {v.log_decrement_error:+.4f} off the full model "
+                        f"(tolerance {TOLERANCES['log_decrement']:g})")
+    if abs(v.peak_response_error) > TOLERANCES["peak_response"]:
+        failures.append(f"peak response {100 * v.peak_response_error:+.2f} % off the full model "
+                        f"(tolerance {100 * TOLERANCES['peak_response']:g} %)")
+    return {"passed": not failures, "failures": failures, "tolerances": TOLERANCES,
+            "surrogate": {"min_log_decrement": v.surrogate.min_log_decrement,
+                          "peak_response_m": v.surrogate.peak_response_m},
+            "full_model": {"min_log_decrement": v.full.min_log_decrement,
+                           "peak_response_m": v.full.peak_response_m}}
 
 
 def _plots(out, model, ver0, studies):

@@ -24,6 +24,8 @@ CASES = {
                            "pressure and temperature",
     "test_rig_geometry_space.toml": "training space: the test-rig bearing over speed, load and "
                                     "geometry",
+    "test_rig_tehd_geometry_space.toml": "training space: the TEHD test-rig bearing over speed, "
+                                         "load and geometry",
     "gejb200m05_space.toml": "training space: the Step-1 bearing over speed, load, supply "
                              "pressure and temperature",
     "gejb200m05_calibrated_space.toml": "training space: the same over the calibrated case",

@@ -14,7 +14,7 @@ BUNDLED = sorted(p.name for p in FOLDER.iterdir() if p.suffix in (".toml", ".jso
 
 
 def test_the_table_is_the_bundled_files():
-    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 19
+    assert sorted(CASES) == BUNDLED and len(BUNDLED) == 20
     assert path("test_rig_5pad_lop.toml") == FOLDER / "test_rig_5pad_lop.toml"
     with pytest.raises(ConfigError, match="no bundled file 'x.toml'"):
         path("x.toml")
