@@ -9,7 +9,9 @@ Sweeps, each case a cold start through ``solve_static``:
 * the seed test rig (examples/test_rig_tehd.toml, its nu40/nu100 Walther law) 4000-20000 rpm
   in 2000 rpm steps x cavitation {jfo, reynolds}, layered (and parabolic for reference).
   Laminar only: the config refuses ``[turbulence]`` with layers, so the rig's turbulent
-  variant is not part of the sweep.
+  variant is not part of the sweep;
+* 64 Sobol points of the TEHD Step-1 box (examples/gejb200m05_tehd_space.toml: speed, load,
+  supply pressure and temperature of the calibrated GEJB200M-05 on its sumps), layered.
 
 Per case: converged or not (with the solver's message and last change when not), outer
 iterations, wall time, the maximum pad temperature, and three checks of the answer: the heat
@@ -39,11 +41,15 @@ import numpy as np  # noqa: E402
 
 from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel.config import make_case  # noqa: E402
 from tpjb.fullmodel.film.lubricant import Lubricant  # noqa: E402
+from tpjb.training.design import make_design  # noqa: E402
+from tpjb.training.space import load_space  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FILLON = ROOT / "examples" / "fillon1992_4pad_lbp.toml"
 RIG = ROOT / "examples" / "test_rig_tehd.toml"
+STEP1_TEHD = ROOT / "examples" / "gejb200m05_tehd_space.toml"
 VG32 = Lubricant.from_grade("ISO VG32")  # Walther's law of the grade, its density and heat
 
 
@@ -93,6 +99,11 @@ def cases(quick=False):
             for rpm in range(4000, 20001, 2000):
                 out.append((f"rig    {rpm:5d} {cav:8s} file  {profile:9s}",
                             variant(rig, rpm, cav, profile)))
+    space = load_space(STEP1_TEHD)
+    for i, point in enumerate(make_design(space, 64, "sobol", seed=0).points):
+        d = space.case_dict(dict(zip(space.names, point)))
+        d.setdefault("thermal", {})["film_profile"] = "layers"
+        out.append((f"step1 {i:3d}  {d['operating']['speed_rpm']:5.0f} rpm layers   ", make_case(d)))
     return out
 
 
