@@ -53,8 +53,10 @@ def run_demo(out, n_train: int = 128, n_test: int = 32, workers: int | None = No
     from tpjb.training.store import Store
     from .verify import verify_optimum
 
-    if n_train < 16 or n_test < 4:
-        raise ConfigError(f"demo: --samples must be >= 16 (got {n_train}) and the test runs "
+    # the TEHD box drains a sump in about a fifth of its runs, and the response surfaces need
+    # 14 with every sump pressurised: 24 Sobol runs (seed 0) have them, 16 do not
+    if n_train < 24 or n_test < 4:
+        raise ConfigError(f"demo: --samples must be >= 24 (got {n_train}) and the test runs "
                           f">= 4 (got {n_test})")
     out = check_output_dir(out, "demo --out")
     t0 = time.perf_counter()
