@@ -89,3 +89,18 @@ def isothermal_laws_plant() -> dict:
     from tpjb.examples import laws_plant
 
     return laws_plant("isothermal")
+
+
+def disk_rotor_file(folder, *analysis):
+    """A 1 m shaft with a 20 kg disk at midspan on two constant bearings (2e7 N/m, 2e3 N s/m)
+    over 500-20000 rpm, as a rotor TOML in ``folder`` with the further ``[analysis]`` lines
+    given."""
+    cfg = folder / "r.toml"
+    cfg.write_text("\n".join([
+        "[[shaft]]", "length_m = 1.0", "outer_diameter_m = 0.05", "n_elements = 10",
+        "[[disk]]", "z_m = 0.5", "mass_kg = 20.0", "transverse_inertia_kg_m2 = 0.05",
+        "[[unbalance]]", "z_m = 0.5", "mass_eccentricity_kg_m = 1e-4",
+        "[[bearing]]", "z_m = 0.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[[bearing]]", "z_m = 1.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
+        "[analysis]", "speeds_rpm = [500.0, 20000.0]", *analysis]))
+    return cfg

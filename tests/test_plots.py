@@ -21,6 +21,8 @@ from matplotlib.text import Text  # noqa: E402
 
 from tpjb.cli import main  # noqa: E402
 
+from conftest import disk_rotor_file  # noqa: E402
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -193,15 +195,7 @@ def test_transient_plots_keep_their_text_inside(saved, tmp_path):
 
 # -- tpjb rotor ------------------------------------------------------------------------------
 def test_campbell_and_bode_keep_their_text_inside(saved, tmp_path):
-    cfg = tmp_path / "r.toml"
-    cfg.write_text("\n".join([
-        "[[shaft]]", "length_m = 1.0", "outer_diameter_m = 0.05", "n_elements = 10",
-        "[[disk]]", "z_m = 0.5", "mass_kg = 20.0", "transverse_inertia_kg_m2 = 0.05",
-        "[[unbalance]]", "z_m = 0.5", "mass_eccentricity_kg_m = 1e-4",
-        "[[bearing]]", "z_m = 0.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
-        "[[bearing]]", "z_m = 1.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
-        "[analysis]", "speeds_rpm = [500.0, 20000.0]", "n_speeds = 30",
-        "response_z_m = [0.5, 0.2]"]))
+    cfg = disk_rotor_file(tmp_path, "n_speeds = 30", "response_z_m = [0.5, 0.2]")
     assert main(["rotor", str(cfg), "--campbell", "--unbalance", "--plot", str(tmp_path)]) == 0
     assert_no_clipped_text(saved, ["campbell.png", "bode.png"])
 

@@ -11,6 +11,8 @@ from tpjb.fullmodel.rotor.rotordynamics import (
     undamped_frequencies, unbalance_response,
 )
 
+from conftest import disk_rotor_file
+
 STEEL = Material(2.1e11, 0.3, 7850.0)
 L, D, N_EL = 2.0, 0.05, 20  # slender: L/D = 40
 
@@ -123,26 +125,13 @@ def test_static_sag_on_two_supports_matches_the_beam_formula():
     assert q[NODE_DOF * N_EL + 1] == pytest.approx(-1e-5, abs=1e-12)
 
 
-def _disk_rotor_file(folder, *analysis):
-    """A 1 m shaft with a 20 kg disk at midspan on two constant bearings, as a rotor TOML with
-    the ``[analysis]`` lines given."""
-    cfg = folder / "r.toml"
-    cfg.write_text("\n".join([
-        "[[shaft]]", "length_m = 1.0", "outer_diameter_m = 0.05", "n_elements = 10",
-        "[[disk]]", "z_m = 0.5", "mass_kg = 20.0", "transverse_inertia_kg_m2 = 0.05",
-        "[[unbalance]]", "z_m = 0.5", "mass_eccentricity_kg_m = 1e-4",
-        "[[bearing]]", "z_m = 0.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
-        "[[bearing]]", "z_m = 1.0", "k_N_m = 2e7", "c_N_s_m = 2e3",
-        "[analysis]", "speeds_rpm = [500.0, 20000.0]", "response_z_m = [0.5]", *analysis]))
-    return cfg
-
 
 def test_rotor_cli_json_and_bad_input(tmp_path, capsys):
     import json
 
     from tpjb.cli import main
 
-    cfg = _disk_rotor_file(tmp_path, "n_speeds = 80")
+    cfg = disk_rotor_file(tmp_path, "n_speeds = 80", "response_z_m = [0.5]")
     text = cfg.read_text()
     assert main(["rotor", str(cfg), "--campbell", "--unbalance", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -276,7 +265,8 @@ def test_rotor_cli_names_the_api617_figures(tmp_path, capsys):
 
     from tpjb.cli import main
 
-    cfg = _disk_rotor_file(tmp_path, "n_speeds = 12", "operating_rpm = [9000.0, 10000.0]")
+    cfg = disk_rotor_file(tmp_path, "n_speeds = 12", "response_z_m = [0.5]",
+                          "operating_rpm = [9000.0, 10000.0]")
     text = cfg.read_text()
     assert main(["rotor", str(cfg), "--unbalance"]) == 0
     out = capsys.readouterr().out
