@@ -15,7 +15,6 @@ Run: python benchmarks/validate_pad_temperatures.py
 
 import os
 import time
-from dataclasses import dataclass, replace
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -25,51 +24,12 @@ import numpy as np  # noqa: E402
 
 from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import load_case, solve_static  # noqa: E402
+from tpjb.fullmodel.validation.published import (  # noqa: E402
+    PAD_TEMPERATURES as CASES, PAD_TOL_C as TOL_C, PAD_TOL_SLOPE as TOL_SLOPE, slope_per_krpm,
+    with_profile as at,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
-TOL_C = 4.0
-TOL_SLOPE = 0.15
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """One published speed sweep: speeds [rpm], measured T_max [C] and its source."""
-
-    name: str
-    case_file: str
-    speeds_rpm: tuple
-    measured_C: tuple
-    reading_uncertainty_C: float
-    source: str
-    published_model_C: tuple | None = None
-
-
-CASES = [
-    Measurement(
-        name="Fillon, Bligoud & Frene 1992, 4 pads LBP, 10 kN",
-        case_file="fillon1992_4pad_lbp.toml",
-        speeds_rpm=(1000.0, 2000.0, 3000.0, 4000.0),
-        # Read from a figure: digitized (+-1 C) from Fig. 20 of Kim, Palazzolo & Gadangi
-        # (1994, Tribol. Trans. 37(4)), which replots the 1992 measurements; transcribed
-        # with that citation in the ROSS fluid-film engine's literature tests.
-        measured_C=(49.5, 59.5, 67.5, 76.5),
-        reading_uncertainty_C=1.0,
-        source="ASME J. Tribol. 114 (1992) 579-588, via Kim et al. 1994 Fig. 20",
-        # Fillon's own TEHD prediction, same figure and transcription.
-        published_model_C=(43.7, 53.4, 63.2, 72.9),
-    ),
-]
-
-
-def at(case, rpm, profile="layers", layers=10, mesh=None):
-    """The case at speed rpm with the film profile ``profile`` (on ``layers`` layers) and
-    optionally the mesh (n_theta, n_z)."""
-    out = replace(case, operating=replace(case.operating, speed_rpm=float(rpm)))
-    th = replace(out.physics.thermal, film_profile=profile, film_layers=layers)
-    out = replace(out, physics=replace(out.physics, thermal=th))
-    if mesh is not None:
-        out = replace(out, solver=replace(out.solver, n_theta=mesh[0], n_z=mesh[1]))
-    return out
 
 
 def t_max(case):
@@ -83,11 +43,6 @@ def t_max(case):
         print(f"  ({case.operating.speed_rpm:g} rpm, {case.physics.thermal.film_profile}, "
               f"{case.solver.n_theta} x {case.solver.n_z}: WARNING: {w})")
     return r.max_pad_temperature_C, None
-
-
-def slope_per_krpm(speeds, temps):
-    """Least-squares slope of temps against speed, C per 1000 rpm."""
-    return 1000.0 * np.polyfit(np.asarray(speeds), np.asarray(temps), 1)[0]
 
 
 def run_case(m):

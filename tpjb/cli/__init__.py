@@ -24,7 +24,7 @@ COMMANDS = {
     "transient": ("tpjb.cli.bearing", "register_transient",
                   "time integration of journal, pads and sumps"),
     "validate": ("tpjb.cli.bearing", "register_validate",
-                 "validation against the seed's measured data"),
+                 "validation: the seed's flow rates, or every published comparison (all)"),
     "calibrate": ("tpjb.cli.bearing", "register_calibrate",
                   "fit supply parameters to measured flows, with cross-validation"),
     "rotor": ("tpjb.cli.rotor", "register",

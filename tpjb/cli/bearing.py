@@ -189,6 +189,13 @@ def _transient(args) -> int:
 def _validate(args) -> int:
     import json
 
+    if args.what == "all":
+        from tpjb.cli.validate import run_all
+
+        return run_all(args)
+    if args.out is not None or args.quick:
+        raise ConfigError("--out and --quick: for 'tpjb validate all' only")
+
     from tpjb.fullmodel.validation.flow_rates import (
         default_data, flow_case, format_report, plot_flow_rates, read_rows, validate_flow_rates,
     )
@@ -272,7 +279,12 @@ def register_transient(pt) -> None:
 
 
 def register_validate(pv) -> None:
-    pv.add_argument("what", choices=["flow-rates"], help="flow-rates: seed Step 1, Table 6.1")
+    pv.add_argument("what", choices=["flow-rates", "all"], help="flow-rates: seed Step 1, "
+                    "Table 6.1; all: every published comparison as one report")
+    pv.add_argument("--out", metavar="DIR", help="(all) write report.md, report.json and the "
+                    "plots into DIR")
+    pv.add_argument("--quick", action="store_true", help="(all) a subset of the rows, within "
+                    "about 2 minutes")
     pv.add_argument("--data", metavar="FILE", help="CSV with the columns of Table 6.1 "
                     "(row, pressure_MPa, speed_rad_s, temperature_K, flow_l_min)")
     pv.add_argument("--json", action="store_true", help="print the comparison as JSON")
