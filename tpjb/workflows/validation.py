@@ -12,7 +12,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import sys
 import time
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -70,6 +74,28 @@ def rotor_closed_forms(quick: bool = False) -> Comparison:
     return cmp
 
 
+@contextmanager
+def _silenced():
+    """Python warnings off and file descriptors 1 and 2 onto /dev/null for the block."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+
+
 def rotor_ross(quick: bool = False) -> Comparison:
     """The same shaft, disk and bearings in ROSS (optional package): damped frequencies at 0
     and 1000 rad/s and unbalance amplitudes."""
@@ -78,10 +104,7 @@ def rotor_ross(quick: bool = False) -> Comparison:
                      "bearings", "frequencies and amplitudes within 1e-6 (relative)",
                      "python -m pytest tests/test_ross.py")
     try:
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        with _silenced():  # ross's dependencies print REFPROP notes on import, from C too
             import ross  # noqa: F401
     except Exception:  # noqa: BLE001 - any failure to import an optional package skips it
         cmp.skipped = "the optional ross-rotordynamics package is not installed"
@@ -95,23 +118,24 @@ def rotor_ross(quick: bool = False) -> Comparison:
     rotor = Rotor([ShaftElement(0.15, 0.10, material=Material(2.1e11, 0.3, 7850.0))] * 8,
                   [Disk(4, 40.0, 0.5, 0.26)], [Unbalance(4, 2e-5)])
     bearings = [constant_bearing(1, 1e8, 1e4), constant_bearing(7, 1e8, 1e4)]
-    theirs_rotor = to_ross_rotor(rotor, bearings)
-    for speed in (0.0, 1000.0):
+    speeds, w = (0.0, 1000.0), np.array([500.0, 800.0, 1200.0])
+    with _silenced():  # its unbalance run warns of extrapolated bearing coefficients
+        theirs_rotor = to_ross_rotor(rotor, bearings)
+        modes = [np.sort(theirs_rotor.run_modal(speed=v).wd)[:6] for v in speeds]
+        ndof = theirs_rotor.number_dof
+        forced = theirs_rotor.run_unbalance_response(node=4, unbalance_magnitude=2e-5,
+                                                     unbalance_phase=0.0, frequency=w)
+        forced = np.abs(forced.forced_resp[4 * ndof:4 * ndof + 2])
+    for speed, theirs in zip(speeds, modes):
         ours = np.sort(damped_modes(rotor, bearings, speed, 6).frequency_rad_s)
-        theirs = np.sort(theirs_rotor.run_modal(speed=speed).wd)[:6]
         for k, (a, b) in enumerate(zip(ours, theirs), start=1):
             cmp.add(f"modes {speed:g}/{k}", f"{speed:g} rad/s: damped frequency {k}", "rad/s",
                     float(b), float(a), within(1e-6))
-    w = np.array([500.0, 800.0, 1200.0])
     ours = np.abs(unbalance_response(rotor, bearings, w)[:, 16:18]).T
-    ndof = theirs_rotor.number_dof
-    res = theirs_rotor.run_unbalance_response(node=4, unbalance_magnitude=2e-5,
-                                              unbalance_phase=0.0, frequency=w)
-    theirs = np.abs(res.forced_resp[4 * ndof:4 * ndof + 2])
     for i, axis in enumerate("xy"):
         for j, wj in enumerate(w):
             cmp.add(f"unbalance/{axis}/{wj:g}", f"disk {axis} amplitude at {wj:g} rad/s", "m",
-                    float(theirs[i, j]), float(ours[i, j]), within(1e-6))
+                    float(forced[i, j]), float(ours[i, j]), within(1e-6))
     return cmp
 
 
@@ -280,6 +304,4 @@ def fill_docs_table(report: dict, page) -> Path:
 
 
 if __name__ == "__main__":  # python -m tpjb.workflows.validation REPORT.json PAGE.md
-    import sys
-
     fill_docs_table(json.loads(Path(sys.argv[1]).read_text()), sys.argv[2])
