@@ -38,6 +38,8 @@ def test_docs_table_and_report_page_are_generated_from_the_report(report):
     text = (ROOT / "docs" / "validation.md").read_text()
     block = text[text.index(BEGIN) + len(BEGIN):text.index(END)].strip()
     assert block == validation.summary_table(report)
+    cells = [len(re.findall(r"(?<!\\)\|", line)) for line in block.splitlines()]
+    assert len(set(cells)) == 1, cells  # one column count: no '|' left unescaped in a cell
     page = (ROOT / "docs" / "validation" / "report.md").read_text()
     plots = {c["key"]: f"{c['key']}.png" for c in report["comparisons"]
              if (ROOT / "docs" / "validation" / f"{c['key']}.png").exists()}

@@ -85,7 +85,7 @@ def closed_forms(quick: bool = False) -> Comparison:
                                          viscosity=MU, omega=OMEGA)
         mag = math.hypot(*Fr)
         for k, axis in enumerate("xy"):
-            cmp.add(f"long eps {eps}/F{axis}", f"long eps {eps}: F{axis} / |F|", "-",
+            cmp.add(f"long eps {eps}/F{axis}", f"long eps {eps}: F{axis} over the force", "-",
                     Fr[k] / mag, F[k] / mag, 0.01)
     cmp.notes.append("The long bearing's error falls as D/L (the finite-length correction): "
                      "4.9 % at L/D = 20, 0.9 % at L/D = 100.")

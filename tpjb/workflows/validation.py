@@ -180,23 +180,36 @@ def _num(x) -> str:
     return f"{x:.3e}"
 
 
+def _unit(unit: str) -> str:
+    return "" if unit == "-" else f" {unit}"
+
+
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell (a '|' would end the cell)."""
+    return str(text).replace("|", "\\|")
+
+
 def summary_table(report: dict) -> str:
     """One row per comparison: checks, passed, the worst check against its tolerance, time."""
     lines = ["| comparison | checks with a target | within target | worst (model vs reference, "
              "tolerance) | time [s] |", "|---|---|---|---|---|"]
     for c in report["comparisons"]:
         if c["skipped"]:
-            lines.append(f"| {c['title']} | skipped: {c['skipped']} | | | |")
+            lines.append(f"| {_cell(c['title'])} | skipped: {_cell(c['skipped'])} | | | |")
             continue
         scored = [k for k in c["checks"] if k["tolerance"] is not None]
         worst = "no target" if not scored else max(
             scored, key=lambda k: math.inf if k["model"] is None or k["tolerance"] == 0
             else abs(k["error"]) / k["tolerance"])
         if isinstance(worst, dict):
-            worst = (f"{worst['label']}: {_num(worst['model'])} vs {_num(worst['reference'])} "
-                     f"{worst['unit']}, ± {_num(worst['tolerance'])}")
-        lines.append(f"| {c['title']} | {c['n_targets']} | {c['n_passed']} | {worst} | "
-                     f"{c['seconds']:.1f} |")
+            worst = (f"{worst['label']}: {_num(worst['model'])} vs {_num(worst['reference'])}"
+                     f"{_unit(worst['unit'])}, ± {_num(worst['tolerance'])}")
+        elif not c["checks"]:
+            worst = "no check"
+        else:
+            worst = f"information only ({len(c['checks'])} checks)"
+        lines.append(f"| {_cell(c['title'])} | {c['n_targets']} | {c['n_passed']} | "
+                     f"{_cell(worst)} | {c['seconds']:.1f} |")
     return "\n".join(lines)
 
 
@@ -227,7 +240,8 @@ def to_markdown(report: dict, plots: dict | None = None) -> str:
         for k in c["checks"]:
             ok = {True: "yes", False: "**NO**", None: "-"}[k["passed"]]
             model = _num(k["model"]) if k["model"] is not None else f"no answer ({k['note']})"
-            out.append(f"| {k['label']} | {k['unit']} | {_num(k['reference'])} | {model} | "
+            out.append(f"| {_cell(k['label'])} | {k['unit']} | {_num(k['reference'])} | "
+                       f"{_cell(model)} | "
                        f"{_num(k['error'])} | {_num(k['tolerance'])} | {ok} |")
         out.append("")
     return "\n".join(out)
