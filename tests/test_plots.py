@@ -297,3 +297,16 @@ def test_flow_rates_plot_keeps_its_text_inside(saved, tmp_path):
         [r for r in rows if r.temperature_K >= HOT_K][:2]
     plot_flow_rates(validate_flow_rates(rows), tmp_path, n_sweep=3)
     assert_no_clipped_text(saved, ["flow_rates.png"])
+
+
+# -- tpjb validate all -------------------------------------------------------------------------
+def test_validation_error_plots_keep_their_text_inside(saved, tmp_path):
+    import json
+
+    from tpjb.workflows.validation import plot_errors
+
+    report = json.loads((Path(__file__).resolve().parents[1] / "docs" / "validation"
+                         / "report.json").read_text())
+    for c in report["comparisons"]:
+        plot_errors(c, tmp_path / f"{c['key']}.png")  # what tpjb validate all --out writes
+    assert_no_clipped_text(saved, ["someya.png", "flow_rates.png", "pad_temperatures.png"])
