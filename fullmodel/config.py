@@ -60,6 +60,10 @@ SECTIONS = {
                   "initial_step_s"),
     "solver": ("cavitation", "n_theta", "n_z", "cavitation_pressure_Pa", "whirl_ratio", "tol",
                "max_iter", "min_film_m", "max_time_s"),
+    # written by tpjb calibrate (the fit's covariance and discrepancy): no input of the model,
+    # its values checked by fullmodel.validation.uncertainty where they are used
+    "calibration": ("parameters", "covariance", "discrepancy", "discrepancy_rel_std", "fixed",
+                    "n_rows", "loo_inside", "loo_mean_half_width"),
 }
 
 

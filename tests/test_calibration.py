@@ -143,3 +143,93 @@ def test_calibrated_case_round_trips_through_solve_and_validate(tmp_path, capsys
     np.testing.assert_allclose([o["model_l_min"] for o in v["rows"]],
                                [o["model_l_min"] for o in cal["rows"]], rtol=1e-6)
     assert v["temperature_effect"]["cold_rows"] == ["c"] and v["temperature_effect"]["hot_rows"] == ["d"]
+
+
+# --- identifiability, prediction intervals (issue 33) ---------------------------------------
+
+def test_a_parameter_the_rows_push_to_its_bound_is_fixed_there_with_its_reason():
+    # rows of a bearing without sump leakage: the laminar conductance goes to its lower bound
+    case = copy.deepcopy(COARSE)
+    sup = case["supply"]
+    for k in ("leakage_area_m2", "leakage_Cd"):
+        sup.pop(k)
+    sup.update(leakage_law="laminar", leakage_conductance_m3=1e-16)
+    rows = [FlowRow(r.row, r.pressure_MPa, r.speed_rad_s, r.temperature_K,
+                    model_flow_l_min(r, {"orifice_Cd": 0.62}, case))
+            for r in synthetic_rows({}, 0.0)]
+    c = calibrate_flow_rates(case, rows, ("orifice_Cd", "leakage_conductance_m3"))
+    got = {q["name"]: q for q in c["parameters"]}
+    lk = got["leakage_conductance_m3"]
+    assert lk["at_bound"] and lk["value"] == pytest.approx(1e-16) and "lower bound" in lk["fixed"]
+    assert "no sump leakage" in lk["fixed"]
+    cd = got["orifice_Cd"]
+    assert cd["fixed"] is None and cd["standard_error"] < 0.5 * cd["value"]
+    assert cd["value"] == pytest.approx(0.62, abs=1e-6)  # noise-free rows: recovered
+    assert c["case"]["calibration"]["parameters"] == ["orifice_Cd"]
+
+
+def test_interval_estimators_cover_95_percent_of_gaussian_leave_one_out_errors():
+    from tpjb.fullmodel.validation.uncertainty import choose_discrepancy, loo_intervals
+
+    rng = np.random.default_rng(3)
+    for method in ("normal", "huber"):
+        inside = [loo_intervals(0.02 * rng.standard_normal(12), np.zeros(12), method)["n_inside"]
+                  for _ in range(400)]
+        assert 0.92 < np.mean(inside) / 12 < 0.97, method  # the Student effect of 11 rows
+    # one row the model cannot reach: it widens the normal interval for all the others, the
+    # Huber scale counts it at 1.5 s, and the interval score prefers the latter
+    e = np.r_[0.02 * rng.standard_normal(11), 0.15]
+    got, chosen = choose_discrepancy(e, np.zeros(12))
+    assert got["normal"]["mean_half_width"] > 1.5 * got["huber"]["mean_half_width"]
+    assert chosen["method"] == "huber" and not got["huber"]["inside"][-1]
+
+
+def test_calibration_table_is_checked(tmp_path, capsys):
+    case = copy.deepcopy(COARSE)
+    case["calibration"] = {"parameters": ["orifice_Cd"], "covariance": [[1e-4, 0.0]],
+                           "discrepancy": "huber", "discrepancy_rel_std": 0.02}
+    path = tmp_path / "case.toml"
+    path.write_text(case_toml(case))
+    rc = main(["validate", "flow-rates", "--case", str(path)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "covariance" in err
+
+
+def test_drained_sumps_cannot_lift_the_hot_flow_by_more_than_their_pressure_allows():
+    """The mechanism bound of benchmarks/flow_mechanism.py H1: at row 8's conditions every
+    sump of the Step-1 bearing sits below 15 % of the supply pressure, so even all four
+    drained could raise the flow per sqrt(pressure) by at most 1/sqrt(0.85) - 1 = 8.5 %, less
+    than the 11.7 % by which row 8 exceeds the other hot rows; and at 0.17 MPa (row 10) the
+    model drains at least as many sumps as at 0.20 MPa (row 8): the wrong direction."""
+    from tpjb.fullmodel.static import solve_static
+    from tpjb.fullmodel.validation.flow_rates import row_case
+
+    res = {p: solve_static(row_case(FlowRow("", p, 396.86, 336.36, 1.0), None, COARSE))
+           for p in (0.17, 0.20)}
+    ps = 0.2e6
+    assert max(res[0.20].sump_pressure_Pa) < 0.15 * ps
+    drained = {p: sum(t < 1 - 1e-9 for t in r.sump_oil_fraction) for p, r in res.items()}
+    assert drained[0.17] >= drained[0.20] >= 1
+    F = {p: r.supply_flow_m3_s / math.sqrt(p) for p, r in res.items()}
+    assert abs(F[0.20] / F[0.17] - 1) < 0.02  # measured: +11.7 %
+
+
+def test_bundled_rows_identified_calibration_and_its_intervals(tmp_path, capsys):
+    """The acceptance of issue 33 on the 12 bundled rows: what the rows do not identify is
+    fixed with its reason, and the leave-one-out 95 % intervals hold 11 of 12 rows (row 8,
+    the hot 0.20 MPa window no mechanism explains, outside) at a mean half-width below 6 %."""
+    out = tmp_path / "cal.toml"
+    assert main(["calibrate", "flow-rates", "--out", str(out), "--json"]) == 0
+    c = json.loads(capsys.readouterr().out)
+    got = {q["name"]: q for q in c["parameters"]}
+    assert got["leakage_conductance_m3"]["at_bound"]
+    assert "not identified" in got["orifice_length_m"]["fixed"]
+    for q in c["parameters"]:
+        assert q["fixed"] or q["standard_error"] < 0.5 * q["value"]
+    li = c["loo_intervals"]
+    assert li["n_inside"] >= 11 and li["mean_half_width"] <= 0.06
+    assert [o["row"] for o in c["rows"] if not o["loo_inside"]] == ["8"]
+    assert main(["validate", "flow-rates", "--case", str(out), "--json"]) == 0
+    v = json.loads(capsys.readouterr().out)
+    assert all(o["lower_l_min"] < o["model_l_min"] < o["upper_l_min"] for o in v["rows"])
+    assert v["intervals"]["calibration_loo_inside"] == li["n_inside"]

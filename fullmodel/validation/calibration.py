@@ -40,6 +40,7 @@ from tpjb.fullmodel.film.equilibrium import free_coordinates, solve_equilibrium
 from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.fullmodel.static import build_bearing
 from .flow_rates import FlowRow, row_data, temperature_effect
+from .uncertainty import Z95, choose_discrepancy, discrepancy, read_calibration
 
 # [supply] key: (lower, upper, log10-scaled, the law it needs: (key, value) or None).
 # The orifice length's bounds are in orifice diameters (the correlation's 2 <= l/d <= 10).
@@ -96,6 +97,7 @@ def prepare_case(case: dict, names: tuple[str, ...]) -> tuple[dict, list[Paramet
     """The case switched to the laws the parameters need, its parameters (bounds) and the
     scaled start: the case's values where it has them, else the middle of the bounds."""
     d = copy.deepcopy(case)
+    d.pop("calibration", None)  # a calibrated case's uncertainty is no input of a new fit
     if d.get("model", {}).get("physics", "isothermal") != "isothermal":
         raise ConfigError("case: calibration needs model.physics = 'isothermal' (the film at "
                           "each row's supply temperature)")
@@ -270,28 +272,93 @@ class Calibration:
         return self.values(x, idx)[0]
 
 
-def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETERS,
-                         kfold: int = KFOLD) -> dict:
-    """Fit ``names`` on ``rows``, cross-validate, and report (see the module docstring)."""
-    t0 = time.perf_counter()
-    cal = Calibration(case, rows, tuple(names))
-    n, p = len(rows), len(names)
-    allrows = list(range(n))
-    x = cal.fit(allrows, cal.x0)
-    r, Jx = cal.values(x, allrows)
+IDENTIFIED = 0.5  # a calibrated parameter's standard error must stay below this fraction of it
+# what a bound of a parameter means physically, for the report
+BOUND_MEANING = {("leakage_conductance_m3", "lower"): "no sump leakage",
+                 ("leakage_Cd", "lower"): "almost no sump leakage",
+                 ("orifice_length_m", "lower"): "the shortest hole of the correlation",
+                 ("orifice_length_m", "upper"): "the longest hole of the correlation"}
+
+
+def _statistics(cal, x):
+    """Residuals, Jacobian by the physical parameters, values, which are free (off their
+    bounds), the free ones' Gauss-Newton covariance, standard errors and correlation."""
+    n, p = len(cal.rows), len(cal.params)
+    r, Jx = cal.values(x, range(n))
     theta = cal.theta(x)
     dth = np.array([q.value(xi)[1] for q, xi in zip(cal.params, x)])
-    J = Jx / dth[None, :]  # by the physical parameters
-    # a parameter held at a bound is no free parameter: the covariance is the free ones'
-    s2 = float(r @ r) / (n - p)
+    J = Jx / dth[None, :]
     free = np.array([1e-6 < xi < 1 - 1e-6 for xi in x])
-    se, corr = np.full(p, np.nan), np.full((p, p), np.nan)
+    s2 = float(r @ r) / max(n - int(free.sum()), 1)
+    se, corr, cov = np.full(p, np.nan), np.full((p, p), np.nan), np.zeros((p, p))
     if free.any():
         Jf = J[:, free]
-        cov = s2 * np.linalg.inv(Jf.T @ Jf)
-        sf = np.sqrt(np.diag(cov))
+        cf = s2 * np.linalg.inv(Jf.T @ Jf)
+        sf = np.sqrt(np.diag(cf))
+        cov[np.ix_(free, free)] = cf
         se[free] = sf
-        corr[np.ix_(free, free)] = cov / np.outer(sf, sf)
+        corr[np.ix_(free, free)] = cf / np.outer(sf, sf)
+    return {"r": r, "J": J, "theta": theta, "free": free, "cov": cov, "se": se, "corr": corr,
+            "s2": s2}
+
+
+def _identify(case, rows, names):
+    """Fit ``names``; while a parameter is at a bound (fixed there) or not identified
+    (standard error >= ``IDENTIFIED`` x its value: the one worst determined is fixed at the
+    case's value, else the middle of its bounds), fix it and refit the others. Returns the
+    final calibration, its scaled optimum, the first fit's statistics and the fixed
+    parameters (name, value, reason)."""
+    cal = Calibration(case, rows, names)
+    x = cal.fit(range(len(rows)), cal.x0)
+    first = _statistics(cal, x)
+    first["names"], first["params"] = list(names), cal.params
+    given = case.get("supply", {})
+    fixed = []
+    while True:
+        st = first if not fixed and cal.names == tuple(names) else _statistics(cal, x)
+        fix = []
+        for q, xi, v in zip(cal.params, x, st["theta"]):
+            if not 1e-6 < xi < 1 - 1e-6:
+                side = "lower" if xi <= 1e-6 else "upper"
+                b = q.lower if side == "lower" else q.upper
+                what = BOUND_MEANING.get((q.name, side))
+                fix.append((q.name, b, f"at its {side} bound {b:g}" + (f" ({what})" if what else "")
+                            + ": the rows push it there"))
+        if not fix:
+            ratio = st["se"] / np.abs(st["theta"])
+            k = int(np.argmax(ratio))
+            if ratio[k] < IDENTIFIED:
+                return cal, x, first, fixed
+            q = cal.params[k]
+            v = given.get(q.name)
+            where = "the case's value" if v is not None else "the middle of its bounds"
+            v = float(v) if v is not None else q.value(0.5)[0]
+            fix.append((q.name, v, f"not identified by the rows: standard error "
+                        f"{st['se'][k]:.3g} >= {IDENTIFIED:g} x its fitted {st['theta'][k]:.4g}; "
+                        f"fixed at {where}"))
+        fixed += fix
+        rest = tuple(k for k in cal.names if k not in {f[0] for f in fix})
+        if not rest:
+            raise ConfigError(f"calibrate: the rows identify none of {', '.join(names)} "
+                              f"({'; '.join(f'{n}: {why}' for n, _, why in fixed)})")
+        d = copy.deepcopy(cal.case)
+        d["supply"].update({n: v for n, v, _ in fix})
+        cal = Calibration(d, rows, rest)
+        x = cal.fit(range(len(rows)), cal.x0)
+
+
+def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETERS,
+                         kfold: int = KFOLD) -> dict:
+    """Fit the identified ones of ``names`` on ``rows``, cross-validate, estimate the
+    prediction intervals, and report (see the module docstring)."""
+    from scipy.stats import t as student_t
+
+    t0 = time.perf_counter()
+    cal, x, first, fixed = _identify(case, rows, tuple(names))
+    n, p = len(rows), len(cal.names)
+    allrows = list(range(n))
+    st = _statistics(cal, x)
+    r, theta, se = st["r"], st["theta"], st["se"]
     loo = np.empty(n)
     for i in allrows:
         xi = cal.fit([j for j in allrows if j != i], x)
@@ -308,20 +375,48 @@ def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETE
         kf = {"k": k, "folds": [[rows[j].row for j in fo] for fo in folds],
               "mean_abs_rel_error": float(np.abs(e).mean()),
               "max_abs_rel_error": float(np.abs(e).max())}
+    # prediction intervals: the parameters' relative variance at each row and the
+    # discrepancy from the leave-one-out errors (relative to the prediction)
+    g = st["J"] / (1.0 + r)[:, None]
+    v_par = np.einsum("ij,jk,ik->i", g, st["cov"], g)
+    e_loo = 1.0 / (1.0 + loo) - 1.0
+    intervals, chosen = choose_discrepancy(e_loo, v_par)
+    delta = discrepancy(e_loo, v_par, chosen["method"])
+    hw_fit = Z95 * np.sqrt(v_par + delta**2)
     model = (1.0 + r) * cal.measured * 6e4
     out_rows = [{"row": row.row, "pressure_MPa": row.pressure_MPa,
                  "temperature_K": row.temperature_K, "speed_rad_s": row.speed_rad_s,
                  "measured_l_min": row.flow_l_min, "model_l_min": float(m),
-                 "residual": float(ri), "loo_residual": float(li)}
-                for row, m, ri, li in zip(rows, model, r, loo)]
+                 "residual": float(ri), "loo_residual": float(li),
+                 "half_width_rel": float(h), "loo_half_width_rel": float(hl),
+                 "loo_inside": bool(ins)}
+                for row, m, ri, li, h, hl, ins in zip(rows, model, r, loo, hw_fit,
+                                                      chosen["half_width"], chosen["inside"])]
     sup = cal.case["supply"]
     sup.update({q.name: float(v) for q, v in zip(cal.params, theta)})
-    params = [{"name": q.name, "value": float(v),
-               "standard_error": float(e) if f else None, "lower": q.lower, "upper": q.upper,
-               "at_bound": not bool(f)} for q, v, e, f in zip(cal.params, theta, se, free)]
+    tq = float(student_t.ppf(0.975, max(n - p, 1)))
+    params = [{"name": q.name, "value": float(v), "standard_error": float(e),
+               "ci95": [float(v - tq * e), float(v + tq * e)], "lower": q.lower,
+               "upper": q.upper, "at_bound": False, "fixed": None}
+              for q, v, e in zip(cal.params, theta, se)]
+    bounds = {q.name: (q.lower, q.upper) for q in first["params"]}
+    for name, v, why in fixed:
+        params.append({"name": name, "value": float(v), "standard_error": None, "ci95": None,
+                       "lower": bounds[name][0], "upper": bounds[name][1],
+                       "at_bound": "bound" in why.split(":")[0], "fixed": why})
+    cal.case["calibration"] = {
+        "parameters": list(cal.names), "covariance": st["cov"].tolist(),
+        "discrepancy": chosen["method"], "discrepancy_rel_std": float(delta),
+        "fixed": [f"{name} = {v:.6g}: {why}" for name, v, why in fixed], "n_rows": n,
+        "loo_inside": chosen["n_inside"], "loo_mean_half_width": chosen["mean_half_width"]}
     return {
         "parameters": params,
-        "correlation": [[None if math.isnan(v) else float(v) for v in row] for row in corr],
+        "correlation": [[float(v) for v in row] for row in st["corr"]],
+        "first_fit": {"parameters": first["names"],
+                      "values": first["theta"].tolist(),
+                      "standard_errors": [None if math.isnan(v) else float(v) for v in first["se"]],
+                      "correlation": [[None if math.isnan(v) else float(v) for v in row]
+                                      for row in first["corr"]]},
         "laws": {"orifice_Cd_law": sup.get("orifice_Cd_law", "constant"),
                  "leakage_law": sup.get("leakage_law", "orifice")},
         "rows": out_rows,
@@ -330,6 +425,12 @@ def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETE
         "loo_mean_abs_rel_error": float(np.abs(loo).mean()),
         "loo_max_abs_rel_error": float(np.abs(loo).max()),
         "kfold": kf, "temperature_effect": temperature_effect(out_rows),
+        "discrepancy": {"method": chosen["method"], "rel_std": float(delta),
+                        "candidates": {m: {kk: c[kk] for kk in ("n_inside", "mean_half_width",
+                                                                "interval_score")}
+                                       for m, c in intervals.items()}},
+        "loo_intervals": {"n_inside": chosen["n_inside"], "n": n,
+                          "mean_half_width": chosen["mean_half_width"]},
         "row_solves": sum(m.solves for m in cal.models), "wall_s": time.perf_counter() - t0,
         "case": cal.case}
 
@@ -339,23 +440,36 @@ def format_calibration(c: dict, data_name: str, case_name: str) -> str:
 
     lines = [f"Calibration of the supply on {len(c['rows'])} measured rows ({data_name}); case "
              f"{case_name}; laws: orifice_Cd_law = {c['laws']['orifice_Cd_law']!r}, "
-             f"leakage_law = {c['laws']['leakage_law']!r}",
-             "  parameter                 value         std. error    bounds"]
+             f"leakage_law = {c['laws']['leakage_law']!r}"]
+    ff = c["first_fit"]
+    cells = [f"{k} = {v:.4g}" + ("" if e is None else f" +- {e:.3g}")
+             for k, v, e in zip(ff["parameters"], ff["values"], ff["standard_errors"])]
+    pairs = [f"{a}/{b} {ff['correlation'][i][j]:+.3f}" for i, a in enumerate(ff["parameters"])
+             for j, b in enumerate(ff["parameters"])
+             if j > i and ff["correlation"][i][j] is not None]
+    lines.append("  identifiability, first fit of all: " + "; ".join(cells)
+                 + (f" (correlation {'; '.join(pairs)})" if pairs else ""))
+    lines.append("  parameter                 value         std. error    95 % interval")
     for q in c["parameters"]:
-        se = "at bound" if q["at_bound"] else f"{q['standard_error']:.3g}"
-        lines.append(f"  {q['name']:24s}  {q['value']:12.5g}  {se:>12s}  "
-                     f"[{q['lower']:g}, {q['upper']:g}]")
-    pairs = [f"{a['name']}/{b['name']} {c['correlation'][i][j]:+.3f}"
-             for i, a in enumerate(c["parameters"]) for j, b in enumerate(c["parameters"])
-             if j > i and c["correlation"][i][j] is not None]
+        if q["fixed"] is None:
+            lines.append(f"  {q['name']:24s}  {q['value']:12.5g}  {q['standard_error']:12.3g}  "
+                         f"[{q['ci95'][0]:.5g}, {q['ci95'][1]:.5g}]")
+        else:
+            lines.append(f"  {q['name']:24s}  {q['value']:12.5g}  FIXED: {q['fixed']}")
+    cal = [q["name"] for q in c["parameters"] if q["fixed"] is None]
+    pairs = [f"{a}/{b} {c['correlation'][i][j]:+.3f}" for i, a in enumerate(cal)
+             for j, b in enumerate(cal) if j > i]
     if pairs:
         lines.append("  correlation: " + "; ".join(pairs))
-    lines.append("  row  dp[MPa]  T[K]    measured  model (residual)   left out (LOO residual)")
+    lines.append("  row  dp[MPa]  T[K]    measured  model (residual) +-95%   left out (LOO "
+                 "residual) +-95%  inside")
     for o in c["rows"]:
         lines.append(f"  {o['row']:>3}  {o['pressure_MPa']:7.3f}  {o['temperature_K']:6.2f}  "
                      f"{o['measured_l_min']:8.2f}  {o['model_l_min']:8.2f} ({100 * o['residual']:+6.2f}%)"
-                     f"   {o['measured_l_min'] * (1 + o['loo_residual']):8.2f} "
-                     f"({100 * o['loo_residual']:+6.2f}%)")
+                     f" {100 * o['half_width_rel']:4.1f}%  "
+                     f"{o['measured_l_min'] * (1 + o['loo_residual']):8.2f} "
+                     f"({100 * o['loo_residual']:+6.2f}%) {100 * o['loo_half_width_rel']:4.1f}%  "
+                     f"{'yes' if o['loo_inside'] else 'NO'}")
     lines.append(f"  fit:           mean |rel err| {100 * c['fit_mean_abs_rel_error']:.2f} %, "
                  f"max {100 * c['fit_max_abs_rel_error']:.2f} %")
     lines.append(f"  leave-one-out: mean |rel err| {100 * c['loo_mean_abs_rel_error']:.2f} %, "
@@ -364,9 +478,63 @@ def format_calibration(c: dict, data_name: str, case_name: str) -> str:
     lines.append("  k-fold: too few rows" if kf is None else
                  f"  {kf['k']}-fold (folds by pressure rank): mean |rel err| "
                  f"{100 * kf['mean_abs_rel_error']:.2f} %, max {100 * kf['max_abs_rel_error']:.2f} %")
+    d, li = c["discrepancy"], c["loo_intervals"]
+    cands = "; ".join(f"{m}: {v['n_inside']} inside, half-width {100 * v['mean_half_width']:.2f} %, "
+                      f"score {100 * v['interval_score']:.2f} %" for m, v in d["candidates"].items())
+    lines.append(f"  95 % intervals, leave-one-out: {li['n_inside']} of {li['n']} rows inside, "
+                 f"mean half-width {100 * li['mean_half_width']:.2f} %; discrepancy "
+                 f"{d['method']!r} (lowest interval score; {cands}), rel. std "
+                 f"{100 * d['rel_std']:.2f} %")
     lines.append(format_temperature_effect(c["temperature_effect"]))
     lines.append(f"  {c['row_solves']} row solves, {c['wall_s']:.1f} s")
     return "\n".join(lines)
+
+
+def predict_intervals(case: dict, rows) -> list[dict] | None:
+    """Each row's model flow with its 95 % interval [l/min] on a calibrated case (None for
+    a case without ``[calibration]``); the measured flow's place in it."""
+    cal = read_calibration(case)
+    if cal is None:
+        return None
+    names, C, d = cal["parameters"], cal["covariance"], cal["discrepancy_rel_std"]
+    theta = np.array([float(case["supply"][k]) for k in names])
+    bore = case["supply"].get("orifice_diameter_m", 1.0)
+    upper = [PARAMETERS[k][1] * (bore if k == "orifice_length_m" else 1.0) for k in names]
+    steps = [1e-6 * v if v * (1 + 1e-6) <= u else -1e-6 * v for v, u in zip(theta, upper)]
+    out = []
+    for row in rows:
+        q, dq = RowModel(case, row).flow(names, theta, steps)
+        g = dq / q
+        v = float(g @ C @ g)
+        hw = Z95 * math.sqrt(v + d * d)
+        m = q * 6e4
+        out.append({"row": row.row, "model_l_min": m, "lower_l_min": m * (1 - hw),
+                    "upper_l_min": m * (1 + hw), "half_width_rel": hw,
+                    "parameter_rel_std": math.sqrt(v),
+                    "measured_inside": bool(abs(row.flow_l_min / m - 1) <= hw)})
+    return out
+
+
+def attach_intervals(v: dict, case: dict, rows) -> dict:
+    """``flow_rates.validate_flow_rates``'s result ``v`` on a calibrated ``case`` with each
+    row's 95 % interval (about the row's model flow) and a summary; ``v`` as it is for a
+    case without ``[calibration]``."""
+    intervals = predict_intervals(case, rows)
+    if intervals is None:
+        return v
+    for o, iv in zip(v["rows"], intervals):
+        hw = iv["half_width_rel"]
+        o.update(lower_l_min=o["model_l_min"] * (1 - hw), upper_l_min=o["model_l_min"] * (1 + hw),
+                 half_width_rel=hw,
+                 measured_inside=bool(abs(o["measured_l_min"] / o["model_l_min"] - 1) <= hw))
+    t = case["calibration"]
+    v["intervals"] = {
+        "n_inside": sum(o["measured_inside"] for o in v["rows"]), "n": len(v["rows"]),
+        "mean_half_width": float(np.mean([o["half_width_rel"] for o in v["rows"]])),
+        "discrepancy": t["discrepancy"], "discrepancy_rel_std": t["discrepancy_rel_std"],
+        "calibration_loo_inside": t.get("loo_inside"), "calibration_n_rows": t.get("n_rows"),
+        "calibration_loo_mean_half_width": t.get("loo_mean_half_width")}
+    return v
 
 
 def case_toml(case: dict, header: list[str] = ()) -> str:

@@ -284,6 +284,20 @@ def format_report(v: dict) -> str:
                  f"{100 * v['ideal_orifice_max_abs_rel_error']:.2f} %, GE formula "
                  f"{100 * v['ge_formula_max_abs_rel_error']:.2f} %")
     lines.append(format_temperature_effect(v["temperature_effect"]))
+    iv = v.get("intervals")
+    if iv is not None:
+        lines.append(f"  95 % intervals of the calibrated case (parameter covariance and "
+                     f"{iv['discrepancy']!r} discrepancy {100 * iv['discrepancy_rel_std']:.2f} %):")
+        for o in v["rows"]:
+            lines.append(f"  {o['row']:>5}  {o['model_l_min']:8.2f} [{o['lower_l_min']:7.2f}, "
+                         f"{o['upper_l_min']:7.2f}] (+-{100 * o['half_width_rel']:.2f} %)  measured "
+                         f"{o['measured_l_min']:7.2f} {'inside' if o['measured_inside'] else 'OUTSIDE'}")
+        loo = ("" if iv["calibration_loo_inside"] is None else
+               f"; at calibration, leave-one-out: {iv['calibration_loo_inside']} of "
+               f"{iv['calibration_n_rows']} inside, mean half-width "
+               f"{100 * iv['calibration_loo_mean_half_width']:.2f} %")
+        lines.append(f"  {iv['n_inside']} of {iv['n']} measured rows inside, mean half-width "
+                     f"{100 * iv['mean_half_width']:.2f} %{loo}")
     cal = v.get("calibration")
     if cal is None:
         lines.append("  no parameter calibrated on these rows; assumptions:")

@@ -209,9 +209,14 @@ def _validate(args) -> int:
     if args.plot:
         check_output_dir(args.plot, "--plot")
     v = validate_flow_rates(rows, calibration, case, args.case)
+    if case is not None and "calibration" in case:
+        from tpjb.fullmodel.validation.calibration import attach_intervals
+
+        attach_intervals(v, case, rows)
     if args.json:
-        keep = ("row", "measured_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min")
-        out = {"rows": [{k: o[k] for k in keep} for o in v["rows"]]}
+        keep = ("row", "measured_l_min", "model_l_min", "ideal_orifice_l_min", "ge_formula_l_min",
+                "lower_l_min", "upper_l_min", "half_width_rel", "measured_inside")
+        out = {"rows": [{k: o[k] for k in keep if k in o} for o in v["rows"]]}
         out.update({k: x for k, x in v.items() if k != "rows"})
         _emit(json.dumps(out, indent=2))
     else:
@@ -241,13 +246,17 @@ def _calibrate(args) -> int:
     case = flow_case(case_path)
     c = calibrate_flow_rates(case, rows, names)
     fitted = ", ".join(f"{q['name']} = {q['value']:.6g}" + (
-        " (at bound)" if q["at_bound"] else f" +- {q['standard_error']:.3g}")
+        " (fixed)" if q["fixed"] else f" +- {q['standard_error']:.3g}")
         for q in c["parameters"])
     header = [f"Calibrated by tpjb calibrate flow-rates from {case_path.name} on {len(rows)} rows "
               f"of {data.name}:", fitted,
               f"leave-one-out |rel err| mean {100 * c['loo_mean_abs_rel_error']:.2f} %, max "
               f"{100 * c['loo_max_abs_rel_error']:.2f} %; fit mean "
-              f"{100 * c['fit_mean_abs_rel_error']:.2f} %, max {100 * c['fit_max_abs_rel_error']:.2f} %"]
+              f"{100 * c['fit_mean_abs_rel_error']:.2f} %, max {100 * c['fit_max_abs_rel_error']:.2f} %",
+              *[f"fixed: {q['name']} {q['fixed']}" for q in c["parameters"] if q["fixed"]],
+              f"95 % intervals ([calibration]): leave-one-out {c['loo_intervals']['n_inside']} of "
+              f"{c['loo_intervals']['n']} rows inside, mean half-width "
+              f"{100 * c['loo_intervals']['mean_half_width']:.2f} %"]
     write_text(out, case_toml(c["case"], header), "--out")
     if args.json:
         _emit(json.dumps({k: v for k, v in c.items() if k != "case"} | {"out": str(out)},
