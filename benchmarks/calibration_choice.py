@@ -10,13 +10,16 @@ error at the tested temperatures), the one with the lowest leave-one-out mean er
 0.01 %; among equals, the lowest leave-one-out maximum, then the fewest parameters). The script prints whether that is
 ``calibration.DEFAULT_PARAMETERS``.
 
+Then the fit's loss (least squares, Huber, Cauchy) for the default parameters, by the same
+leave-one-out rule.
+
 Run: OMP_NUM_THREADS=1 python benchmarks/calibration_choice.py (about 4 minutes)
 """
 
 import time
 
 from tpjb import examples
-from tpjb.fullmodel.validation.calibration import DEFAULT_PARAMETERS, calibrate_flow_rates
+from tpjb.fullmodel.validation.calibration import DEFAULT_PARAMETERS, LOSSES, calibrate_flow_rates
 from tpjb.fullmodel.validation.flow_rates import default_data, read_rows
 from tpjb.schema import read_toml
 
@@ -62,6 +65,29 @@ def main():
     print(f"chosen (lowest leave-one-out mean among them): {', '.join(best)}; tpjb calibrate's "
           f"default: {', '.join(DEFAULT_PARAMETERS)} "
           f"({'the same' if best == DEFAULT_PARAMETERS else 'DIFFERENT'})")
+    choose_loss(case, rows)
+
+
+def choose_loss(case, rows):
+    """The fit's loss for the default parameters, chosen as the set: by the leave-one-out
+    mean error (to 0.01 %), then its maximum; the Huber / Cauchy threshold of each fold from
+    its own rows. The withheld rows play no part."""
+    print(f"\nloss of the fit, parameters {', '.join(DEFAULT_PARAMETERS)}:")
+    print(f"{'loss':8s} {'calibrated':30s} {'fit':>13s} {'leave-one-out':>14s} {'4-fold':>13s} "
+          f"{'T effect':>9s} {'LOO 95% inside, half-width':>27s}")
+    got = []
+    for loss in LOSSES:
+        c = calibrate_flow_rates(case, rows, DEFAULT_PARAMETERS, loss=loss)
+        kf, li = c["kfold"], c["loo_intervals"]
+        cal = ", ".join(f"{q['name']} {q['value']:.4g}" for q in c["parameters"] if not q["fixed"])
+        print(f"{loss:8s} {cal:30s} {100 * c['fit_mean_abs_rel_error']:5.2f} / "
+              f"{100 * c['fit_max_abs_rel_error']:5.2f} {100 * c['loo_mean_abs_rel_error']:6.2f} / "
+              f"{100 * c['loo_max_abs_rel_error']:5.2f} {100 * kf['mean_abs_rel_error']:5.2f} / "
+              f"{100 * kf['max_abs_rel_error']:5.2f} {100 * c['temperature_effect']['model']:+8.2f}% "
+              f"{li['n_inside']:>9d} of {li['n']}, {100 * li['mean_half_width']:.2f} %")
+        got.append((round(c["loo_mean_abs_rel_error"], 4), c["loo_max_abs_rel_error"], loss))
+    print(f"chosen loss (lowest leave-one-out mean, then max): {min(got)[2]}; tpjb calibrate's "
+          "default: linear")
 
 
 if __name__ == "__main__":

@@ -233,3 +233,16 @@ def test_bundled_rows_identified_calibration_and_its_intervals(tmp_path, capsys)
     v = json.loads(capsys.readouterr().out)
     assert all(o["lower_l_min"] < o["model_l_min"] < o["upper_l_min"] for o in v["rows"])
     assert v["intervals"]["calibration_loo_inside"] == li["n_inside"]
+
+
+def test_a_robust_loss_discounts_a_row_the_model_cannot_reach():
+    rows = synthetic_rows({"orifice_Cd": 0.62}, 0.002)
+    rows[0] = FlowRow(rows[0].row, rows[0].pressure_MPa, rows[0].speed_rad_s,
+                      rows[0].temperature_K, 1.15 * rows[0].flow_l_min)  # as row 8 of Table 6.1
+    got = {loss: calibrate_flow_rates(COARSE, rows, ("orifice_Cd",), loss=loss)
+           for loss in ("linear", "huber")}
+    cd = {k: c["parameters"][0]["value"] for k, c in got.items()}
+    assert abs(cd["huber"] - 0.62) < 0.5 * abs(cd["linear"] - 0.62)
+    assert cd["huber"] == pytest.approx(0.62, rel=0.01) and got["huber"]["loss"] == "huber"
+    with pytest.raises(ConfigError, match="--loss"):
+        calibrate_flow_rates(COARSE, rows, ("orifice_Cd",), loss="l1")

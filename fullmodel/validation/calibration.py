@@ -16,10 +16,19 @@ the solved sump pressures and no film is re-solved for the Jacobian. Each row's 
 starts from its last one moved along ``dz/dtheta`` (a first-order predictor), which leaves
 Newton about one iteration.
 
-Reported: the fit, the standard errors and correlation of the parameters (Gauss-Newton
-covariance ``s^2 (J^T J)^-1`` at the optimum, ``s^2`` the residual variance on n - p degrees
-of freedom), the leave-one-out and k-fold cross-validated errors (each fold refitted from the
-full fit), the residual per row. ``case_toml`` writes the calibrated case.
+Identifiability (``_identify``): after the fit of all named parameters, one at a bound is
+fixed there, and one whose standard error is at least ``IDENTIFIED`` (half) of its value is
+fixed at the case's value, else the middle of its bounds (the worst first); the rest are
+refitted until each calibrated parameter is identified. Fixed ones are reported with reason.
+``loss`` (``LOSSES``) makes the fit robust (Huber, Cauchy), its threshold from each fold's
+own rows.
+
+Reported: the fit, the standard errors, 95 % intervals and correlation of the calibrated
+parameters (Gauss-Newton covariance ``s^2 (J^T J)^-1`` at the optimum, ``s^2`` the residual
+variance on n - p degrees of freedom), the first fit's, the leave-one-out and k-fold
+cross-validated errors (each fold refitted from the full fit), the residual per row, and each
+row's 95 % prediction interval with the leave-one-out coverage (``uncertainty``).
+``case_toml`` writes the calibrated case, its ``[calibration]`` table included.
 """
 
 from __future__ import annotations
@@ -40,7 +49,7 @@ from tpjb.fullmodel.film.equilibrium import free_coordinates, solve_equilibrium
 from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.fullmodel.static import build_bearing
 from .flow_rates import FlowRow, row_data, temperature_effect
-from .uncertainty import Z95, choose_discrepancy, discrepancy, read_calibration
+from .uncertainty import HUBER_C, Z95, choose_discrepancy, discrepancy, huber_scale, read_calibration
 
 # [supply] key: (lower, upper, log10-scaled, the law it needs: (key, value) or None).
 # The orifice length's bounds are in orifice diameters (the correlation's 2 <= l/d <= 10).
@@ -52,6 +61,10 @@ PARAMETERS = {
 }
 DEFAULT_PARAMETERS = ("orifice_Cd", "orifice_length_m", "leakage_conductance_m3")
 MAX_PARAMETERS = 3
+# scipy.optimize.least_squares losses on the relative residuals: least squares, Huber's
+# (quadratic within c s, linear beyond), Cauchy's (the Student-t likelihood of one degree of
+# freedom); the threshold c s: HUBER_C times the Huber scale of the rows' least-squares residuals
+LOSSES = ("linear", "huber", "cauchy")
 KFOLD = 4
 
 
@@ -229,7 +242,11 @@ class Calibration:
     """The rows' models on one case and parameter set, with their values cached by the
     scaled parameter vector (every fold's fit starts where the full fit ended)."""
 
-    def __init__(self, case: dict, rows: list[FlowRow], names: tuple[str, ...]):
+    def __init__(self, case: dict, rows: list[FlowRow], names: tuple[str, ...],
+                 loss: str = "linear"):
+        if loss not in LOSSES:
+            raise ConfigError(f"--loss: must be one of {', '.join(LOSSES)}, got {loss!r}")
+        self.loss = loss
         if len(rows) < len(names) + 1:
             raise ConfigError(f"data: {len(rows)} row(s) for {len(names)} parameter(s); a "
                               f"calibration needs at least {len(names) + 1} (standard errors, "
@@ -263,10 +280,19 @@ class Calibration:
         from scipy.optimize import least_squares
 
         idx = list(idx)
-        sol = least_squares(lambda x: self.values(x, idx)[0], x0,
-                            jac=lambda x: self.values(x, idx)[1], bounds=(0.0, 1.0),
-                            method="trf", xtol=1e-6, ftol=1e-6, gtol=1e-8)
-        return sol.x
+
+        def run(x, **robust):
+            return least_squares(lambda x: self.values(x, idx)[0], x,
+                                 jac=lambda x: self.values(x, idx)[1], bounds=(0.0, 1.0),
+                                 method="trf", xtol=1e-6, ftol=1e-6, gtol=1e-8, **robust).x
+
+        x = run(x0)
+        if self.loss == "linear":
+            return x
+        # the robust loss's threshold from these rows' own least-squares residuals: c times
+        # their Huber scale, so each fold's fit sees only its own rows
+        fs = HUBER_C * huber_scale(self.values(x, idx)[0])
+        return x if fs == 0 else run(x, loss=self.loss, f_scale=fs)
 
     def predict(self, x, idx):
         return self.values(x, idx)[0]
@@ -302,13 +328,13 @@ def _statistics(cal, x):
             "s2": s2}
 
 
-def _identify(case, rows, names):
+def _identify(case, rows, names, loss="linear"):
     """Fit ``names``; while a parameter is at a bound (fixed there) or not identified
     (standard error >= ``IDENTIFIED`` x its value: the one worst determined is fixed at the
     case's value, else the middle of its bounds), fix it and refit the others. Returns the
     final calibration, its scaled optimum, the first fit's statistics and the fixed
     parameters (name, value, reason)."""
-    cal = Calibration(case, rows, names)
+    cal = Calibration(case, rows, names, loss)
     x = cal.fit(range(len(rows)), cal.x0)
     first = _statistics(cal, x)
     first["names"], first["params"] = list(names), cal.params
@@ -343,18 +369,18 @@ def _identify(case, rows, names):
                               f"({'; '.join(f'{n}: {why}' for n, _, why in fixed)})")
         d = copy.deepcopy(cal.case)
         d["supply"].update({n: v for n, v, _ in fix})
-        cal = Calibration(d, rows, rest)
+        cal = Calibration(d, rows, rest, loss)
         x = cal.fit(range(len(rows)), cal.x0)
 
 
 def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETERS,
-                         kfold: int = KFOLD) -> dict:
+                         kfold: int = KFOLD, loss: str = "linear") -> dict:
     """Fit the identified ones of ``names`` on ``rows``, cross-validate, estimate the
     prediction intervals, and report (see the module docstring)."""
     from scipy.stats import t as student_t
 
     t0 = time.perf_counter()
-    cal, x, first, fixed = _identify(case, rows, tuple(names))
+    cal, x, first, fixed = _identify(case, rows, tuple(names), loss)
     n, p = len(rows), len(cal.names)
     allrows = list(range(n))
     st = _statistics(cal, x)
@@ -417,6 +443,7 @@ def calibrate_flow_rates(case: dict, rows: list[FlowRow], names=DEFAULT_PARAMETE
                       "standard_errors": [None if math.isnan(v) else float(v) for v in first["se"]],
                       "correlation": [[None if math.isnan(v) else float(v) for v in row]
                                       for row in first["corr"]]},
+        "loss": loss,
         "laws": {"orifice_Cd_law": sup.get("orifice_Cd_law", "constant"),
                  "leakage_law": sup.get("leakage_law", "orifice")},
         "rows": out_rows,
@@ -440,7 +467,7 @@ def format_calibration(c: dict, data_name: str, case_name: str) -> str:
 
     lines = [f"Calibration of the supply on {len(c['rows'])} measured rows ({data_name}); case "
              f"{case_name}; laws: orifice_Cd_law = {c['laws']['orifice_Cd_law']!r}, "
-             f"leakage_law = {c['laws']['leakage_law']!r}"]
+             f"leakage_law = {c['laws']['leakage_law']!r}; loss {c['loss']!r}"]
     ff = c["first_fit"]
     cells = [f"{k} = {v:.4g}" + ("" if e is None else f" +- {e:.3g}")
              for k, v, e in zip(ff["parameters"], ff["values"], ff["standard_errors"])]

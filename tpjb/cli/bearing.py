@@ -244,7 +244,7 @@ def _calibrate(args) -> int:
     rows = read_rows(data)
     case_path = Path(args.case) if args.case else examples.path("gejb200m05_step1.toml")
     case = flow_case(case_path)
-    c = calibrate_flow_rates(case, rows, names)
+    c = calibrate_flow_rates(case, rows, names, loss=args.loss)
     fitted = ", ".join(f"{q['name']} = {q['value']:.6g}" + (
         " (fixed)" if q["fixed"] else f" +- {q['standard_error']:.3g}")
         for q in c["parameters"])
@@ -308,7 +308,9 @@ def register_validate(pv) -> None:
 
 
 def register_calibrate(pc) -> None:
-    from tpjb.fullmodel.validation.calibration import DEFAULT_PARAMETERS, MAX_PARAMETERS, PARAMETERS
+    from tpjb.fullmodel.validation.calibration import (
+        DEFAULT_PARAMETERS, LOSSES, MAX_PARAMETERS, PARAMETERS,
+    )
 
     pc.add_argument("what", choices=["flow-rates"], help="flow-rates: supply flow against "
                     "measured rows")
@@ -321,5 +323,8 @@ def register_calibrate(pc) -> None:
                     f"{','.join(DEFAULT_PARAMETERS)})")
     pc.add_argument("--out", metavar="CALIBRATED.toml", required=True,
                     help="write the calibrated case here")
+    pc.add_argument("--loss", choices=LOSSES, default="linear",
+                    help="fit loss on the relative residuals: least squares (default), huber "
+                         "or cauchy (robust to a row the model cannot reach)")
     pc.add_argument("--json", action="store_true", help="print the calibration as JSON")
     pc.set_defaults(run=_calibrate)
