@@ -36,6 +36,8 @@ def test_bundled_report_is_a_full_run_of_every_comparison(report):
 
 def test_docs_table_and_report_page_are_generated_from_the_report(report):
     text = (ROOT / "docs" / "validation.md").read_text()
+    assert validation.docs_blocks(report, text) == text  # every generated block up to date
+    assert text.count(":begin -->") >= 5  # the summary and four comparisons' tables
     block = text[text.index(BEGIN) + len(BEGIN):text.index(END)].strip()
     assert block == validation.summary_table(report)
     cells = [len(re.findall(r"(?<!\\)\|", line)) for line in block.splitlines()]

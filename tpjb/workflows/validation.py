@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
 import time
 import warnings
@@ -235,16 +236,20 @@ def to_markdown(report: dict, plots: dict | None = None) -> str:
                 + f" ({c['seconds']:.1f} s).", ""]
         if c["key"] in plots:
             out += [f"![{c['title']}]({plots[c['key']]})", ""]
-        out += ["| check | unit | reference | model | error | tolerance | within |",
-                "|---|---|---|---|---|---|---|"]
-        for k in c["checks"]:
-            ok = {True: "yes", False: "**NO**", None: "-"}[k["passed"]]
-            model = _num(k["model"]) if k["model"] is not None else f"no answer ({k['note']})"
-            out.append(f"| {_cell(k['label'])} | {k['unit']} | {_num(k['reference'])} | "
-                       f"{_cell(model)} | "
-                       f"{_num(k['error'])} | {_num(k['tolerance'])} | {ok} |")
-        out.append("")
+        out += [checks_table(c), ""]
     return "\n".join(out)
+
+
+def checks_table(comparison: dict) -> str:
+    """The checks of one comparison: reference, model, error, tolerance, within."""
+    lines = ["| check | unit | reference | model | error | tolerance | within |",
+             "|---|---|---|---|---|---|---|"]
+    for k in comparison["checks"]:
+        ok = {True: "yes", False: "**NO**", None: "-"}[k["passed"]]
+        model = _num(k["model"]) if k["model"] is not None else f"no answer ({k['note']})"
+        lines.append(f"| {_cell(k['label'])} | {k['unit']} | {_num(k['reference'])} | "
+                     f"{_cell(model)} | {_num(k['error'])} | {_num(k['tolerance'])} | {ok} |")
+    return "\n".join(lines)
 
 
 def plot_errors(comparison: dict, path) -> Path | None:
@@ -299,23 +304,38 @@ def write_report(report: dict, out) -> list[Path]:
 
 
 DOCS_BEGIN, DOCS_END = "<!-- validate-all:begin -->", "<!-- validate-all:end -->"
+_BLOCK = re.compile(r"<!-- validate-all(?::(\w+))?:begin -->.*?<!-- validate-all(?::\1)?:end -->",
+                    re.S)
 
 
-def fill_docs_table(report: dict, page) -> Path:
-    """Replace the block between the markers of the Markdown file ``page`` by the report's
-    summary table."""
+def docs_blocks(report: dict, text: str) -> str:
+    """``text`` with every generated block filled from the report: the summary table between
+    ``<!-- validate-all:begin -->`` and ``<!-- validate-all:end -->``, one comparison's
+    checks between ``<!-- validate-all:KEY:begin -->`` and ``<!-- validate-all:KEY:end -->``."""
     from tpjb.errors import ConfigError
+
+    by_key = {c["key"]: c for c in report["comparisons"]}
+
+    def fill(m):
+        key = m.group(1)
+        if key is None:
+            return f"{DOCS_BEGIN}\n{summary_table(report)}\n{DOCS_END}"
+        if key not in by_key:
+            raise ConfigError(f"docs block validate-all:{key}: no such comparison in the report "
+                              f"(admissible: {', '.join(by_key)})")
+        return (f"<!-- validate-all:{key}:begin -->\n{checks_table(by_key[key])}\n"
+                f"<!-- validate-all:{key}:end -->")
+
+    return _BLOCK.sub(fill, text)
+
+
+def fill_docs(report: dict, page) -> Path:
+    """Rewrite the Markdown file ``page`` with its generated blocks filled (``docs_blocks``)."""
     from tpjb.io import write_text
 
     page = Path(page)
-    text = page.read_text()
-    if DOCS_BEGIN not in text or DOCS_END not in text:
-        raise ConfigError(f"{page}: needs the markers {DOCS_BEGIN} and {DOCS_END}")
-    head, rest = text.split(DOCS_BEGIN, 1)
-    tail = rest.split(DOCS_END, 1)[1]
-    return write_text(page, f"{head}{DOCS_BEGIN}\n{summary_table(report)}\n{DOCS_END}{tail}",
-                      str(page))
+    return write_text(page, docs_blocks(report, page.read_text()), str(page))
 
 
 if __name__ == "__main__":  # python -m tpjb.workflows.validation REPORT.json PAGE.md
-    fill_docs_table(json.loads(Path(sys.argv[1]).read_text()), sys.argv[2])
+    fill_docs(json.loads(Path(sys.argv[1]).read_text()), sys.argv[2])
