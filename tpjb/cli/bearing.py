@@ -290,8 +290,8 @@ def register_transient(pt) -> None:
 def register_validate(pv) -> None:
     pv.add_argument("what", choices=["flow-rates", "all"], help="flow-rates: seed Step 1, "
                     "Table 6.1; all: every published comparison as one report")
-    pv.add_argument("--out", metavar="DIR", help="(all) write report.md, report.json and the "
-                    "plots into DIR")
+    pv.add_argument("--out", metavar="DIR", help="(all) write the report (Markdown and JSON) "
+                    "and the plots into DIR")
     pv.add_argument("--quick", action="store_true", help="(all) a subset of the rows, within "
                     "about 2 minutes")
     pv.add_argument("--data", metavar="FILE", help="CSV with the columns of Table 6.1 "
