@@ -430,7 +430,7 @@ def test_flow_law_recovers_known_coefficients_with_long_holes_and_laminar_gaps()
 @pytest.fixture(scope="module")
 def calibrated(tmp_path_factory):
     """The Step-1 space on the calibrated case (examples/gejb200m05_step1_calibrated.toml:
-    Lichtarowicz holes, laminar gaps whose conductance went to its bound): 64 + 16 runs."""
+    Lichtarowicz holes, l/d 6, laminar gaps fixed at their conductance's bound): 64 + 16 runs."""
     import tomllib
 
     from tpjb import examples
