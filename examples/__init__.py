@@ -37,7 +37,8 @@ CASES = {
     "gejb200m05_tehd_rom.npz": "reduced model (POD + RBF, with its fields) on the same 256 "
                                "TEHD runs",
     "gejb200m05_calibrated_laws.json": "heuristic laws fitted on "
-                                       "gejb200m05_calibrated_space.toml",
+                                       "gejb200m05_calibrated_space.toml, with the calibrated "
+                                       "flow's uncertainty (supply_flow_std_m3_s)",
     "test_rig_rotor.toml": "the seed's test-rig rotor on two full-model bearings",
     "network_test_plant.toml": "the seed's lube-oil test plant, ideal-orifice bearings",
     "network_test_plant_laws.toml": "the same plant with the TEHD Step-1 laws as its bearings",

@@ -486,3 +486,110 @@ def test_laws_on_a_calibrated_case_carry_its_supply_physics(calibrated, tmp_path
         assert float(got[0]) == pytest.approx(want["supply_flow_m3_s"][i], rel=1e-10)
         assert float(got[1]) == pytest.approx(want["sump1_pressure_Pa"][i], rel=1e-10, abs=1e-6)
         assert np.all(np.isfinite(np.array(J(*x))))
+
+
+# -- the calibrated case's supply-flow uncertainty (supply_flow_std_m3_s, issue 33) ---------------
+CAL_LAWS = "gejb200m05_calibrated_laws.json"
+FLOW_STD = "supply_flow_std_m3_s"
+
+
+def _with_cd(laws, cd, covariance=None):
+    """The laws with the holes' Cd_u at ``cd`` (constants and calibration alike), through
+    the file's dict: an independent way to the flow's derivative by the calibrated Cd_u."""
+    d = laws.to_state()[0]
+    d = json.loads(json.dumps(d))
+    sup, cal = d["constants"]["supply"], d["calibration"]
+    sup["orifice_CdA"] *= cd / sup["orifice_Cd"]
+    sup["orifice_Cd"] = cal["values"][0] = cd
+    if covariance is not None:
+        cal["covariance"] = covariance
+    return BearingLaws.from_state(d)
+
+
+def test_calibrated_laws_carry_the_flow_std_by_its_formula():
+    """std = sqrt((dQ/dCd_u)^2 C + (delta Q)^2): positive, at least delta Q; with a zero
+    covariance exactly delta Q (the discrepancy scales with the flow); its parameter part is
+    the flow's derivative by Cd_u, here by central differences of two laws files at Cd_u
+    +- 1e-3, C the calibrated case's covariance."""
+    from tpjb import examples
+
+    laws = load(examples.path(CAL_LAWS))
+    cal = laws.calibration_
+    assert cal["parameters"] == ["orifice_Cd"] and cal["discrepancy"] == "huber"
+    X = laws.low_ + (laws.high_ - laws.low_) * np.random.default_rng(3).random((64, 4))
+    p = laws.predict(X, ["supply_flow_m3_s", FLOW_STD])  # drained sumps too: the flow law holds
+    Q, s, d = p["supply_flow_m3_s"], p[FLOW_STD], cal["discrepancy_rel_std"]
+    assert np.all(s > 0) and np.all(s >= d * Q * (1 - 1e-12))
+    cd, C = cal["values"][0], cal["covariance"][0][0]
+    no_param = _with_cd(laws, cd, [[0.0]]).predict(X, [FLOW_STD])[FLOW_STD]
+    np.testing.assert_allclose(no_param, d * Q, rtol=1e-12)
+    h = 1e-3 * cd
+    dq = (_with_cd(laws, cd + h).predict(X, ["supply_flow_m3_s"])["supply_flow_m3_s"]
+          - _with_cd(laws, cd - h).predict(X, ["supply_flow_m3_s"])["supply_flow_m3_s"]) / (2 * h)
+    np.testing.assert_allclose(s, np.sqrt(dq * dq * C + (d * Q) ** 2), rtol=1e-6)
+    # the parameter part: the holes' Cd_u moves the flow by less than in proportion (the
+    # sumps' back-pressure and the viscous Cd(Re) take some of it), and by something
+    g = dq * cd / Q
+    assert np.all((g > 0.5) & (g <= 1.0))
+
+
+def test_calibrated_laws_std_is_the_case_interval_at_the_training_rows():
+    """At the 12 measured rows the calibration was fitted on, 1.96 std of the laws is the
+    calibrated case's 95 % half-width (``tpjb validate flow-rates --case``) within 1.5 %:
+    the law's flow is within 0.5 % of the full model's there, and its parameter part (about
+    a fifth of the variance) within 5 % (the laws hold the pads' draw when Cd_u moves, the
+    full model's pads answer the sump pressure): 0.5 + 0.2 x 5 = 1.5 %."""
+    import tomllib
+
+    from tpjb import examples
+    from tpjb.fullmodel.validation.calibration import predict_intervals
+    from tpjb.fullmodel.validation.flow_rates import STEP1_LOAD_N
+    from tpjb.fullmodel.validation.uncertainty import Z95
+
+    case = tomllib.loads(examples.path("gejb200m05_step1_calibrated.toml").read_text())
+    laws = load(examples.path(CAL_LAWS))
+    rows = read_rows(default_data())
+    iv = predict_intervals(case, rows)
+    pts = {"speed_rpm": np.array([r.speed_rad_s * 30 / np.pi for r in rows]),
+           "load_N": np.full(len(rows), STEP1_LOAD_N),
+           "supply_pressure_Pa": np.array([r.pressure_MPa * 1e6 for r in rows]),
+           "supply_temperature_C": np.array([r.temperature_K - 273.15 for r in rows])}
+    s = laws.predict(pts, [FLOW_STD])[FLOW_STD]
+    want = np.array([o["half_width_rel"] * o["model_l_min"] / 6e4 / Z95 for o in iv])
+    np.testing.assert_allclose(s, want, rtol=0.015)
+    # the report's own summary of the laws' intervals at these rows
+    m = measured(laws, rows, case=case, case_name="calibrated")
+    assert m["law_interval"]["n"] == 12
+    assert m["law_interval"]["n_inside"] == sum(o["measured_inside"] for o in iv)
+    assert "law's 95 % interval" in format_report(None, m)
+
+
+def test_calibrated_laws_std_in_casadi_and_the_network_bearing(tmp_path):
+    """The CasADi function has the output supply_flow_std_m3_s, equal to predict's; a network
+    bearing on the calibrated laws gives it among its outputs at its own supply pressure and
+    temperature; laws of an uncalibrated case have no such output."""
+    from pathlib import Path
+
+    from tpjb import examples
+    from tpjb.surrogates.network.network import load_network
+
+    laws = load(examples.path(CAL_LAWS))
+    f = laws.to_casadi()
+    assert FLOW_STD in f.name_out()
+    X = laws.low_ + (laws.high_ - laws.low_) * np.random.default_rng(4).random((16, 4))
+    want = laws.predict(X, [FLOW_STD])[FLOW_STD]
+    for x, w in zip(X, want):
+        assert float(f.call(dict(zip(laws.names_, x)))[FLOW_STD]) == pytest.approx(w, rel=1e-10)
+    assert FLOW_STD not in load(examples.path("gejb200m05_laws.json")).to_casadi().name_out()
+    root = Path(examples.path("network_test_plant_laws.toml")).parent
+    text = (root / "network_test_plant_laws.toml").read_text()
+    text = text.replace('"gejb200m05_tehd_laws.json"', f'"{root / CAL_LAWS}"')
+    case = root / "gejb200m05_step1_calibrated.toml"
+    text = text.replace('"gejb200m05_step1_tehd.toml"', f'"{case}"')
+    (tmp_path / "plant.toml").write_text(text)
+    v = load_network(tmp_path / "plant.toml").solve("design").values
+    for b in ("bearing_NDE", "bearing_DE"):
+        pt = {"speed_rpm": 3790.0, "load_N": 981.0,
+              "supply_pressure_Pa": v[f"{b}.supply_pressure_Pa"],
+              "supply_temperature_C": v[f"{b}.supply_temperature_C"]}
+        assert v[f"{b}.{FLOW_STD}"] == pytest.approx(laws.predict(pt)[FLOW_STD][0], rel=1e-9)

@@ -220,6 +220,45 @@ def test_the_supply_laws_of_a_calibrated_file_are_checked(tmp_path):
     _assert_refused(tmp_path, cases)
 
 
+def test_the_calibration_of_a_calibrated_file_is_checked(tmp_path):
+    """The calibrated case's flow uncertainty (calibration): its parameters those of the laws'
+    supply at the constants' values, a covariance that is one, a discrepancy in [0, 1); each
+    damage one line naming the key; a file without it loads, without supply_flow_std_m3_s."""
+    d = json.loads(FILES[3].read_text())
+    cal = ("calibration",)
+    cd = d["constants"]["supply"]["orifice_Cd"]
+    cases = {"unknown parameter": (_with(d, cal + ("parameters",), ["orifice_diameter_m"]),
+                                   "calibration.parameters[0]: must be one of orifice_Cd, "
+                                   "orifice_length_m, leakage_Cd, leakage_conductance_m3, got "
+                                   "'orifice_diameter_m'"),
+             "another value": (_with(d, cal + ("values",), [0.7]),
+                               f"calibration.parameters: must be parameters of the laws' supply, "
+                               f"at its values, got orifice_Cd = 0.7 for "
+                               f"constants.supply.orifice_Cd = {cd:g}"),
+             "not its supply law": (_with(d, cal + ("parameters",), ["leakage_Cd"]),
+                                    "calibration.parameters: must be parameters of the laws' "
+                                    "supply, at its values, got leakage_Cd, which the laws' "
+                                    "supply laws do not take"),
+             "negative variance": (_with(d, cal + ("covariance",), [[-1e-4]]),
+                                   "calibration.covariance: must be symmetric and positive "
+                                   "semi-definite"),
+             "not square": (_with(d, cal + ("covariance",), [[1e-5, 0.0]]),
+                            "calibration.covariance: must be a square matrix of the parameters' "
+                            "size"),
+             "huge variance": (_with(d, cal + ("covariance",), [[1.0]]),
+                               "calibration.covariance: must give each parameter a standard "
+                               "error below its value"),
+             "discrepancy 1": (_with(d, cal + ("discrepancy_rel_std",), 1.0),
+                               "calibration.discrepancy_rel_std: must be >= 0 and < 1, got 1.0"),
+             "no flow law": ({**json.loads(FILES[1].read_text()), "calibration": d["calibration"]},
+                             "calibration: must come with a flow law")}
+    _assert_refused(tmp_path, cases)
+    path = tmp_path / "without.json"
+    path.write_text(json.dumps(_with(d, cal, delete=True)))
+    assert "supply_flow_std_m3_s" not in load(path).outputs_
+    assert "supply_flow_std_m3_s" in load(FILES[3]).outputs_
+
+
 @pytest.mark.parametrize("key", ["format", "names", "constants", "flow", "laws", "range",
                                  "base_hash"])
 def test_cli_laws_show_report_export_exit_2_with_one_line(tmp_path, capsys, key):

@@ -4,6 +4,7 @@ and exported to CasADi, with its groups, constants, fitted range and provenance;
 
 from __future__ import annotations
 
+import copy
 import functools
 import itertools
 import json
@@ -19,7 +20,9 @@ from tpjb.rom.guards import generous_box
 from tpjb.rom.prediction import Prediction
 from tpjb.schema import short_repr, validated
 from tpjb.surrogates.oil import NP, Oil, Ops
-from .file import DIMENSIONLESS, FILE_MAX_BYTES, FORMAT, LAWS_FILE, SYMBOLS
+from .file import (
+    CALIBRATED, CALIBRATION, DIMENSIONLESS, FILE_MAX_BYTES, FORMAT, LAWS_FILE, SYMBOLS,
+)
 from .forms import (
     FLOW_EPS_M3_S, NEWTON_STEPS, OPERATING, POSITIVE_INPUTS, FlowLaw, GroupLaw, SumpBalance,
     SumpLaw, _affordable_degree, monomials, smooth_sqrt,
@@ -41,6 +44,37 @@ def _base_constants(space) -> dict:
         c["supply"] = supply_constants(case)
         c["supply_pressure_Pa"] = case.supply.supply_pressure_Pa
     return c
+
+
+STD_STEP = 1e-4  # relative step of the central differences of the flow by a calibrated parameter
+FLOW_STD = "supply_flow_std_m3_s"
+
+
+def _calibration(space, constants) -> dict | None:
+    """The base case's ``[calibration]`` (``tpjb calibrate``) as the laws carry it: the
+    calibrated supply parameters, their values and covariance, and the model discrepancy
+    (``fullmodel.validation.uncertainty``); None without one, or without a supply."""
+    from tpjb.fullmodel.validation.uncertainty import read_calibration
+
+    d = space.case_dict({})
+    cal = read_calibration(d)
+    if cal is None or "supply" not in constants:
+        return None
+    bad = [k for k in cal["parameters"] if k not in CALIBRATED]
+    if bad:
+        raise ConfigError(f"laws.fit: calibration.parameters of the base case: {bad[0]} is not "
+                          f"a parameter of the laws' sump balance ({', '.join(CALIBRATED)})")
+    out = {"parameters": list(cal["parameters"]),
+           "values": [float(d["supply"][k]) for k in cal["parameters"]],
+           "covariance": cal["covariance"].tolist(), "discrepancy": cal["discrepancy"],
+           "discrepancy_rel_std": cal["discrepancy_rel_std"]}
+    return _plain(validated(CALIBRATION, out, "laws.fit: calibration of the base case"))
+
+
+def _plain(cal: dict) -> dict:
+    """A checked ``calibration`` with its arrays as lists (the JSON file's form)."""
+    return {**cal, "values": [float(v) for v in cal["values"]],
+            "covariance": [[float(x) for x in r] for r in cal["covariance"]]}
 
 
 def supply_constants(case) -> dict:
@@ -179,6 +213,7 @@ class BearingLaws:
         self.low_ = np.array([p.low for p in space.parameters])
         self.high_ = np.array([p.high for p in space.parameters])
         self.constants_ = _base_constants(space)
+        self.calibration_ = _calibration(space, self.constants_)
         self.oil_ = Oil(**self.constants_["lubricant"])
         self.base_hash_ = space.base_hash()
         X = arr["inputs"]
@@ -282,6 +317,8 @@ class BearingLaws:
     @property
     def outputs_(self) -> list[str]:
         flow = [] if self.flow_ is None else ["supply_flow_m3_s", "sump_pressure_Pa"]
+        if self.flow_ is not None and getattr(self, "calibration_", None) is not None:
+            flow.insert(1, FLOW_STD)
         return flow + self._sump_names() + list(self.laws_) + self.validity_outputs_
 
     @property
@@ -318,6 +355,8 @@ class BearingLaws:
             qr, x = self.flow_._model(groups, z, self.flow_.e_, self.flow_.draw_, ops)
             out["supply_flow_m3_s"] = q["Q0"] * qr
             out["sump_pressure_Pa"] = x * q["p"]
+            if FLOW_STD in names:
+                out[FLOW_STD] = self._flow_std(X, out["supply_flow_m3_s"], ops)
             sumps, fractions = self._sump_names(), self._sump_names("fraction")
             weakest = "weakest_sump" in self.surface_features_ and bool(set(names) & set(self.laws_))
             if weakest or set(sumps + fractions) & set(names):  # more polynomials: when needed
@@ -337,6 +376,41 @@ class BearingLaws:
                 v = law.expression(z, ops, shared[law.degree]) * self._scale(kind, q)
                 out[k] = v + q["T"] if kind == "temperature" else v
         return out
+
+    def _flow_std(self, X, Q, ops):
+        """1-sigma uncertainty [m3/s] of the supply flow ``Q`` of the calibrated case the laws
+        were fitted on: sqrt(dQ C dQ^T + (delta Q)^2), dQ the flow law's derivative by the
+        calibrated parameters (central differences of the sump balance at their relative
+        ``STD_STEP``, the pads' draw law held), C their covariance, delta the discrepancy."""
+        cal = self.calibration_
+        names, values = cal["parameters"], cal["values"]
+        dQ = []
+        for k, v in zip(names, values):
+            h = STD_STEP * v
+            up, down = (self._flow_with(X, k, v, v + s, ops) for s in (h, -h))
+            dQ.append((up - down) / (2 * h))
+        d = cal["discrepancy_rel_std"]
+        var = (d * Q) ** 2
+        for i, j in itertools.product(range(len(names)), repeat=2):
+            var = var + dQ[i] * cal["covariance"][i][j] * dQ[j]
+        return ops.sqrt(var)
+
+    def _flow_with(self, X, name, value, new, ops):
+        """The flow law's supply flow with the calibrated parameter ``name`` at ``new``
+        instead of ``value``: the holes' Q0, Re-dependent Cd and the gaps' leakage of the
+        balance change, the pads' draw law (in m3/s) is held."""
+        sup = dict(self.constants_["supply"])
+        if name == "orifice_Cd":
+            sup["orifice_CdA"] *= new / value
+        elif name == "leakage_Cd":
+            sup["leakage_CdA"] *= new / value
+        if CALIBRATED[name] in sup:
+            sup[CALIBRATED[name]] = new
+        other = copy.copy(self)
+        other.constants_ = {**self.constants_, "supply": sup}
+        other.flow_ = copy.copy(self.flow_)
+        other.flow_.balance = SumpBalance.of_supply(sup)
+        return other._evaluate(X, ["supply_flow_m3_s"], ops)["supply_flow_m3_s"]
 
     def predict(self, points, outputs=None) -> Prediction:
         """Outputs (SI, temperatures in C) at ``points``: (n, d) array in ``names_`` order or a
@@ -401,7 +475,8 @@ class BearingLaws:
                 "laws": {k: {"kind": self.kinds_[k], **law.to_dict()}
                          for k, law in self.laws_.items()},
                 "range": self.range_, "provenance": self.provenance_,
-                "base_hash": self.base_hash_}, {}
+                "base_hash": self.base_hash_,
+                **({} if self.calibration_ is None else {"calibration": self.calibration_})}, {}
 
     @classmethod
     def from_state(cls, d, arrays=None, what: str = "laws") -> "BearingLaws":
@@ -424,6 +499,7 @@ class BearingLaws:
         law.laws_ = {k: GroupLaw._from_checked(v) for k, v in d["laws"].items()}
         law.kinds_ = {k: v["kind"] for k, v in d["laws"].items()}
         law.range_, law.provenance_, law.base_hash_ = d["range"], d["provenance"], d["base_hash"]
+        law.calibration_ = None if "calibration" not in d else _plain(d["calibration"])
         law._check_box(what)
         return law
 
@@ -496,6 +572,18 @@ class BearingLaws:
             lines += self._balance_lines(fl)
             lines += [f"  D(xi)  [{len(fl.draw_.coef_)} coefficients]"]
             lines += self._terms(fl.draw_)
+            if self.calibration_ is not None:
+                cal = self.calibration_
+                lines += ["", f"Supply-flow uncertainty of the calibrated case ({FLOW_STD}, 1 "
+                              "sigma; its 95 % interval is +-1.96 of it):",
+                          "  std = sqrt(dQ C dQ^T + (delta Q)^2),  dQ = dQ/dtheta of the sump "
+                          "balance at the pads' draw",
+                          "  theta = " + ", ".join(f"{k} = {v:.6g}" for k, v in
+                                                   zip(cal["parameters"], cal["values"])),
+                          "  C = " + str([[float(f"{x:.4g}") for x in r]
+                                          for r in cal["covariance"]])
+                          + f",  delta = {cal['discrepancy_rel_std']:.4g} "
+                            f"('{cal['discrepancy']}' discrepancy of the leave-one-out errors)"]
             lines += ["", "Each sump's pressure (the same balance per sump, its own net draw: what "
                       "its pad takes less", "what the upstream pad carries over, over Q0):",
                       f"  lambda_i = Lambda P_i(xi), floored at {SumpLaw.DRAW_FLOOR:g}; s_i as s "

@@ -138,6 +138,52 @@ PROVENANCE = Obj({"store": Str(), "n_samples": Int(ge=1), "config_hash": Maybe(S
                            "flow_degree"))
 
 
+# the calibrated case's supply-flow uncertainty (``calibration``, from its ``[calibration]``
+# table; fullmodel.validation.uncertainty): the parameters the laws' sump balance takes, each
+# with the constants.supply key that holds its value (None: leakage_Cd, held in leakage_CdA)
+CALIBRATED = {"orifice_Cd": "orifice_Cd", "orifice_length_m": "orifice_length_m",
+              "leakage_Cd": None, "leakage_conductance_m3": "leakage_conductance_m3"}
+# which supply laws a calibrated parameter needs in constants.supply (True: the key present)
+CALIBRATED_NEEDS = {"orifice_length_m": ("orifice_Cd_law", True),
+                    "leakage_Cd": ("leakage_law", False),
+                    "leakage_conductance_m3": ("leakage_law", True)}
+
+
+def _psd(c) -> bool:
+    C = np.array(c, float)
+    return bool(np.allclose(C, C.T, rtol=1e-9, atol=0.0)
+                and np.linalg.eigvalsh(C).min() >= -1e-12 * max(np.abs(C).max(), 1e-300))
+
+
+CALIBRATION = Obj(
+    {"parameters": List(Str(tuple(CALIBRATED)), 1, True), "values": Vec(Num(gt=0, le=10)),
+     "covariance": List(Vec()), "discrepancy": Str(("normal", "mad", "huber")),
+     "discrepancy_rel_std": Num(ge=0, lt=1)},
+    rules=[Rule("values", "have one entry per parameter",
+                lambda c: len(c["values"]) == len(c["parameters"])),
+           Rule("covariance", "be a square matrix of the parameters' size",
+                lambda c: len(c["covariance"]) == len(c["parameters"])
+                and all(len(r) == len(c["parameters"]) for r in c["covariance"])),
+           Rule("covariance", "be symmetric and positive semi-definite",
+                lambda c: _psd(c["covariance"])),
+           Rule("covariance", "give each parameter a standard error below its value",
+                lambda c: bool(np.all(np.sqrt(np.diag(np.array(c["covariance"], float)))
+                                      < c["values"])))])
+
+
+def _calibration_off(d):
+    """The first calibrated parameter the laws' supply does not take, or whose value is not the
+    constants', or None."""
+    sup = d["constants"].get("supply", {})
+    for k, v in zip(d["calibration"]["parameters"], d["calibration"]["values"]):
+        key, need = CALIBRATED[k], CALIBRATED_NEEDS.get(k)
+        if need is not None and (need[0] in sup) != need[1]:
+            return f"{k}, which the laws' supply laws do not take"
+        if key in sup and not math.isclose(v, sup[key], rel_tol=1e-9):
+            return f"{k} = {v:g} for constants.supply.{key} = {sup[key]:g}"
+    return None
+
+
 def _spans(law, box) -> bool:
     """A law's feature range is the range section's (the same runs' minima and maxima)."""
     return (law["low"].tolist() == [lo for lo, _ in box.values()]
@@ -187,7 +233,9 @@ LAWS_FILE = Obj(
      "n_fed": Int(ge=1),
      "laws": Map(Obj({"kind": Str(tuple(SYMBOLS)), **GROUP_LAW.fields}, rules=GROUP_LAW.rules),
                  tuple(DIMENSIONLESS)),
-     "range": RANGE, "provenance": PROVENANCE, "base_hash": Str(hex_digits=64)},
+     "range": RANGE, "provenance": PROVENANCE, "base_hash": Str(hex_digits=64),
+     "calibration": CALIBRATION},
+    optional=("calibration",),
     rules=[
         Rule("low", "have one entry per name", lambda d: len(d["low"]) == len(d["names"])),
         Rule("high", "have one entry per name", lambda d: len(d["high"]) == len(d["names"])),
@@ -229,4 +277,8 @@ LAWS_FILE = Obj(
         Rule("provenance", "repeat degree and flow_degree where it has them",
              lambda d: all(d["provenance"].get(k, d[k]) == d[k]
                            for k in ("degree", "flow_degree"))),
+        Rule("calibration", "come with a flow law", lambda d: "calibration" not in d
+             or d["flow"] is not None),
+        Rule("calibration.parameters", "be parameters of the laws' supply, at its values",
+             lambda d: "calibration" not in d or _calibration_off(d) is None, _calibration_off),
     ])

@@ -22,10 +22,11 @@ from tpjb.errors import ConfigError
 from tpjb.fullmodel.validation.flow_rates import (
     STEP1_CASE, STEP1_LOAD_N, flow_axes, temperature_groups, validate_flow_rates,
 )
+from tpjb.fullmodel.validation.uncertainty import Z95
 from tpjb.io import check_output_dir, save_figure
 from tpjb.rom.report import CROSS, REGIMES, SUMP_MARGIN, summary
 
-from .bearing import BearingLaws
+from .bearing import FLOW_STD, BearingLaws
 
 TARGETS = {"supply_flow_m3_s": 0.02, **{f"{m}{a}{b}_{u}": 0.05 for m, u in
                                        (("K", "N_m"), ("C", "N_s_m")) for a in "xy" for b in "xy"}}
@@ -131,12 +132,18 @@ def measured(laws: BearingLaws, rows, validation: dict | None = None, case: dict
            "load_N": np.full(len(rows), STEP1_LOAD_N),
            "supply_pressure_Pa": np.array([r.pressure_MPa * 1e6 for r in rows]),
            "supply_temperature_C": np.array([r.temperature_K - 273.15 for r in rows])}
-    law = laws.predict({k: pts[k] for k in laws.names_}, ["supply_flow_m3_s"])
+    std = FLOW_STD in laws.outputs_  # the laws of a calibrated case
+    law = laws.predict({k: pts[k] for k in laws.names_},
+                       ["supply_flow_m3_s"] + [FLOW_STD] * std)
     out = []
-    for o, q in zip(v["rows"], law["supply_flow_m3_s"]):
+    for i, (o, q) in enumerate(zip(v["rows"], law["supply_flow_m3_s"])):
         out.append({k: o[k] for k in ("row", "pressure_MPa", "temperature_K", "speed_rad_s",
                                       "measured_l_min", "model_l_min", "ideal_orifice_l_min",
                                       "ge_formula_l_min")} | {"law_l_min": float(q * 6e4)})
+        if std:
+            s = float(law[FLOW_STD][i] * 6e4)
+            out[-1].update(law_std_l_min=s, law_inside_95=bool(
+                abs(o["measured_l_min"] - q * 6e4) <= Z95 * s))
     meas = np.array([o["measured_l_min"] for o in out])
     res = {"rows": out}
     for key in ("law", "model", "ideal_orifice", "ge_formula"):
@@ -144,6 +151,10 @@ def measured(laws: BearingLaws, rows, validation: dict | None = None, case: dict
         res[key] = {"mean_abs_rel_error": float(e.mean()), "max_abs_rel_error": float(e.max())}
     lm = np.array([o["law_l_min"] / o["model_l_min"] - 1.0 for o in out])
     res["law_vs_model_max_abs_rel"] = float(np.abs(lm).max())
+    if std:
+        res["law_interval"] = {"n_inside": sum(o["law_inside_95"] for o in out), "n": len(out),
+                               "mean_half_width_rel": float(np.mean(
+                                   [Z95 * o["law_std_l_min"] / o["law_l_min"] for o in out]))}
     return res
 
 
@@ -211,6 +222,11 @@ def format_report(h: dict | None, m: dict | None) -> str:
             lines.append(f"  {label:14s} mean |rel err| {100 * m[key]['mean_abs_rel_error']:5.2f} %"
                          f", max {100 * m[key]['max_abs_rel_error']:5.2f} %")
         lines.append(f"  law vs full model at these rows: max {100 * m['law_vs_model_max_abs_rel']:.2f} %")
+        if "law_interval" in m:
+            li = m["law_interval"]
+            lines.append(f"  law's 95 % interval (+-{Z95:.2f} {FLOW_STD}): {li['n_inside']} of "
+                         f"{li['n']} measured rows inside, mean half-width "
+                         f"{100 * li['mean_half_width_rel']:.2f} %")
     return "\n".join(lines)
 
 

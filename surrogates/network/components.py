@@ -724,7 +724,10 @@ class SurrogateBearing(Bearing):
         res = f.call({k: values[k] for k in f.name_in()})
         out = {k: v for k, v in res.items() if v.numel() == 1}
         if "supply_pressure_Pa" in f.name_in():
-            out["supply_flow_m3_s"] = out["supply_flow_m3_s"] * sroot(p_supply) / ca.sqrt(p_eff)
+            # the calibrated laws' flow uncertainty (supply_flow_std_m3_s) scales with the flow
+            for k in ("supply_flow_m3_s", "supply_flow_std_m3_s"):
+                if k in out:
+                    out[k] = out[k] * sroot(p_supply) / ca.sqrt(p_eff)
         return out
 
 

@@ -58,7 +58,7 @@ def register(pl) -> None:
 def _fit(args) -> int:
     from tpjb.errors import ConfigError
     from tpjb.io import check_output_file
-    from tpjb.surrogates.laws.bearing import BearingLaws
+    from tpjb.surrogates.laws.bearing import FLOW_STD, BearingLaws
 
     for name, v in (("--degree", args.degree), ("--flow-degree", args.flow_degree)):
         if not 1 <= v <= 6:
@@ -69,9 +69,11 @@ def _fit(args) -> int:
     n = laws.provenance_["n_samples"]
     fed = "" if laws.n_fed_ == n else (f"; response surfaces on the {laws.n_fed_} with every sump "
                                        f"pressurised, groups {', '.join(laws.surface_features_)}")
-    n_laws = len(laws.outputs_) - len(laws.validity_outputs_)
+    std = FLOW_STD in laws.outputs_
+    n_laws = len(laws.outputs_) - len(laws.validity_outputs_) - std
+    cal = f"; {FLOW_STD} from the base case's [calibration]" if std else ""
     print(f"fitted {n_laws} laws on {n} samples over {', '.join(laws.names_)} "
-          f"(groups {', '.join(laws.features_)}{fed}) -> {path}")
+          f"(groups {', '.join(laws.features_)}{fed}{cal}) -> {path}")
     return 0
 
 
