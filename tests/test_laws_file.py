@@ -190,7 +190,7 @@ def test_the_reported_cases(tmp_path):
                              d["laws"]["min_film_thickness_m"]["coef"][:-1]),
                        "laws.min_film_thickness_m.coef: must have one entry per monomial, got 55 "
                        "for 56"),
-             "deleted": (_with(d, ("flow", "e"), delete=True), "flow: missing key 'e'"),
+             "deleted": (_with(d, ("flow", "e"), delete=True), "flow.e: required (a number > 0 and <= 100)"),
              "array": ([d], 'not a tpjb laws file (no "format": "tpjb-laws-3")')}
     _assert_refused(tmp_path, cases)
 
@@ -281,7 +281,8 @@ def test_installed_cli_on_a_deleted_key(tmp_path):
     r = subprocess.run([sys.executable, "-m", "tpjb", "laws", "show", str(path)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and r.stdout == ""
-    assert r.stderr == f"tpjb: error: laws: {path}: laws.Kxx_N_m: missing key 'low'\n", r.stderr
+    assert r.stderr == (f"tpjb: error: laws: {path}: laws.Kxx_N_m.low: required (a "
+                        "non-empty list, each a number)\n"), r.stderr
 
 
 if __name__ == "__main__":  # the long profile: every mutant of every committed laws file
