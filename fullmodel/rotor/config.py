@@ -50,7 +50,9 @@ import numpy as np
 
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.config import make_case
-from tpjb.schema import check_integer, check_number, read_toml
+from tpjb.schema import (
+    Int, List, Num, Obj, Pair, Str, in_file, param, read_toml, table_of, unknown_key,
+)
 from .fe_rotor import Disk, Material, Rotor, ShaftElement, Unbalance
 from .hot_spot import JournalSolid
 from .morton import MortonBearing
@@ -59,8 +61,8 @@ from .rotordynamics import (
     resolve_unbalance, system,
 )
 
-SECTIONS = ("material", "damping", "shaft", "disk", "unbalance", "bearing", "analysis",
-            "morton")
+MAX_RPM = 1e6  # speeds: below a million rpm (the fastest turbomachines run at about 1e5)
+SPEED = Num(gt=0.0, le=MAX_RPM)
 
 
 @dataclass
@@ -72,12 +74,16 @@ class RotorSystem:
     response_nodes: list[int]
     reactions_N: np.ndarray  # static weight share carried by each bearing [N]
     runup_rpm: tuple[float, float] = (1000.0, 10000.0)
-    runup_time_s: float = 10.0
-    runup_max_time_s: float = 3600.0  # wall-time and step budgets of the run-up
-    runup_max_steps: int = 1_000_000
+    runup_time_s: float = param(10.0, Num(gt=0.0, lt=1e4), "nonlinear run-up duration [s]")
+    runup_max_time_s: float = param(3600.0, Num(gt=0.0, lt=1e7), "wall-time budget of the "
+                                    "run-up [s]")  # and its step budget:
+    runup_max_steps: int = param(1_000_000, Int(ge=1, le=10**9), "step budget of the run-up")
     morton: MortonBearing | None = None  # the [morton] section, if any
-    af_tolerance: float = 0.02  # the unbalance peaks' refinement (``resolve_unbalance``)
-    max_added_speeds: int = 200
+    # the unbalance peaks' refinement (``resolve_unbalance``)
+    af_tolerance: float = param(0.02, Num(ge=1e-4, lt=0.5), "the unbalance peaks are refined "
+                                "until their amplification factor changes less than this")
+    max_added_speeds: int = param(200, Int(ge=0, le=10000), "speeds the refinement may add "
+                                  "(each one bearing solve per full-model bearing)")
     operating_rad_s: tuple[float, float] | None = None  # [min, max continuous] speed
 
     def unbalance(self, critical_speeds=None, n_modes: int = 8) -> UnbalanceSweep:
@@ -94,119 +100,158 @@ class RotorSystem:
                                  self.max_added_speeds, self.operating_rad_s)
 
 
-def _num(t, key, sec, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
-    v = t.get(key, default)
-    if v is None:
-        raise ConfigError(f"{sec}.{key}: required")
-    return check_number(v, f"{sec}.{key}", lo, hi, lo_ok)
+# -- the rotor file's tables: ranges physically sensible, stated in docs/config.md -------------
+Z = Num(ge=-1e-9, le=1e3)  # a position on the shaft [m]; checked against its nodes after
+MATERIAL = table_of(Material)
+DAMPING = Obj({"alpha_1_s": Num(ge=0.0, le=1e4), "beta_s": Num(ge=0.0, le=0.1)},
+              defaults={"alpha_1_s": 0.0, "beta_s": 0.0},
+              docs={"alpha_1_s": "Rayleigh damping C = alpha M + beta K: alpha [1/s]",
+                    "beta_s": "beta [s] (a modal damping ratio beta w / 2)"})
+SHAFT = Obj({"length_m": Num(gt=0.0, lt=100.0), "outer_diameter_m": Num(gt=0.0, lt=10.0),
+             "inner_diameter_m": Num(ge=0.0, lt=10.0), "n_elements": Int(ge=1, le=1000)},
+            defaults={"inner_diameter_m": 0.0, "n_elements": 1},
+            docs={"length_m": "station length, the stations in order from z = 0",
+                  "inner_diameter_m": "bore, below outer_diameter_m",
+                  "n_elements": "beam elements of the station"})
+DISK = Obj({"z_m": Z, "mass_kg": Num(ge=0.0, le=1e6), "polar_inertia_kg_m2": Num(ge=0.0, le=1e7),
+            "transverse_inertia_kg_m2": Num(ge=0.0, le=1e7)},
+           defaults={"polar_inertia_kg_m2": 0.0, "transverse_inertia_kg_m2": 0.0},
+           docs={"z_m": "a node's position [m]", "mass_kg": "rigid disk on the node"})
+UNBALANCE = Obj({"z_m": Z, "mass_eccentricity_kg_m": Num(ge=0.0, le=10.0),
+                 "phase_deg": Num(ge=-360.0, le=360.0)}, defaults={"phase_deg": 0.0})
+BEARING = Obj({"z_m": Z, "case": Str(), "k_N_m": Num(gt=0.0, le=1e12),
+               "c_N_s_m": Num(ge=0.0, le=1e9)},
+              optional=("case", "k_N_m", "c_N_s_m"),
+              docs={"case": "a bearing case file (relative to the rotor file); its load is "
+                            "replaced by the static reaction of the rotor's weight",
+                    "k_N_m": "or a constant isotropic bearing: stiffness",
+                    "c_N_s_m": "and damping (default 0)"})
+ANALYSIS = table_of(RotorSystem, extra={
+    "speeds_rpm": Pair(item=SPEED), "n_speeds": Int(ge=2, le=10000),
+    "response_z_m": List(Z), "operating_rpm": Pair(strict=False, item=SPEED),
+    "runup_rpm": List(SPEED, 2, max_len=2)},
+    defaults={"speeds_rpm": [100.0, 10000.0], "n_speeds": 41},
+    optional=("response_z_m", "operating_rpm", "runup_rpm"))
+ANALYSIS.docs.update(speeds_rpm="speed range [min, max] [rpm]", n_speeds="speeds of the grid",
+                     response_z_m="nodes reported in the unbalance response (default: the "
+                                  "bearing nodes)",
+                     operating_rpm="operating range [min, max continuous] for the actual API "
+                                   "617 separation margins",
+                     runup_rpm="nonlinear run-up [start, end] at constant acceleration "
+                               "(default: speeds_rpm)")
+MORTON = table_of((JournalSolid, MortonBearing), extra={
+    "z_m": Z, "physics": Str(("thd", "tehd")),
+    "supply_temperature_C": Num(gt=-50.0, lt=300.0), "speeds_rpm": Pair(item=SPEED),
+    "n_speeds": Int(ge=2, le=10000)},
+    optional=("physics", "supply_temperature_C", "speeds_rpm", "n_speeds"))
+MORTON.docs.update(z_m="the heating bearing's position [m]", physics="its thermal model "
+                   "(default: its case's)", supply_temperature_C="its supply temperature "
+                   "(needed where its case is isothermal)", speeds_rpm="threshold sweep "
+                   "(default: [analysis])", n_speeds="(default: [analysis])")
+ROTOR_FILE = Obj({"material": MATERIAL, "damping": DAMPING, "shaft": List(SHAFT, 1),
+                  "disk": List(DISK), "unbalance": List(UNBALANCE), "bearing": List(BEARING, 1),
+                  "analysis": ANALYSIS, "morton": MORTON},
+                 optional=("morton",),
+                 defaults={"material": MATERIAL.read({}, ""), "damping": DAMPING.read({}, ""),
+                           "disk": [], "unbalance": [], "analysis": ANALYSIS.read({}, "")})
+TABLES = [("[material]", MATERIAL), ("[damping]", DAMPING), ("[[shaft]]", SHAFT),
+          ("[[disk]]", DISK), ("[[unbalance]]", UNBALANCE), ("[[bearing]]", BEARING),
+          ("[analysis]", ANALYSIS), ("[morton]", MORTON)]
 
 
 def load_rotor(path) -> RotorSystem:
     path = Path(path)
     data = read_toml(path, "rotor config")
-    return make_rotor(data, path.parent)
+    with in_file(path):
+        return make_rotor(data, path.parent)
 
 
 def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
+    """Validate a rotor mapping (as parsed from TOML) into a ``RotorSystem``: every table
+    checked against the specs above, then the relations between them (positions on nodes, two
+    bearing supports at least)."""
     for sec in data:
-        if sec not in SECTIONS:
-            raise ConfigError(f"rotor config: unknown section [{sec}] (admissible: {', '.join(SECTIONS)})")
-    m = data.get("material", {})
-    mat = Material(_num(m, "E_Pa", "material", 0.0, default=2.1e11),
-                   _num(m, "poisson", "material", 0.0, 0.5, default=0.3),
-                   _num(m, "density_kg_m3", "material", 0.0, default=7850.0))
-    if not data.get("shaft"):
-        raise ConfigError("rotor config: needs at least one [[shaft]] station")
+        if sec not in ROTOR_FILE.fields:
+            unknown_key("", sec, ROTOR_FILE.fields, "section")
+    d = ROTOR_FILE(data, "")
+    mat = MATERIAL.build(Material, d["material"])
     elements = []
-    for k, s in enumerate(data["shaft"]):
-        sec = f"shaft[{k}]"
-        L = _num(s, "length_m", sec, 0.0, 100.0)
-        do = _num(s, "outer_diameter_m", sec, 0.0, 10.0)
-        di = _num(s, "inner_diameter_m", sec, 0.0, do, lo_ok=True, default=0.0)
-        n = s.get("n_elements", 1)
-        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1000:
-            raise ConfigError(f"{sec}.n_elements: must be an integer in [1, 1000], got {n!r}")
-        elements += [ShaftElement(L / n, do, di, mat)] * n
+    for k, s in enumerate(d["shaft"]):
+        if s["inner_diameter_m"] >= s["outer_diameter_m"]:
+            raise ConfigError(f"shaft[{k}].inner_diameter_m: must be < outer_diameter_m = "
+                              f"{s['outer_diameter_m']:g}, got {s['inner_diameter_m']:g}")
+        n = s["n_elements"]
+        elements += [ShaftElement(s["length_m"] / n, s["outer_diameter_m"],
+                                  s["inner_diameter_m"], mat)] * n
     z = np.r_[0.0, np.cumsum([e.length_m for e in elements])]
 
-    def node(t, sec):
-        zz = _num(t, "z_m", sec, -1e-9, z[-1] + 1e-9)
+    def node(zz, where):
         k = int(np.argmin(np.abs(z - zz)))
         if abs(z[k] - zz) > 1e-6:
-            raise ConfigError(f"{sec}.z_m: {zz:g} m is not on a node (nearest {z[k]:g} m); "
+            raise ConfigError(f"{where}: {zz:g} m is not on a node (nearest {z[k]:g} m); "
                               "split a shaft station there")
         return k
 
-    disks = [Disk(node(d, f"disk[{k}]"), _num(d, "mass_kg", f"disk[{k}]", 0.0, lo_ok=True),
-                  _num(d, "polar_inertia_kg_m2", f"disk[{k}]", 0.0, lo_ok=True, default=0.0),
-                  _num(d, "transverse_inertia_kg_m2", f"disk[{k}]", 0.0, lo_ok=True, default=0.0))
-             for k, d in enumerate(data.get("disk", []))]
-    unb = [Unbalance(node(u, f"unbalance[{k}]"),
-                     _num(u, "mass_eccentricity_kg_m", f"unbalance[{k}]", 0.0, lo_ok=True),
-                     math.radians(_num(u, "phase_deg", f"unbalance[{k}]", default=0.0)))
-           for k, u in enumerate(data.get("unbalance", []))]
-    dmp = data.get("damping", {})
-    rotor = Rotor(elements, disks, unb, (_num(dmp, "alpha_1_s", "damping", 0.0, lo_ok=True, default=0.0),
-                                         _num(dmp, "beta_s", "damping", 0.0, lo_ok=True, default=0.0)))
-    if not data.get("bearing"):
-        raise ConfigError("rotor config: needs at least one [[bearing]]")
-    nodes = [node(b, f"bearing[{k}]") for k, b in enumerate(data["bearing"])]
+    disks = [Disk(node(t["z_m"], f"disk[{k}].z_m"), t["mass_kg"], t["polar_inertia_kg_m2"],
+                  t["transverse_inertia_kg_m2"]) for k, t in enumerate(d["disk"])]
+    unb = [Unbalance(node(u["z_m"], f"unbalance[{k}].z_m"), u["mass_eccentricity_kg_m"],
+                     math.radians(u["phase_deg"])) for k, u in enumerate(d["unbalance"])]
+    rotor = Rotor(elements, disks, unb, (d["damping"]["alpha_1_s"], d["damping"]["beta_s"]))
+    nodes = _supports(d["bearing"], node)
     reactions = static_reactions(rotor, nodes)
     bearings, cases = [], []
-    for k, (b, n) in enumerate(zip(data["bearing"], nodes)):
-        sec = f"bearing[{k}]"
+    for k, (b, n) in enumerate(zip(d["bearing"], nodes)):
         if "case" in b:
-            bc = read_toml(root / b["case"], f"{sec}.case")
+            path = root / b["case"]
+            bc = read_toml(path, f"bearing[{k}].case")
             bc.setdefault("operating", {})["load_N"] = [0.0, -float(reactions[k])]
-            make_case(bc)  # validate now, not inside the speed sweep
+            with in_file(path):
+                make_case(bc)  # validate now, not inside the speed sweep
             bearings.append(full_model_bearing(n, _case_at_speed(bc)))
             cases.append(bc)
         else:
-            bearings.append(constant_bearing(n, _num(b, "k_N_m", sec, 0.0),
-                                             _num(b, "c_N_s_m", sec, 0.0, lo_ok=True, default=0.0)))
+            bearings.append(constant_bearing(n, b["k_N_m"], b.get("c_N_s_m", 0.0)))
             cases.append(None)
-    a = data.get("analysis", {})
-    sp = a.get("speeds_rpm", [100.0, 10000.0])
-    if not (isinstance(sp, list) and len(sp) == 2 and 0 < sp[0] < sp[1]):
-        raise ConfigError(f"analysis.speeds_rpm: must be [min, max] with 0 < min < max, got {sp!r}")
-    ns = check_integer(a.get("n_speeds", 41), "analysis.n_speeds", 2, 10000)
+    a = d["analysis"]
+    sp, ns = a["speeds_rpm"], a["n_speeds"]
     speeds = np.linspace(sp[0], sp[1], ns) * math.pi / 30
-    resp = [node({"z_m": zz}, "analysis.response_z_m") for zz in a.get("response_z_m", [])]
-    ru = a.get("runup_rpm", [sp[0], sp[1]])
-    if not (isinstance(ru, list) and len(ru) == 2 and 0 < ru[0] and 0 < ru[1]):
-        raise ConfigError(f"analysis.runup_rpm: must be [start, end] > 0, got {ru!r}")
+    resp = [node(zz, f"analysis.response_z_m[{i}]") for i, zz in enumerate(a.get("response_z_m", []))]
+    ru = a.get("runup_rpm", sp)
     op = a.get("operating_rpm")
-    if op is not None and not (isinstance(op, list) and len(op) == 2
-                               and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                       for v in op) and 0 < op[0] <= op[1]):
-        raise ConfigError(f"analysis.operating_rpm: must be [min, max] with 0 < min <= max, "
-                          f"got {op!r}")
-    refine = (_num(a, "af_tolerance", "analysis", 1e-4, 0.5, lo_ok=True, default=0.02),
-              check_integer(a.get("max_added_speeds", 200), "analysis.max_added_speeds", 0,
-                            10000),
-              None if op is None else (op[0] * math.pi / 30, op[1] * math.pi / 30))
-    morton = (None if "morton" not in data
-              else _morton(data["morton"], nodes, cases, mat, sp, ns, node))
+    morton = (None if "morton" not in d
+              else _morton(d["morton"], nodes, cases, mat, sp, ns, node))
     return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions,
-                       (float(ru[0]), float(ru[1])),
-                       _num(a, "runup_time_s", "analysis", 0.0, 1e4, default=10.0),
-                       _num(a, "runup_max_time_s", "analysis", 0.0, 1e7, default=3600.0),
-                       check_integer(a.get("runup_max_steps", 1_000_000),
-                                     "analysis.runup_max_steps", 1, 10**9), morton, *refine)
+                       (float(ru[0]), float(ru[1])), a["runup_time_s"], a["runup_max_time_s"],
+                       a["runup_max_steps"], morton, a["af_tolerance"], a["max_added_speeds"],
+                       None if op is None else (op[0] * math.pi / 30, op[1] * math.pi / 30))
 
 
-MORTON_KEYS = ("z_m", "physics", "supply_temperature_C", "journal_conductivity_W_mK",
-               "journal_expansion_1_K", "journal_density_kg_m3", "journal_specific_heat_J_kgK",
-               "speeds_rpm", "n_speeds", "n_phases", "probe_orbit_m",
-               "tolerance", "max_iterations")
+def _supports(bearings: list[dict], node) -> list[int]:
+    """The bearings' nodes: a case file or a constant stiffness each, at least two supports on
+    distinct nodes (the linear analysis has no support for a rigid-body mode otherwise)."""
+    nodes = []
+    for k, b in enumerate(bearings):
+        if ("case" in b) == ("k_N_m" in b):
+            raise ConfigError(f"bearing[{k}]: give case (a bearing case file) or k_N_m (a "
+                              f"constant bearing), one of them, got "
+                              f"{'both' if 'case' in b else 'neither'}")
+        if "case" in b and "c_N_s_m" in b:
+            raise ConfigError(f"bearing[{k}].c_N_s_m: only with k_N_m (a bearing case gives "
+                              "its own damping)")
+        n = node(b["z_m"], f"bearing[{k}].z_m")
+        if n in nodes:
+            raise ConfigError(f"bearing[{k}].z_m: on the node of bearing[{nodes.index(n)}] "
+                              f"(z = {b['z_m']:g} m); two bearings on one node are one support")
+        nodes.append(n)
+    if len(nodes) < 2:
+        raise ConfigError(f"bearing: the analysis needs at least two [[bearing]] supports "
+                          f"(a rotor on one support has a rigid-body mode), got {len(nodes)}")
+    return nodes
 
 
 def _morton(m: dict, nodes, cases, mat: Material, sp, ns, node) -> MortonBearing:
     """The ``[morton]`` section: the bearing at ``z_m`` with its case's thermal model."""
-    for k in m:
-        if k not in MORTON_KEYS:
-            raise ConfigError(f"morton.{k}: unknown key (admissible: {', '.join(MORTON_KEYS)})")
-    n = node(m, "morton")
+    n = node(m["z_m"], "morton.z_m")
     if n not in nodes:
         raise ConfigError(f"morton.z_m: no [[bearing]] at {m['z_m']:g} m")
     k = nodes.index(n)
@@ -215,37 +260,23 @@ def _morton(m: dict, nodes, cases, mat: Material, sp, ns, node) -> MortonBearing
                           "needs a bearing case")
     bc = copy.deepcopy(cases[k])
     physics = m.get("physics", bc.get("model", {}).get("physics", "isothermal"))
-    if physics not in ("thd", "tehd"):
+    if physics not in ("thd", "tehd"):  # the case's
         raise ConfigError(f"morton.physics: must be 'thd' or 'tehd' (the bearing case's is "
                           f"{physics!r}), got {physics!r}")
     bc.setdefault("model", {})["physics"] = physics
     op = bc["operating"]
     if "supply_temperature_C" in m:
-        op["supply_temperature_C"] = _num(m, "supply_temperature_C", "morton", -50.0, 300.0)
+        op["supply_temperature_C"] = m["supply_temperature_C"]
         op.pop("temperature_C", None)
     elif "supply_temperature_C" not in op:
         raise ConfigError("morton.supply_temperature_C: required, the bearing case gives no "
                           "operating.supply_temperature_C")
     make_case(bc)  # validate now, not inside the speed sweep
-    spm = m.get("speeds_rpm", sp)
-    if not (isinstance(spm, list) and len(spm) == 2 and 0 < spm[0] < spm[1]):
-        raise ConfigError(f"morton.speeds_rpm: must be [min, max] with 0 < min < max, got {spm!r}")
-    nsm = check_integer(m.get("n_speeds", ns), "morton.n_speeds", 2, 10000)
-    d = JournalSolid()
-    solid = JournalSolid(_num(m, "journal_conductivity_W_mK", "morton", 0.0, 1e4,
-                              default=d.conductivity_W_mK),
-                         _num(m, "journal_expansion_1_K", "morton", 0.0, 1e-3, lo_ok=True,
-                              default=d.expansion_1_K), mat.E_Pa,
-                         _num(m, "journal_density_kg_m3", "morton", 10.0, 1e5, lo_ok=True,
-                              default=d.density_kg_m3),
-                         _num(m, "journal_specific_heat_J_kgK", "morton", 10.0, 1e5, lo_ok=True,
-                              default=d.specific_heat_J_kgK))
+    spm, nsm = m.get("speeds_rpm", sp), m.get("n_speeds", ns)
+    solid = JournalSolid(m["journal_conductivity_W_mK"], m["journal_expansion_1_K"], mat.E_Pa,
+                         m["journal_density_kg_m3"], m["journal_specific_heat_J_kgK"])
     return MortonBearing(k, bc, solid, np.linspace(spm[0], spm[1], nsm) * math.pi / 30,
-                         check_integer(m.get("n_phases", 16), "morton.n_phases", 8, 720),
-                         _num(m, "probe_orbit_m", "morton", 0.0, 1e-4, default=1e-7),
-                         _num(m, "tolerance", "morton", 0.0, 0.1, default=1e-6),
-                         check_integer(m.get("max_iterations", 200), "morton.max_iterations",
-                                       1, 100000))
+                         m["n_phases"], m["probe_orbit_m"], m["tolerance"], m["max_iterations"])
 
 
 def _case_at_speed(bc: dict):

@@ -21,14 +21,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tpjb.schema import Num, param
+
 NODE_DOF = 4
 
 
 @dataclass(frozen=True)
 class Material:
-    E_Pa: float = 2.1e11
-    poisson: float = 0.3
-    density_kg_m3: float = 7850.0
+    """Shaft material (``[material]``): from a polymer's stiffness to beyond diamond's, solids
+    from a foam's density to beyond osmium's."""
+
+    E_Pa: float = param(2.1e11, Num(ge=1e6, le=1e13), "Young's modulus")
+    poisson: float = param(0.3, Num(gt=0.0, lt=0.5), "Poisson's ratio")
+    density_kg_m3: float = param(7850.0, Num(ge=10.0, le=1e5), "density")
 
     @property
     def G_Pa(self) -> float:

@@ -40,19 +40,24 @@ from tpjb.errors import ConfigError
 from tpjb.fullmodel.film.geometry import N_JOURNAL
 from tpjb.fullmodel.film.supply import SumpNetwork
 from tpjb.fullmodel.thermal.tehd import heat_model
+from tpjb.schema import Num, param
 
 
 @dataclass(frozen=True)
 class JournalSolid:
-    """Journal material (steel by default; seed Table 6.2 rotor)."""
+    """Journal material (steel by default; seed Table 6.2 rotor); the keys of ``[morton]``."""
 
-    conductivity_W_mK: float = 44.5
-    expansion_1_K: float = 1.23e-5
+    conductivity_W_mK: float = param(44.5, Num(gt=0.0, lt=1e4), "journal steel conductivity",
+                                     "journal_conductivity_W_mK")
+    expansion_1_K: float = param(1.23e-5, Num(ge=0.0, lt=1e-3), "journal expansion",
+                                 "journal_expansion_1_K")
     youngs_modulus_Pa: float = 2.1e11
     # the hot spot's time constant only (morton.transient): structural steel's density
     # (EN 1993-1-1, 3.2.6) and the rig rotor's specific heat (seed Table 6.2)
-    density_kg_m3: float = 7850.0
-    specific_heat_J_kgK: float = 475.0
+    density_kg_m3: float = param(7850.0, Num(ge=10.0, lt=1e5), "journal density "
+                                 "(--morton-transient)", "journal_density_kg_m3")
+    specific_heat_J_kgK: float = param(475.0, Num(ge=10.0, lt=1e5), "journal specific heat "
+                                       "(--morton-transient)", "journal_specific_heat_J_kgK")
 
 
 @dataclass

@@ -53,6 +53,7 @@ from functools import lru_cache
 import numpy as np
 
 from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.schema import Int, Num, param
 from .fe_rotor import NODE_DOF, Rotor
 from .hot_spot import JournalSolid, hot_spot_vector, morton_effect
 from .rotordynamics import LinearBearing, system
@@ -68,10 +69,12 @@ class MortonBearing:
     case: dict
     solid: JournalSolid = JournalSolid()
     speeds_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    n_phases: int = 16
-    probe_m: float = 1e-7
-    tolerance: float = 1e-6
-    max_iterations: int = 200
+    n_phases: int = param(16, Int(ge=8, le=720), "hot-spot quadrature over the orbit")
+    probe_m: float = param(1e-7, Num(gt=0.0, lt=1e-4), "probe orbit of the linear hot-spot "
+                           "coefficients [m]", "probe_orbit_m")
+    tolerance: float = param(1e-6, Num(gt=0.0, lt=0.1), "steady iteration: relative orbit "
+                             "change")
+    max_iterations: int = param(200, Int(ge=1, le=100000), "steady iteration: iterations")
 
     def __post_init__(self):
         # one thermal solve per speed: K, C for the rotor and the static fields of the hot spot

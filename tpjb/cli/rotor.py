@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.rotor.config import load_rotor
+from tpjb.fullmodel.rotor.config import SPEED, RotorSystem, load_rotor
+from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF
 from tpjb.fullmodel.rotor.morton import steady, threshold, transient
 from tpjb.fullmodel.rotor.plots import plot_bode, plot_campbell, plot_runup
 from tpjb.fullmodel.rotor.rotordynamics import (
@@ -21,6 +22,7 @@ from tpjb.fullmodel.rotor.rotordynamics import (
 )
 from tpjb.fullmodel.rotor.transient import runup, static_deflection
 from tpjb.io import check_output_dir
+from tpjb.schema import check_integer, field_spec
 
 RPM = 30 / math.pi
 
@@ -50,6 +52,13 @@ def register(p) -> None:
 
 def run(args) -> int:
     s = load_rotor(args.config)
+    # at most one mode per degree of freedom (4 a node): more were padded with zeros
+    check_integer(args.modes, "--modes", 1, NODE_DOF * s.rotor.n_nodes)
+    for opt in ("static", "morton_steady", "morton_transient"):  # speeds as in the file
+        if getattr(args, opt) is not None:
+            SPEED(getattr(args, opt), f"--{opt.replace('_', '-')}")
+    if args.runup_time is not None:  # the range of analysis.runup_time_s
+        field_spec(RotorSystem, "runup_time_s")(args.runup_time, "--runup-time")
     if args.plot:
         check_output_dir(args.plot, "--plot")
     morton = args.morton or args.morton_steady is not None or args.morton_transient is not None
