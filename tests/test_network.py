@@ -274,7 +274,7 @@ def test_casadi_bearing_file_inputs_must_be_set_by_the_network_or_fixed(rom, tmp
     (lambda d: d["branch"][0].update(to="nowhere"), "branch 'inlet'.to"),
     (lambda d: d["branch"][0].update(type="valve"), "branch 'inlet'.type"),
     (lambda d: d["bearing"][0].pop("diameter_m"), "bearing 'B0'.diameter_m"),
-    (lambda d: d["bearing"][0].update(colour="red"), "bearing 'B0': unknown key 'colour'"),
+    (lambda d: d["bearing"][0].update(colour="red"), "bearing 'B0'.colour: unknown key"),
     (lambda d: d.update(case=[{"name": "c", "set": {"inlet.Cd": 0.7}}]), "case 'c'.set.inlet.Cd"),
     (lambda d: d["node"][1].update(temperature_C=50.0), "node[1].temperature_C"),
 ])

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 
 from tpjb.errors import ConfigError
-from tpjb.schema import check_number
+from tpjb.schema import Bool, Int, Map, Num, Str, param, table_of
 from tpjb.surrogates.protocol import casadi_of, load_surrogate
 
 from .oil import Oil
@@ -95,53 +95,14 @@ class Port:
     cp: object
 
 
-# -- reading TOML tables ---------------------------------------------------------------------
-class Table:
-    """A TOML table being read: typed access with one-line errors naming ``where.key``."""
-
-    def __init__(self, data, where: str):
-        if not isinstance(data, dict):
-            raise ConfigError(f"{where}: must be a table, got {type(data).__name__}")
-        self.data, self.where, self.used = data, where, set()
-
-    def num(self, key, default=None, lo=-math.inf, hi=math.inf, lo_ok=False) -> float:
-        self.used.add(key)
-        if key not in self.data:
-            if default is None:
-                raise ConfigError(f"{self.where}.{key}: required")
-            return float(default)
-        return check_number(self.data[key], f"{self.where}.{key}", lo, hi, lo_ok)
-
-    def str(self, key, default=None, choices=None) -> str:
-        self.used.add(key)
-        v = self.data.get(key, default)
-        if v is None:
-            raise ConfigError(f"{self.where}.{key}: required")
-        if not isinstance(v, str) or (choices is not None and v not in choices):
-            adm = f" (admissible: {', '.join(choices)})" if choices else ""
-            raise ConfigError(f"{self.where}.{key}: must be a string{adm}, got {v!r}")
-        return v
-
-    def flag(self, key, default=False) -> bool:
-        self.used.add(key)
-        v = self.data.get(key, default)
-        if not isinstance(v, bool):
-            raise ConfigError(f"{self.where}.{key}: must be true or false, got {v!r}")
-        return v
-
-    def sub(self, key, required=False):
-        self.used.add(key)
-        if key not in self.data:
-            if required:
-                raise ConfigError(f"{self.where}.{key}: required (a table)")
-            return None
-        return Table(self.data[key], f"{self.where}.{key}")
-
-    def done(self):
-        extra = [k for k in self.data if k not in self.used]
-        if extra:
-            raise ConfigError(f"{self.where}: unknown key {extra[0]!r} (admissible: "
-                              f"{', '.join(sorted(self.used))})")
+# -- the ranges of the elements' keys ---------------------------------------------------------
+DIAMETER = Num(gt=0.0, lt=1.0)        # a hole or a port [m]
+CD = Num(ge=0.0, lt=1.0)              # a discharge coefficient
+LEAK = Num(gt=0.0, lt=1.0)            # the area fraction a closed valve keeps
+PRESSURE = Num(ge=0.0, lt=1e10)       # a gauge pressure [Pa] (below 100 kbar)
+BAND = Num(gt=0.0, lt=1e10)           # a pressure band [Pa]
+OIL_C = Num(gt=-50.0, lt=300.0)       # a temperature [degC], the lubricants' range
+POSITIVE = Num(gt=0.0, lt=1e12)
 
 
 # -- elements --------------------------------------------------------------------------------
@@ -157,6 +118,17 @@ class Element:
     def parameters(self) -> dict:
         return {}
 
+    @classmethod
+    def table(cls, extra=None):
+        """The element's TOML table: its fields' keys (``param``) and ``extra`` keys."""
+        return table_of(cls, extra)
+
+    @classmethod
+    def read(cls, t: dict, where: str, extra=None, **context):
+        """The element of its checked table ``t`` (the ``extra`` keys checked, not kept)."""
+        spec = cls.table(extra)
+        return spec.build(cls, spec(t, where))
+
     def residuals(self, s: Port) -> list:
         raise NotImplementedError
 
@@ -171,15 +143,10 @@ class Element:
 class Orifice(Element):
     """Sharp-edged orifice(s): Q = n Cd (pi d^2 / 4) sqrt(2 dp / rho)."""
 
-    diameter_m: float
-    Cd: float = 0.61
-    n_holes: int = 1
+    diameter_m: float = param(spec=DIAMETER, doc="hole diameter [m]")
+    Cd: float = param(0.61, CD, "discharge coefficient")
+    n_holes: int = param(1, Int(ge=1, le=1000), "holes")
     kind = "orifice"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("diameter_m", lo=0.0, hi=1.0), t.num("Cd", 0.61, 0.0, 1.0, True),
-                   int(t.num("n_holes", 1, 1, 1000, True)))
 
     def parameters(self):
         return {"diameter_m": self.diameter_m}
@@ -194,13 +161,9 @@ class Pipe(Element):
     """Straight pipe: friction by Hagen-Poiseuille (laminar) and Blasius (turbulent) blended
     by the Reynolds number; the elevation head is in the driving pressure of every branch."""
 
-    length_m: float
-    diameter_m: float
+    length_m: float = param(spec=Num(gt=0.0, lt=1e5), doc="length [m]")
+    diameter_m: float = param(spec=Num(gt=0.0, lt=2.0), doc="inner diameter [m]")
     kind = "pipe"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("length_m", lo=0.0), t.num("diameter_m", lo=0.0, hi=2.0))
 
     def friction_dp(self, q, rho, mu):
         """Friction pressure drop [Pa] at flow q [m3/s]."""
@@ -226,17 +189,11 @@ class Filter(Element):
     """Filter: dp linear in flow (laminar media), proportional to the viscosity and to the
     clogging factor (1 = clean)."""
 
-    dp_rated_Pa: float
-    rated_flow_l_min: float
-    rated_temperature_C: float = 40.0
-    clogging: float = 1.0
+    dp_rated_Pa: float = param(spec=BAND, doc="pressure drop at the rated flow [Pa]")
+    rated_flow_l_min: float = param(spec=POSITIVE, doc="rated flow [l/min]")
+    rated_temperature_C: float = param(40.0, OIL_C, "temperature of the rated point [degC]")
+    clogging: float = param(1.0, Num(ge=1.0, lt=1000.0), "clogging factor (1: clean)")
     kind = "filter"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("dp_rated_Pa", lo=0.0), t.num("rated_flow_l_min", lo=0.0),
-                   t.num("rated_temperature_C", 40.0, -50.0, 300.0),
-                   t.num("clogging", 1.0, 1.0, 1000.0, True))
 
     def parameters(self):
         return {"clogging": self.clogging}
@@ -265,18 +222,12 @@ class CheckValve(_OpeningValve):
     """Check valve: its area opens smoothly from the cracking pressure over ``opening_band_Pa``
     (a closed valve keeps ``leak_fraction`` of its area); orifice law through that area."""
 
-    diameter_m: float
-    cracking_pressure_Pa: float = 2e4
-    opening_band_Pa: float = 5e4
-    Cd: float = 0.61
-    leak_fraction: float = 1e-6
+    diameter_m: float = param(spec=DIAMETER, doc="port diameter [m]")
+    cracking_pressure_Pa: float = param(2e4, PRESSURE, "cracking pressure [Pa]")
+    opening_band_Pa: float = param(5e4, BAND, "opening band above it [Pa]")
+    Cd: float = param(0.61, CD, "discharge coefficient")
+    leak_fraction: float = param(1e-6, LEAK, "area fraction of the closed valve")
     kind = "check_valve"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("diameter_m", lo=0.0, hi=1.0), t.num("cracking_pressure_Pa", 2e4, 0.0, lo_ok=True),
-                   t.num("opening_band_Pa", 5e4, 0.0), t.num("Cd", 0.61, 0.0, 1.0, True),
-                   t.num("leak_fraction", 1e-6, 0.0, 1.0))
 
     def _opening(self, s):
         return clamp01((s.dp - self.cracking_pressure_Pa) / self.opening_band_Pa)
@@ -287,18 +238,12 @@ class ReliefValve(_OpeningValve):
     """Relief valve: opens proportionally from ``set_pressure_Pa`` (driving pressure) to full
     opening ``opening_band_Pa`` above it; orifice law through the open area."""
 
-    diameter_m: float
-    set_pressure_Pa: float
-    opening_band_Pa: float = 1e5
-    Cd: float = 0.61
-    leak_fraction: float = 1e-6
+    diameter_m: float = param(spec=DIAMETER, doc="port diameter [m]")
+    set_pressure_Pa: float = param(spec=BAND, doc="set pressure (driving pressure) [Pa]")
+    opening_band_Pa: float = param(1e5, BAND, "full opening above it [Pa]")
+    Cd: float = param(0.61, CD, "discharge coefficient")
+    leak_fraction: float = param(1e-6, LEAK, "area fraction of the closed valve")
     kind = "relief_valve"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("diameter_m", lo=0.0, hi=1.0), t.num("set_pressure_Pa", lo=0.0),
-                   t.num("opening_band_Pa", 1e5, 0.0), t.num("Cd", 0.61, 0.0, 1.0, True),
-                   t.num("leak_fraction", 1e-6, 0.0, 1.0))
 
     def parameters(self):
         return {"set_pressure_Pa": self.set_pressure_Pa}
@@ -314,19 +259,13 @@ class PressureControlValve(Element):
     ``setpoint - band`` to shut at ``setpoint`` of the downstream pressure, with a fixed
     bypass orifice in parallel (seed section 6.1)."""
 
-    diameter_m: float
-    setpoint_Pa: float
-    band_Pa: float = 5e4
-    Cd: float = 0.61
-    bypass_diameter_m: float = 0.0
-    leak_fraction: float = 1e-6
+    diameter_m: float = param(spec=DIAMETER, doc="port diameter [m]")
+    setpoint_Pa: float = param(spec=BAND, doc="downstream pressure at which it shuts [Pa]")
+    band_Pa: float = param(5e4, BAND, "proportional band below the setpoint [Pa]")
+    Cd: float = param(0.61, CD, "discharge coefficient")
+    bypass_diameter_m: float = param(0.0, Num(ge=0.0, lt=1.0), "fixed bypass orifice [m]")
+    leak_fraction: float = param(1e-6, LEAK, "area fraction of the closed valve")
     kind = "pressure_control_valve"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("diameter_m", lo=0.0, hi=1.0), t.num("setpoint_Pa", lo=0.0),
-                   t.num("band_Pa", 5e4, 0.0), t.num("Cd", 0.61, 0.0, 1.0, True),
-                   t.num("bypass_diameter_m", 0.0, 0.0, 1.0, True), t.num("leak_fraction", 1e-6, 0.0, 1.0))
 
     def parameters(self):
         return {"setpoint_Pa": self.setpoint_Pa}
@@ -348,20 +287,17 @@ class Pump(Element):
     """Common part of the pumps: the speed is a parameter in a steady case and a state in the
     dynamic model (first-order rundown and start with their time constants)."""
 
-    rated_speed_rpm: float
-    speed_rpm: float
-    rundown_time_s: float
-    start_time_s: float
+    rated_speed_rpm: float = param(spec=Num(gt=0.0, le=1e6), doc="rated speed [rpm]")
+    speed_rpm: float = param(None, Num(ge=0.0, le=1e6), "speed [rpm] (default: rated)")
+    rundown_time_s: float = param(2.0, Num(gt=0.0, lt=1e6), "first-order rundown [s]")
+    start_time_s: float = param(1.0, Num(gt=0.0, lt=1e6), "first-order start [s]")
+
+    def __post_init__(self):
+        if self.speed_rpm is None:
+            self.speed_rpm = self.rated_speed_rpm
 
     def parameters(self):
         return {"speed_rpm": self.speed_rpm}
-
-    @staticmethod
-    def read_speed(t: Table):
-        n0 = t.num("rated_speed_rpm", lo=0.0)
-        return dict(rated_speed_rpm=n0, speed_rpm=t.num("speed_rpm", n0, 0.0, lo_ok=True),
-                    rundown_time_s=t.num("rundown_time_s", 2.0, 0.0),
-                    start_time_s=t.num("start_time_s", 1.0, 0.0))
 
     def power_W(self, s):
         return -s.dp * s.q[0]  # hydraulic power: pressure rise (elevation included) times flow
@@ -372,15 +308,11 @@ class CentrifugalPump(Pump):
     """Centrifugal pump: head H = a0 s^2 + a1 Q s + a2 Q|Q| with s = speed / rated speed
     (affinity laws); the pressure rise is rho g H."""
 
-    a0_m: float = 0.0
-    a1_s_m2: float = 0.0
-    a2_s2_m5: float = 0.0
+    a0_m: float = param(0.0, Num(gt=0.0, lt=1e5), "shut-off head at the rated speed [m]",
+                        required=True)
+    a1_s_m2: float = param(0.0, Num(), "head term in Q s [s/m2]")
+    a2_s2_m5: float = param(0.0, Num(lt=0.0), "head term in Q|Q| [s2/m5]", required=True)
     kind = "centrifugal_pump"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(**cls.read_speed(t), a0_m=t.num("a0_m", lo=0.0), a1_s_m2=t.num("a1_s_m2", 0.0),
-                   a2_s2_m5=t.num("a2_s2_m5", hi=0.0))
 
     def head_m(self, q, speed):
         s = speed / self.rated_speed_rpm
@@ -399,18 +331,13 @@ class DisplacementPump(Pump):
     pressure rise over the viscosity), ``slip_l_min`` at ``slip_pressure_Pa`` and
     ``rated_temperature_C``."""
 
-    rated_flow_l_min: float = 0.0
-    slip_l_min: float = 0.0
-    slip_pressure_Pa: float = 1e6
-    rated_temperature_C: float = 40.0
+    rated_flow_l_min: float = param(0.0, POSITIVE, "flow at the rated speed [l/min]",
+                                    required=True)
+    slip_l_min: float = param(0.0, Num(ge=0.0, lt=1e12), "laminar slip at slip_pressure_Pa "
+                              "[l/min]")
+    slip_pressure_Pa: float = param(1e6, BAND, "[Pa]")
+    rated_temperature_C: float = param(40.0, OIL_C, "temperature of the slip [degC]")
     kind = "displacement_pump"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(**cls.read_speed(t), rated_flow_l_min=t.num("rated_flow_l_min", lo=0.0),
-                   slip_l_min=t.num("slip_l_min", 0.0, 0.0, lo_ok=True),
-                   slip_pressure_Pa=t.num("slip_pressure_Pa", 1e6, 0.0),
-                   rated_temperature_C=t.num("rated_temperature_C", 40.0, -50.0, 300.0))
 
     def residuals(self, s):
         n = s.par["speed_rpm"] / self.rated_speed_rpm
@@ -426,19 +353,13 @@ class Cooler(Element):
     """Oil/water counterflow cooler: heat duty by effectiveness-NTU, pressure drop quadratic in
     flow (``dp_rated_Pa`` at ``rated_flow_l_min``)."""
 
-    UA_W_K: float
-    water_flow_kg_s: float
-    water_temperature_C: float
-    dp_rated_Pa: float
-    rated_flow_l_min: float
-    water_cp_J_kgK: float = 4180.0
+    UA_W_K: float = param(spec=POSITIVE, doc="conductance times area [W/K]")
+    water_flow_kg_s: float = param(spec=POSITIVE, doc="water flow [kg/s]")
+    water_temperature_C: float = param(spec=OIL_C, doc="water inlet temperature [degC]")
+    dp_rated_Pa: float = param(spec=PRESSURE, doc="oil pressure drop at the rated flow [Pa]")
+    rated_flow_l_min: float = param(spec=POSITIVE, doc="[l/min]")
+    water_cp_J_kgK: float = param(4180.0, Num(gt=0.0, lt=1e5), "[J/(kg K)]")
     kind = "cooler"
-
-    @classmethod
-    def read(cls, t: Table):
-        return cls(t.num("UA_W_K", lo=0.0), t.num("water_flow_kg_s", lo=0.0),
-                   t.num("water_temperature_C", lo=-50.0, hi=300.0), t.num("dp_rated_Pa", lo=0.0, lo_ok=True),
-                   t.num("rated_flow_l_min", lo=0.0), t.num("water_cp_J_kgK", 4180.0, 0.0))
 
     def parameters(self):
         return {"water_temperature_C": self.water_temperature_C}
@@ -485,23 +406,20 @@ class TemperatureControlValve(Element):
     proportional to the temperature measured there: x = 1/2 + (T_to - setpoint) / band
     (clamped), so hotter oil goes through the cooler. Flows: ``cooler`` and ``bypass``."""
 
-    cooler: Cooler
-    port_diameter_m: float
-    bypass_diameter_m: float
-    setpoint_C: float
-    band_K: float = 10.0
-    Cd: float = 0.61
-    leak_fraction: float = 1e-3
+    cooler: Cooler = param(spec=Cooler.table(), doc="its cooler (a table)")
+    port_diameter_m: float = param(spec=DIAMETER, doc="port diameter [m]")
+    bypass_diameter_m: float = param(spec=DIAMETER, doc="bypass orifice [m]")
+    setpoint_C: float = param(spec=OIL_C, doc="mixed temperature aimed at [degC]")
+    band_K: float = param(10.0, Num(gt=0.0, lt=1e3), "proportional band [K]")
+    Cd: float = param(0.61, CD, "discharge coefficient")
+    leak_fraction: float = param(1e-3, LEAK, "area fraction of a closed port")
     kind = "temperature_control_valve"
     n_flows = 2
     flow_names = ("cooler", "bypass")
 
-    @classmethod
-    def read(cls, t: Table):
-        cooler = Cooler.read(t.sub("cooler", required=True))
-        return cls(cooler, t.num("port_diameter_m", lo=0.0, hi=1.0), t.num("bypass_diameter_m", lo=0.0, hi=1.0),
-                   t.num("setpoint_C", lo=-50.0, hi=300.0), t.num("band_K", 10.0, 0.0),
-                   t.num("Cd", 0.61, 0.0, 1.0, True), t.num("leak_fraction", 1e-3, 0.0, 1.0))
+    def __post_init__(self):
+        if isinstance(self.cooler, dict):  # as read
+            self.cooler = Cooler.table().build(Cooler, self.cooler)
 
     def parameters(self):
         return {"setpoint_C": self.setpoint_C, "water_temperature_C": self.cooler.water_temperature_C}
@@ -549,30 +467,19 @@ class Bearing(Element):
     Limits (used by ``simulate`` and ``optimise``): ``min_flow_l_min``, and where the law
     provides them ``max_pad_temperature_C`` and ``min_film_thickness_m``."""
 
-    speed_rpm: float = 3000.0
-    load_N: float = 0.0
-    restrictor_diameter_m: float | None = None
-    restrictor_Cd: float = 0.61
-    min_flow_l_min: float = 0.0
-    max_pad_temperature_C: float | None = None
-    min_film_thickness_m: float | None = None
+    speed_rpm: float = param(3000.0, Num(ge=0.0, le=1e6), "journal speed [rpm]")
+    load_N: float = param(0.0, Num(ge=0.0, le=1e9), "load [N]")
+    restrictor_diameter_m: float | None = param(None, DIAMETER, "supply restrictor orifice "
+                                                "[m] (none: no restrictor)")
+    restrictor_Cd: float = param(0.61, CD, "its discharge coefficient")
+    min_flow_l_min: float = param(0.0, Num(ge=0.0, lt=1e12), "least supply flow [l/min]")
+    max_pad_temperature_C: float | None = param(None, OIL_C, "limit [degC] (simulate, "
+                                                "optimise)")
+    min_film_thickness_m: float | None = param(None, Num(gt=0.0, lt=1e-2), "limit [m]")
 
     @property
     def n_internal(self):
         return 0 if self.restrictor_diameter_m is None else 1
-
-    def read_common(self, t: Table):
-        self.speed_rpm = t.num("speed_rpm", 3000.0, 0.0, lo_ok=True)
-        self.load_N = t.num("load_N", 0.0, 0.0, lo_ok=True)
-        if "restrictor_diameter_m" in t.data:
-            self.restrictor_diameter_m = t.num("restrictor_diameter_m", lo=0.0, hi=1.0)
-        self.restrictor_Cd = t.num("restrictor_Cd", 0.61, 0.0, 1.0, True)
-        self.min_flow_l_min = t.num("min_flow_l_min", 0.0, 0.0, lo_ok=True)
-        if "max_pad_temperature_C" in t.data:
-            self.max_pad_temperature_C = t.num("max_pad_temperature_C", lo=-50.0, hi=300.0)
-        if "min_film_thickness_m" in t.data:
-            self.min_film_thickness_m = t.num("min_film_thickness_m", lo=0.0)
-        return self
 
     @property
     def sizing_parameter(self) -> str | None:
@@ -627,16 +534,10 @@ class Bearing(Element):
 class OrificeBearing(Bearing):
     """The ideal-orifice bearing (seed eq 1.9): n_holes Cd (pi d^2/4) sqrt(2 p_s / rho)."""
 
-    diameter_m: float = 0.0
-    n_holes: int = 1
-    Cd: float = 0.61
+    diameter_m: float = param(0.0, DIAMETER, "supply hole diameter [m]", required=True)
+    n_holes: int = param(1, Int(ge=1, le=1000), "holes")
+    Cd: float = param(0.61, CD, "discharge coefficient")
     kind = "orifice"
-
-    @classmethod
-    def read(cls, t: Table):
-        b = cls(diameter_m=t.num("diameter_m", lo=0.0, hi=1.0), n_holes=int(t.num("n_holes", 1, 1, 1000, True)),
-                Cd=t.num("Cd", 0.61, 0.0, 1.0, True))
-        return b.read_common(t)
 
     @property
     def sizing_parameter(self):
@@ -664,28 +565,34 @@ class SurrogateBearing(Bearing):
     function: object = None
     fixed: dict = field(default_factory=dict)
     file: str = ""
-    min_pressure_Pa: float = 1e3
+    min_pressure_Pa: float = param(1e3, Num(gt=0.0, lt=1e9), "the law's least supply "
+                                   "pressure (smoothed below) [Pa]")
     bounds: dict | None = None   # training box {input: (low, high)} of a Surrogate (.npz, .json)
     case: str | None = None      # the full-model case of the bearing (verification of optima)
     kind = "surrogate"
 
     @classmethod
-    def read(cls, t: Table, root, where):
+    def table(cls, extra=None):
+        return table_of(cls, {"file": Str(), "allow_external_code": Bool(),
+                              "fixed": Map(Num()), "case": Str(), **(extra or {})},
+                        optional=("case",), defaults={"allow_external_code": False, "fixed": {}})
+
+    @classmethod
+    def read(cls, t: dict, where: str, extra=None, root="."):
         from pathlib import Path
 
-        path = Path(root) / t.str("file")
-        f, bounds = load_bearing_function(path, f"{where}.file",
-                                          t.flag("allow_external_code"))
-        fixed_t = t.sub("fixed")
-        fixed = {} if fixed_t is None else {k: fixed_t.num(k) for k in fixed_t.data}
-        b = cls._checked(f, bounds, where, fixed, path.name, file=str(path),
-                         min_pressure_Pa=t.num("min_pressure_Pa", 1e3, 0.0))
-        if "case" in t.data:
-            case = Path(root) / t.str("case")
+        v = cls.table(extra)(t, where)
+        path = Path(root) / v["file"]
+        f, bounds = load_bearing_function(path, f"{where}.file", v["allow_external_code"])
+        common = {k: v[k] for k in table_of(Bearing).fields}
+        b = cls._checked(f, bounds, where, v["fixed"], path.name, file=str(path),
+                         min_pressure_Pa=v["min_pressure_Pa"], **common)
+        if "case" in v:
+            case = Path(root) / v["case"]
             if not case.is_file():
                 raise ConfigError(f"{where}.case: the full-model case file {case} does not exist")
             b.case = str(case)
-        return b.read_common(t)
+        return b
 
     @classmethod
     def of(cls, law, where: str = "bearing", fixed=None, **options) -> "SurrogateBearing":

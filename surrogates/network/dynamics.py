@@ -38,8 +38,9 @@ import numpy as np
 from tpjb.budget import check, time_budget
 from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.io import atomic_output, check_output_dir, save_figure
+from tpjb.schema import List, Num, Obj, Str
 
-from .components import Q_SCALE, Table
+from .components import Q_SCALE
 
 V_SCALE = 1e-3   # m3 per litre
 N_SCALE = 1e3    # rpm per krpm
@@ -115,29 +116,40 @@ class SimulationResult:
         return [save_figure(fig, out / "network_transient.png", "plot", dpi=120)]
 
 
-def read_events(net, table: Table) -> list:
+EVENT = Obj({"t_s": Num(ge=0.0, lt=1e7), "action": Str(("trip", "start", "set")),
+             "parameter": Str(), "value": Num(), "pump": Str()},
+            optional=("parameter", "value", "pump"))
+SIMULATE = Obj({"case": Str(), "t_end_s": Num(gt=0.0, lt=1e7), "dt_s": Num(gt=0.0, lt=1e7),
+                "rtol": Num(gt=0.0, lt=1e-2), "event": List(EVENT)},
+               optional=("case",), defaults={"t_end_s": 10.0, "dt_s": 0.01, "rtol": 1e-8,
+                                             "event": []})
+
+
+def read_events(net, raw: list) -> list:
+    """The checked ``[[simulate.event]]`` tables: a pump's trip or start, or a parameter set
+    to a value in its field's range (``Network.check_parameter``)."""
     events = []
-    raw = table.data.get("event", [])
-    table.used.add("event")
-    if not isinstance(raw, list):
-        raise ConfigError("simulate.event: must be an array of tables ([[simulate.event]])")
     pumps = {p.name: p for p in net.pumps}
-    for i, ed in enumerate(raw):
-        t = Table(ed, f"simulate.event[{i}]")
-        ts = t.num("t_s", lo=0.0, lo_ok=True)
-        action = t.str("action", choices=["trip", "start", "set"])
-        if action == "set":
-            name = t.str("parameter")
+    for i, e in enumerate(raw):
+        where = f"simulate.event[{i}]"
+        need = ("parameter", "value") if e["action"] == "set" else ("pump",)
+        for k in need:
+            if k not in e:
+                raise ConfigError(f"{where}.{k}: required with action = {e['action']!r}")
+        for k in {"parameter", "value", "pump"} - set(need):
+            if k in e:
+                raise ConfigError(f"{where}.{k}: not with action = {e['action']!r}")
+        if e["action"] == "set":
+            name = e["parameter"]
             if name not in net.parameters:
-                raise ConfigError(f"simulate.event[{i}].parameter: unknown parameter {name!r} "
+                raise ConfigError(f"{where}.parameter: unknown parameter {name!r} "
                                   f"(parameters: {', '.join(net.parameters)})")
-            events.append(Event(ts, action, name, t.num("value")))
+            events.append(Event(e["t_s"], "set", name,
+                                net.check_parameter(name, e["value"], f"{where}.value")))
         else:
-            name = t.str("pump")
-            if name not in pumps:
-                raise ConfigError(f"simulate.event[{i}].pump: unknown pump {name!r} (pumps: {', '.join(pumps)})")
-            events.append(Event(ts, action, name))
-        t.done()
+            if e["pump"] not in pumps:
+                raise ConfigError(f"{where}.pump: unknown pump {e['pump']!r} (pumps: {', '.join(pumps)})")
+            events.append(Event(e["t_s"], e["action"], e["pump"]))
     return sorted(events, key=lambda e: e.t_s)
 
 
@@ -157,13 +169,18 @@ def simulate(net, case=None, t_end_s=None, dt_s=None, events=None, rtol=None) ->
 
 
 def _simulate(net, case, t_end_s, dt_s, events, rtol) -> SimulationResult:
-    t = Table(net.raw.get("simulate", {}), "simulate")
-    case = case if case is not None else t.str("case", net.case().name)
-    t_end = t_end_s if t_end_s is not None else t.num("t_end_s", 10.0, 0.0)
-    dt = dt_s if dt_s is not None else t.num("dt_s", 0.01, 0.0, t_end, True)
-    tol = rtol if rtol is not None else t.num("rtol", 1e-8, 0.0, 1e-2)
-    evs = read_events(net, t) if events is None else sorted(events, key=lambda e: e.t_s)
-    t.done()
+    t = SIMULATE.read(net.raw.get("simulate"), "simulate")
+    case = case if case is not None else t.get("case", net.case().name)
+    t_end = t["t_end_s"] if t_end_s is None else SIMULATE.check("t_end_s", t_end_s, "t_end_s")
+    dt = t["dt_s"] if dt_s is None else SIMULATE.check("dt_s", dt_s, "dt_s")
+    tol = t["rtol"] if rtol is None else SIMULATE.check("rtol", rtol, "rtol")
+    if events is None:
+        evs = read_events(net, t["event"])
+    else:  # given in Python: a set event in its parameter's range as well
+        evs = sorted(events, key=lambda e: e.t_s)
+        for i, e in enumerate(evs):
+            if e.action == "set":
+                net.check_parameter(e.target, e.value, f"events[{i}].value")
     if not 0 < dt <= t_end:
         raise ConfigError(f"simulate.dt_s: must be in (0, t_end_s = {t_end:g}], got {dt:g}")
     asm = net.assembly

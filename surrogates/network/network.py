@@ -33,10 +33,13 @@ import numpy as np
 
 from tpjb.budget import check, time_budget
 from tpjb.errors import ConfigError, ConvergenceError
-from tpjb.schema import read_toml
+from tpjb.schema import (
+    Either, Int, List, Map, Num, Obj, Str, field_spec, in_file, param, read_toml, table_of,
+    unknown_key,
+)
 
-from .components import (BEARINGS, ELEMENTS, G, P_SCALE, Q_SCALE, T_SCALE, Bearing, CheckValve,
-                         Port, Pump, ReliefValve, SurrogateBearing, Table,
+from .components import (BEARINGS, ELEMENTS, G, OIL_C, P_SCALE, Q_SCALE, T_SCALE, Bearing,
+                         CheckValve, Cooler, Port, Pump, ReliefValve, SurrogateBearing,
                          TemperatureControlValve, smax0)
 from .oil import VALID_C, Oil
 
@@ -52,10 +55,12 @@ NO_FLOW_M3_S = 0.1 / 6e4
 
 @dataclass
 class Node:
-    name: str
-    elevation_m: float = 0.0
-    pressure_Pa: float | None = None      # fixed (reservoir or drain), gauge
-    temperature_C: float | None = None    # fixed (reservoir); only with a fixed pressure
+    name: str = param(spec=Str(), doc="unique, without '.'")
+    elevation_m: float = param(0.0, Num(gt=-1e4, lt=1e4), "[m]")
+    pressure_Pa: float | None = param(None, Num(lt=1e9), "fixed (reservoir or drain), gauge, "
+                                      "above -atmospheric_pressure_Pa [Pa]")
+    temperature_C: float | None = param(None, OIL_C, "fixed (reservoir); only with a fixed "
+                                        "pressure [degC]")
 
 
 @dataclass
@@ -70,11 +75,11 @@ class Branch:
 class Accumulator:
     """Gas-charged accumulator on a node: p_abs V^n = (p_pre + p_atm) V_pre^n."""
 
-    name: str
-    node: str
-    precharge_pressure_Pa: float   # gauge, at gas volume gas_volume_m3
-    gas_volume_m3: float
-    polytropic_n: float = 1.4
+    name: str = param(spec=Str(), doc="unique, without '.'")
+    node: str = param(spec=Str(), doc="a node without a fixed pressure")
+    precharge_pressure_Pa: float = param(spec=Num(ge=0.0, lt=1e9), doc="gauge, at gas_volume_m3")
+    gas_volume_m3: float = param(spec=Num(gt=0.0, lt=1e3), doc="[m3]")
+    polytropic_n: float = param(1.4, Num(ge=1.0, lt=2.0), "gas exponent")
 
 
 @dataclass
@@ -121,6 +126,22 @@ class Network:
     @property
     def parameter_names(self) -> list:
         return list(self.parameters)
+
+    def check_parameter(self, key: str, value, where: str) -> float:
+        """``value`` for the parameter ``key`` (``component.field``), checked with the
+        field's own range (the one its table in the file has): a case's ``set``, a ``set``
+        event and an optimiser's bounds admit what the file would."""
+        if key not in self.parameters:
+            unknown_key(where[:-len(key) - 1] if where.endswith("." + key) else where, key,
+                        self.parameters, "parameter")
+        name, field_name = key.split(".", 1)
+        node = next((n for n in self.nodes if n.name == name), None)
+        if node is not None:
+            return _pressure(field_spec(Node, field_name)(value, where), where,
+                             self.atmospheric_pressure_Pa)
+        el = next(b.element for b in self.branches if b.name == name)
+        spec = field_spec(type(el), field_name) or field_spec(Cooler, field_name)
+        return spec(value, where)
 
     @property
     def bearings(self) -> list:
@@ -558,13 +579,28 @@ class SteadyResult:
 
 
 # -- reading the TOML ----------------------------------------------------------------------------
+NETWORK = Obj({"name": Str(), "atmospheric_pressure_Pa": Num(gt=0.0, lt=1e7),
+               "tol": Num(gt=0.0, lt=1e-2), "max_iter": Int(ge=1, lt=10000),
+               "max_time_s": Num(gt=0.0, lt=1e6)},
+              defaults={"name": "network", "atmospheric_pressure_Pa": 101325.0, "tol": 1e-10,
+                        "max_iter": 100, "max_time_s": 120.0})
+NODE, ACCUMULATOR = table_of(Node), table_of(Accumulator)
+ENDS = {"name": Str(), "from": Str(), "to": Str()}
+BRANCH_KEYS = {"branch": {**ENDS, "type": Str(tuple(ELEMENTS))},
+               "bearing": {**ENDS, "model": Str(tuple(BEARINGS))}}
+CASE = Obj({"name": Str(), "speed_rpm": field_spec(Bearing, "speed_rpm"),
+            "load_N": Either(field_spec(Bearing, "load_N"), Map(field_spec(Bearing, "load_N"))),
+            "supply_temperature_C": OIL_C, "set": Map(Num())},
+           optional=("name", "speed_rpm", "load_N", "supply_temperature_C", "set"))
 _TOP = ("network", "lubricant", "node", "branch", "bearing", "accumulator", "case", "simulate", "optimise")
 
 
 def load_network(path) -> Network:
     """Read a network TOML file (paths inside relative to it)."""
     path = Path(path)
-    return make_network(read_toml(path, "network"), path.parent)
+    data = read_toml(path, "network")
+    with in_file(path):
+        return make_network(data, path.parent)
 
 
 def _array(data, key):
@@ -574,82 +610,68 @@ def _array(data, key):
     return v
 
 
-def _name(t: Table, taken: set) -> str:
-    name = t.str("name")
+def _name(name: str, where: str, taken: set) -> str:
     if not name or "." in name or name in taken:
-        raise ConfigError(f"{t.where}.name: must be non-empty, without '.', and unique, got {name!r}")
+        raise ConfigError(f"{where}.name: must be non-empty, without '.', and unique, got {name!r}")
     taken.add(name)
     return name
+
+
+def _pressure(v, where, p_atm):
+    if v is not None and not v > -p_atm:
+        raise ConfigError(f"{where}: must be > -{p_atm:g} (the atmospheric pressure), got {v:g}")
+    return v
 
 
 def make_network(data: dict, root=Path(".")) -> Network:
     """Build a Network from a TOML-style dict (see the module docstring and docs/network.md)."""
     for k in data:
         if k not in _TOP:
-            raise ConfigError(f"network file: unknown table {k!r} (admissible: {', '.join(_TOP)})")
-    top = Table(data.get("network", {}), "network")
-    name = top.str("name", "network")
-    p_atm = top.num("atmospheric_pressure_Pa", 101325.0, 0.0)
-    tol = top.num("tol", 1e-10, 0.0, 1e-2)
-    max_iter = int(top.num("max_iter", 100, 1, 10000, True))
-    max_time_s = top.num("max_time_s", 120.0, 0.0, 1e6)
-    top.done()
+            unknown_key("", k, _TOP, "table")
+    top = NETWORK.read(data.get("network"), "network")
+    p_atm = top["atmospheric_pressure_Pa"]
     oil = Oil.from_table(data.get("lubricant", "ISO VG32"))
     taken = set()
     nodes = []
     for i, nd in enumerate(_array(data, "node")):
-        t = Table(nd, f"node[{i}]")
-        n = Node(_name(t, taken), t.num("elevation_m", 0.0))
-        if "pressure_Pa" in nd:
-            n.pressure_Pa = t.num("pressure_Pa", lo=-p_atm)
-        if "temperature_C" in nd:
-            if n.pressure_Pa is None:
-                raise ConfigError(f"node[{i}].temperature_C: only a node with a fixed pressure_Pa "
-                                  "(a reservoir) has a fixed temperature")
-            n.temperature_C = t.num("temperature_C", lo=-50.0, hi=300.0)
-        t.done()
+        n = NODE.build(Node, NODE(nd, f"node[{i}]"))
+        _name(n.name, f"node[{i}]", taken)
+        _pressure(n.pressure_Pa, f"node[{i}].pressure_Pa", p_atm)
+        if n.temperature_C is not None and n.pressure_Pa is None:
+            raise ConfigError(f"node[{i}].temperature_C: only a node with a fixed pressure_Pa "
+                              "(a reservoir) has a fixed temperature")
         nodes.append(n)
     if not any(n.pressure_Pa is not None for n in nodes):
         raise ConfigError("node: at least one node needs a fixed pressure_Pa (a reservoir or drain)")
     node_names = {n.name for n in nodes}
     branches = []
     for key in ("branch", "bearing"):
+        kinds, what = (ELEMENTS, "type") if key == "branch" else (BEARINGS, "model")
         for i, bd in enumerate(_array(data, key)):
             where = f"{key}[{i}]"
-            t = Table(bd, where)
-            bname = _name(t, taken)
+            bname = _name(Str()(bd.get("name"), f"{where}.name"), where, taken)
             where = f"{key} {bname!r}"
-            t.where = where
-            ends = []
-            for e in ("from", "to"):
-                v = t.str(e)
+            ends = [Str()(bd.get(e), f"{where}.{e}") for e in ("from", "to")]
+            for e, v in zip(("from", "to"), ends):
                 if v not in node_names:
                     raise ConfigError(f"{where}.{e}: unknown node {v!r} (nodes: {', '.join(sorted(node_names))})")
-                ends.append(v)
             if ends[0] == ends[1]:
                 raise ConfigError(f"{where}.to: must differ from 'from' ({ends[0]!r})")
-            if key == "branch":
-                kind = t.str("type", choices=list(ELEMENTS))
-                el = ELEMENTS[kind].read(t)
-            else:
-                kind = t.str("model", choices=list(BEARINGS))
-                el = BEARINGS[kind].read(t, root, where) if kind == "surrogate" else BEARINGS[kind].read(t)
-            t.done()
+            kind = BRANCH_KEYS[key][what](bd.get(what), f"{where}.{what}")
+            el = kinds[kind].read(bd, where, BRANCH_KEYS[key], root=root)
             branches.append(Branch(bname, el, *ends))
     if not any(isinstance(b.element, Bearing) for b in branches):
         raise ConfigError("bearing: the network has no bearing ([[bearing]])")
     _check_connected(nodes, branches)
     accs = []
     for i, ad in enumerate(_array(data, "accumulator")):
-        t = Table(ad, f"accumulator[{i}]")
-        a = Accumulator(_name(t, taken), t.str("node"), t.num("precharge_pressure_Pa", lo=0.0, lo_ok=True),
-                        t.num("gas_volume_m3", lo=0.0), t.num("polytropic_n", 1.4, 1.0, 2.0, True))
-        t.done()
+        a = ACCUMULATOR.build(Accumulator, ACCUMULATOR(ad, f"accumulator[{i}]"))
+        _name(a.name, f"accumulator[{i}]", taken)
         if a.node not in node_names or next(n for n in nodes if n.name == a.node).pressure_Pa is not None:
             raise ConfigError(f"accumulator[{i}].node: must be a node without a fixed pressure, got {a.node!r}")
         accs.append(a)
-    net = Network(name, oil, nodes, branches, accs, [], p_atm, tol, max_iter, Path(root), data,
-                  max_time_s)
+    net = Network(top["name"], oil, nodes, branches, accs, [], p_atm, top["tol"],
+                  top["max_iter"], Path(root), data, top["max_time_s"])
     net.cases = [_case(net, i, cd) for i, cd in enumerate(_array(data, "case"))]
     if len({c.name for c in net.cases}) != len(net.cases):
         raise ConfigError("case: names must be unique")
@@ -683,37 +705,28 @@ def _check_connected(nodes, branches) -> None:
 def _case(net: Network, i: int, cd: dict) -> Case:
     """Case keys: name, speed_rpm (every bearing), load_N (a number for every bearing or a
     table per bearing), supply_temperature_C (the TCV set-points, else the reservoirs'
-    temperatures), and [case.set] with any parameter by name."""
-    t = Table(cd, f"case[{i}]")
-    name = t.str("name", f"case{i}")
-    t.where = f"case {name!r}"
+    temperatures), and [case.set] with any parameter by name, each in its field's range."""
+    where = f"case[{i}]"
+    if isinstance(cd, dict) and "name" in cd:
+        where = f"case {Str()(cd['name'], f'{where}.name')!r}"
+    c = CASE(cd, where)
+    name = c.get("name", f"case{i}")
     vals = {}
     bearings = [b.name for b in net.bearings]
-    if "speed_rpm" in cd:
-        v = t.num("speed_rpm", lo=0.0)
-        vals.update({f"{b}.speed_rpm": v for b in bearings})
-    if "load_N" in cd:
-        if isinstance(cd["load_N"], dict):
-            lt = t.sub("load_N")
-            for b in lt.data:
-                if b not in bearings:
-                    raise ConfigError(f"{t.where}.load_N.{b}: unknown bearing (bearings: {', '.join(bearings)})")
-                vals[f"{b}.load_N"] = lt.num(b, lo=0.0, lo_ok=True)
-        else:
-            v = t.num("load_N", lo=0.0, lo_ok=True)
-            vals.update({f"{b}.load_N": v for b in bearings})
-    if "supply_temperature_C" in cd:
-        v = t.num("supply_temperature_C", lo=-50.0, hi=300.0)
+    if "speed_rpm" in c:
+        vals.update({f"{b}.speed_rpm": c["speed_rpm"] for b in bearings})
+    if isinstance(c.get("load_N"), dict):
+        for b, v in c["load_N"].items():
+            if b not in bearings:
+                raise ConfigError(f"{where}.load_N.{b}: unknown bearing (bearings: {', '.join(bearings)})")
+            vals[f"{b}.load_N"] = v
+    elif "load_N" in c:
+        vals.update({f"{b}.load_N": c["load_N"] for b in bearings})
+    if "supply_temperature_C" in c:
         tcvs = [b.name for b in net.branches if isinstance(b.element, TemperatureControlValve)]
         keys = [f"{b}.setpoint_C" for b in tcvs] or \
             [f"{n.name}.temperature_C" for n in net.nodes if n.temperature_C is not None]
-        vals.update({k: v for k in keys})
-    st = t.sub("set")
-    if st is not None:
-        params = net.parameters
-        for k in st.data:
-            if k not in params:
-                raise ConfigError(f"{t.where}.set.{k}: unknown parameter (parameters: {', '.join(params)})")
-            vals[k] = st.num(k)
-    t.done()
+        vals.update({k: c["supply_temperature_C"] for k in keys})
+    for k, v in c.get("set", {}).items():
+        vals[k] = net.check_parameter(k, v, f"{where}.set.{k}")
     return Case(name, vals)

@@ -58,9 +58,9 @@ import casadi as ca
 import numpy as np
 
 from tpjb.errors import ConfigError, ConvergenceError
-from tpjb.schema import check_number
+from tpjb.schema import Bool, List, Map, Num, Obj, Pair, Str
 
-from .components import Q_SCALE, SurrogateBearing, Table
+from .components import DIAMETER, Q_SCALE, SurrogateBearing
 
 ACTIVE_TOL = 1e-5
 MIN_SUMP_PRESSURE_FRACTION = 0.02
@@ -111,62 +111,58 @@ class OptimisationResult:
         return out
 
 
+LIMITS = Obj({"max_pad_temperature_C": Num(gt=-50.0, lt=300.0),
+               "min_film_thickness_m": Num(gt=0.0, lt=1e-2), "relax": List(Str(LIMIT_OUTPUTS))},
+              defaults={**DEFAULT_LIMITS, "relax": []})
+FRACTION = Num(ge=0.0, lt=0.5)
+OPTIMISE = Obj({"cases": List(Str(), 1), "objective": Str(("pump_flow", "pump_power")),
+                "variables": Map(Pair()), "diameter_bounds_m": Pair(item=DIAMETER),
+                "min_sump_pressure_fraction": FRACTION, "sump_backoff_fraction": FRACTION,
+                "pad_temperature_backoff_K": Num(ge=0.0, lt=50.0),
+                "film_backoff_fraction": FRACTION, "inside_box": Bool(),
+                "verify_flow_tolerance": Num(gt=0.0, lt=1.0),
+                "verify_coefficient_tolerance": Num(gt=0.0, lt=1.0), "limits": LIMITS},
+               optional=("cases", "variables", "diameter_bounds_m"),
+               defaults={"objective": "pump_flow",
+                         "min_sump_pressure_fraction": MIN_SUMP_PRESSURE_FRACTION,
+                         "sump_backoff_fraction": SUMP_BACKOFF_FRACTION,
+                         "pad_temperature_backoff_K": 1.0, "film_backoff_fraction": 0.02,
+                         "inside_box": True, "verify_flow_tolerance": 0.02,
+                         "verify_coefficient_tolerance": 0.05, "limits": LIMITS.read({}, "")})
+
+
 def _setup(net, cases, variables, objective):
-    t = Table(net.raw.get("optimise", {}), "optimise")
-    names = cases if cases is not None else t.data.get("cases", [c.name for c in net.cases])
-    t.used.add("cases")
+    t = OPTIMISE.read(net.raw.get("optimise"), "optimise")
+    names = cases if cases is not None else t.get("cases", [c.name for c in net.cases])
     if not isinstance(names, list) or not names:
         raise ConfigError("optimise.cases: must be a non-empty list of case names")
     cs = [net.case(n) for n in names]
-    obj = objective or t.str("objective", "pump_flow", ["pump_flow", "pump_power"])
+    obj = objective or t["objective"]
     params = net.parameters
     if variables is None:
-        vt = t.sub("variables")
         variables = {}
-        if vt is None or "diameter_bounds_m" in t.data:
-            lohi = t.data.get("diameter_bounds_m", [5e-4, 5e-2])
-            t.used.add("diameter_bounds_m")
-            if not (isinstance(lohi, list) and len(lohi) == 2):
-                raise ConfigError("optimise.diameter_bounds_m: must be [low, high] in m")
-            lohi = [check_number(x, "optimise.diameter_bounds_m", 0.0, 1.0) for x in lohi]
+        if "variables" not in t or "diameter_bounds_m" in t:
+            lohi = t.get("diameter_bounds_m", [5e-4, 5e-2])
             for b in net.bearings:
                 if b.element.sizing_parameter is None:
                     raise ConfigError(f"optimise: bearing {b.name!r} has no orifice to size (give it "
                                       "restrictor_diameter_m, or list optimise.variables)")
                 variables[f"{b.name}.{b.element.sizing_parameter}"] = tuple(lohi)
-        for k, v in ({} if vt is None else vt.data).items():
-            if not (isinstance(v, list) and len(v) == 2):
-                raise ConfigError(f"optimise.variables.{k}: must be [low, high]")
-            variables[k] = tuple(check_number(x, f"optimise.variables.{k}") for x in v)
+        variables.update({k: tuple(v) for k, v in t.get("variables", {}).items()})
     for k, (lo, hi) in variables.items():
         if k not in params:
             raise ConfigError(f"optimise.variables.{k}: unknown parameter (parameters: {', '.join(params)})")
+        for i, x in enumerate((lo, hi)):  # each bound in the parameter's own range
+            net.check_parameter(k, x, f"optimise.variables.{k}[{i}]")
         if not lo < hi:
             raise ConfigError(f"optimise.variables.{k}: low must be < high, got [{lo:g}, {hi:g}]")
-    validity = {"min_sump_pressure_fraction": t.num("min_sump_pressure_fraction",
-                                                    MIN_SUMP_PRESSURE_FRACTION, 0.0, 0.5, True),
-                "sump_backoff_fraction": t.num("sump_backoff_fraction", SUMP_BACKOFF_FRACTION,
-                                               0.0, 0.5, True),
-                "pad_temperature_backoff_K": t.num("pad_temperature_backoff_K", 1.0, 0.0, 50.0,
-                                                   True),
-                "film_backoff_fraction": t.num("film_backoff_fraction", 0.02, 0.0, 0.5, True),
-                "inside_box": t.flag("inside_box", True),
-                "tolerances": {"flow": t.num("verify_flow_tolerance", 0.02, 0.0, 1.0),
-                               "coefficients": t.num("verify_coefficient_tolerance", 0.05, 0.0,
-                                                     1.0)}}
-    lt = t.sub("limits") or Table({}, "optimise.limits")
-    defaults = {"max_pad_temperature_C": lt.num("max_pad_temperature_C",
-                                                DEFAULT_LIMITS["max_pad_temperature_C"], -50.0,
-                                                300.0),
-                "min_film_thickness_m": lt.num("min_film_thickness_m",
-                                               DEFAULT_LIMITS["min_film_thickness_m"], 0.0, 1e-2)}
-    relax = lt.data.get("relax", [])
-    lt.used.add("relax")
-    if not isinstance(relax, list) or any(r not in LIMIT_OUTPUTS for r in relax):
-        raise ConfigError(f"optimise.limits.relax: must be a list of {', '.join(LIMIT_OUTPUTS)}, "
-                          f"got {relax!r}")
-    lt.done()
-    t.done()
+    validity = {k: t[k] for k in ("min_sump_pressure_fraction", "sump_backoff_fraction",
+                                  "pad_temperature_backoff_K", "film_backoff_fraction",
+                                  "inside_box")}
+    validity["tolerances"] = {"flow": t["verify_flow_tolerance"],
+                              "coefficients": t["verify_coefficient_tolerance"]}
+    lt = t["limits"]
+    relax, defaults = lt["relax"], {k: lt[k] for k in LIMIT_OUTPUTS}
     limits = {}
     for b in net.bearings:
         own = {"max_pad_temperature_C": b.element.max_pad_temperature_C,
