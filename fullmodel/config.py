@@ -25,47 +25,25 @@ from tpjb.fullmodel.film.turbulence import TurbulenceModel, make_turbulence
 from tpjb.fullmodel.thermal.journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
 from tpjb.fullmodel.thermal.pad_fem import PadMaterial
 from tpjb.fullmodel.thermal.tehd import PHYSICS, Physics, ThermalSettings
-from tpjb.schema import check_integer, check_number, read_toml
+from tpjb.schema import (
+    Either, Int, List, Num, Obj, Str, admits, in_file, param, read_toml, table_of, unknown_key,
+)
 
 KINDS = ("tilting_pad", "fixed_pad", "plain")
 JOURNALS = ("adiabatic", "fixed", "conduction")
 FILM_PROFILES = ("parabolic", "layers")  # the temperature across the film (energy, film_layers)
-# [thermal] keys of journal = "conduction" (journal_heat.JournalConduction)
-CONDUCTION_KEYS = ("journal_environment_distance_m", "journal_overhang_m",
-                   "journal_conductivity_W_mK", "journal_environment_C", "journal_shaft_h_W_m2K")
-SECTIONS = {
-    "bearing": ("kind", "n_pads", "journal_radius_m", "length_m", "bearing_clearance_m", "preload",
-                "pad_clearance_m", "pad_arc_deg", "pivot_offset", "load_on", "pivot_angles_deg",
-                "pad_thickness_m", "pivot", "pad_inertia_kg_m2", "groove_angle_deg", "feed"),
-    "lubricant": None,  # checked by lubricant.make_lubricant
-    "operating": ("speed_rpm", "load_N", "moment_Nm", "temperature_C", "supply_temperature_C",
-                  "sump_pressure_Pa"),
-    "model": ("physics",),
-    "turbulence": None,  # checked by turbulence.make_turbulence
-    "pivot": None,       # checked by pivot.make_pivot
-    "thermal": ("reference_temperature_C", "journal_temperature_C", "journal_expansion_1_K",
-                "housing_expansion_1_K", "pad_E_Pa", "pad_poisson", "pad_expansion_1_K",
-                "pad_conductivity_W_mK", "back_h_W_m2K", "relaxation", "tol_K", "max_iter",
-                "pad_density_kg_m3", "pad_specific_heat_J_kgK", "journal_density_kg_m3",
-                "journal_specific_heat_J_kgK", "journal", "film_profile", "film_layers",
-                *CONDUCTION_KEYS),
-    "supply": ("supply_pressure_Pa", "orifice_diameter_m", "orifices_per_sump", "orifice_Cd",
-               "orifice_Cd_law", "orifice_length_m", "leakage_law", "leakage_area_m2",
-               "leakage_Cd", "leakage_conductance_m3", "sump_volume_m3", "bulk_modulus_Pa",
-               "density_kg_m3", "smoothing_Pa"),
-    "rotor_fraction": ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2"),
-    "transient": ("t_end_s", "rtol", "max_step_s", "start", "supply_pressure_schedule", "journal",
-                  "orbit_center_m", "orbit_amplitude_m", "orbit_frequency_Hz", "step_from_m",
-                  "step_to_m", "step_time_s", "step_ramp_s", "max_time_s", "max_steps", "step_K",
-                  "initial_step_s"),
-    "solver": ("cavitation", "n_theta", "n_z", "cavitation_pressure_Pa", "whirl_ratio", "tol",
-               "max_iter", "min_film_m", "max_time_s"),
-    # written by tpjb calibrate (the fit's covariance and discrepancy): no input of the model,
-    # its values checked by fullmodel.validation.uncertainty where they are used
-    "calibration": ("parameters", "covariance", "discrepancy", "discrepancy_rel_std", "fixed",
-                    "n_rows", "loo_inside", "loo_mean_half_width"),
-}
-
+# |load| [N] and |moment| [N m] components below this: a thousand times what the largest
+# industrial journal bearings carry (about 1 MN)
+MAX_LOAD_N = 1e9
+TEMPERATURE = Num(gt=-50.0, lt=300.0)  # an oil temperature [C]: the lubricants' range
+PAIR = List(Num(), 2, max_len=2)
+LOAD = List(Num(gt=-MAX_LOAD_N, lt=MAX_LOAD_N), 2, max_len=2)
+DENSITY = Num(ge=10.0, lt=1e5)  # solids from a foam's (10 kg/m3) to beyond osmium's
+HEAT = Num(ge=10.0, lt=1e5)     # a specific heat [J/(kg K)]
+EXPANSION = Num(ge=0.0, lt=1e-3)
+CONDUCTIVITY = Num(ge=1e-2, lt=1e4)  # from an aerogel's (0.01 W/(m K)) to beyond diamond's
+FILM = Num(ge=0.0, lt=1e6)      # a convection coefficient [W/(m2 K)]
+CD = Num(ge=1e-4, lt=1.0)       # a discharge coefficient below 1e-4 is no orifice
 
 @dataclass(frozen=True)
 class Operating:
@@ -82,15 +60,18 @@ class Operating:
 
 @dataclass(frozen=True)
 class Solver:
-    cavitation: str = "jfo"
-    n_theta: int = 30
-    n_z: int = 12
-    cavitation_pressure_Pa: float = 0.0
-    whirl_ratio: float = 1.0
-    tol: float = 1e-9
-    max_iter: int = 60
-    min_film_m: float = 1e-6
-    max_time_s: float = 120.0  # wall-time budget of a static solve (tpjb.budget)
+    cavitation: str = param("jfo", Str(CAVITATION_MODELS), "cavitation model")
+    n_theta: int = param(30, Int(ge=4, le=2000), "cells per pad, circumferential (plain: 120)")
+    n_z: int = param(12, Int(ge=2, le=1000), "cells per pad, axial")
+    cavitation_pressure_Pa: float = param(0.0, Num(ge=-1e5), "gauge cavitation pressure, <= "
+                                          "the sump pressure")
+    whirl_ratio: float = param(1.0, Num(gt=0.0, lt=100.0), "whirl frequency / speed for K, C")
+    tol: float = param(1e-9, Num(gt=0.0, lt=1e-2), "Newton tolerance on force / load")
+    max_iter: int = param(60, Int(ge=1, le=1000), "Newton iteration cap")
+    min_film_m: float = param(1e-6, Num(ge=0.0), "a thinner film is 'journal touches pad' (< "
+                              "the clearance)")
+    # wall-time budget of a static solve (tpjb.budget)
+    max_time_s: float = param(120.0, Num(gt=0.0, lt=1e6), "wall-time budget of a static solve")
 
 
 @dataclass(frozen=True)
@@ -98,25 +79,31 @@ class TransientSettings:
     """``[transient]``: horizon [s], BDF tolerance, start, inputs. ``journal`` is "free" (rotor
     fraction dynamics), "orbit" (imposed ellipse) or "step" (imposed cosine-ramped move)."""
 
-    t_end_s: float = 1.0
-    rtol: float = 1e-4
-    max_step_s: float = math.inf
-    start: str = "cold"
-    supply_pressure_schedule: tuple | None = None
-    journal: str = "free"
-    orbit_center_m: tuple[float, float] = (0.0, 0.0)
-    orbit_amplitude_m: tuple[float, float] = (0.0, 0.0)
-    orbit_frequency_Hz: float = 0.0
-    step_from_m: tuple[float, float] = (0.0, 0.0)
-    step_to_m: tuple[float, float] = (0.0, 0.0)
-    step_time_s: float = 0.0
-    step_ramp_s: float = 1e-3
-    max_time_s: float = 3600.0  # wall-time budget of the integration (dynamics.step_through)
-    max_steps: int = 1_000_000  # its step budget
+    t_end_s: float = param(1.0, Num(gt=0.0, lt=1e6), "horizon [s]")
+    rtol: float = param(1e-4, Num(gt=1e-10, lt=0.1), "BDF relative tolerance")
+    max_step_s: float = param(math.inf, Num(gt=0.0), "step cap [s] (default none)")
+    start: str = param("cold", Str(("cold", "static")), "initial state")
+    supply_pressure_schedule: tuple | None = param(None, List(List(Num(ge=0.0), 2, max_len=2), 1),
+                                                   "[[t_s, p_Pa], ...], piecewise linear")
+    journal: str = param("free", Str(("free", "orbit", "step")), "rotor-fraction dynamics, or "
+                         "an imposed orbit or step")
+    orbit_center_m: tuple[float, float] = param((0.0, 0.0), PAIR, "inside the clearance")
+    orbit_amplitude_m: tuple[float, float] = param((0.0, 0.0), PAIR, "x = cx + ax cos wt, "
+                                                   "y = cy + ay sin wt")
+    orbit_frequency_Hz: float = param(0.0, Num(ge=0.0, lt=1e6), "[Hz]")
+    step_from_m: tuple[float, float] = param((0.0, 0.0), PAIR, "cosine-ramped move: from")
+    step_to_m: tuple[float, float] = param((0.0, 0.0), PAIR, "to")
+    step_time_s: float = param(0.0, Num(ge=0.0), "its start [s]")
+    step_ramp_s: float = param(1e-3, Num(gt=0.0), "its ramp [s]")
+    # wall-time and step budgets of the integration (dynamics.step_through)
+    max_time_s: float = param(3600.0, Num(gt=0.0, lt=1e7), "wall-time budget [s]")
+    max_steps: int = param(1_000_000, Int(ge=1, le=10**9), "step budget")
     # thermal transient (thermal_transient): temperature change aimed at per step [K], first
     # step [s]
-    step_K: float = 1.0
-    initial_step_s: float = 0.01
+    step_K: float = param(1.0, Num(gt=0.0, lt=100.0), "thermal transient: temperature change "
+                          "aimed at per step [K]")
+    initial_step_s: float = param(0.01, Num(gt=0.0, lt=1e4), "thermal transient: first step "
+                                  "[s]")
 
 
 @dataclass(frozen=True)
@@ -145,84 +132,130 @@ class Case:
                 else self.physics.supply_temperature_C)
 
 
+_PAD, _TH, _JC = PadMaterial(), ThermalSettings(), JournalConduction(1.0)
+BEARING = Obj({
+    "kind": Str(KINDS), "n_pads": Int(ge=1, le=64),
+    "journal_radius_m": Num(ge=1e-3, lt=10.0), "length_m": Num(ge=1e-3, lt=10.0),
+    # a clearance above 0.1 um: below it the film is thinner than a polished surface's
+    # roughness; and below 0.05 R
+    "bearing_clearance_m": Num(ge=1e-7), "preload": Num(ge=0.0, lt=1.0),
+    "pad_clearance_m": Num(gt=0.0), "pad_arc_deg": Num(ge=1.0), "pivot_offset": Num(gt=0.0, lt=1.0),
+    "load_on": Str(("pivot", "between")), "pivot_angles_deg": List(Num(), 1),
+    "pad_thickness_m": Num(ge=0.0), "pivot": Str(("rocker", "spherical")),
+    "pad_inertia_kg_m2": List(Num(ge=0.0), 2, max_len=2),
+    "groove_angle_deg": Num(ge=-360.0, lt=360.0), "feed": Str(("groove", "sides"))},
+    optional=("n_pads", "preload", "pad_clearance_m", "pad_arc_deg", "pivot_angles_deg",
+              "pad_inertia_kg_m2"),
+    defaults={"kind": "tilting_pad", "pivot_offset": 0.5, "load_on": "pivot",
+              "pad_thickness_m": 0.0, "pivot": "rocker", "groove_angle_deg": 90.0,
+              "feed": "groove"},
+    docs={"n_pads": "required, not for plain", "bearing_clearance_m": "and < 0.05 R",
+          "preload": "or pad_clearance_m; default 0", "pad_clearance_m": ">= "
+          "bearing_clearance_m and < 0.05 R", "pad_arc_deg": "required (not for plain), <= "
+          "360 / n_pads", "pivot_angles_deg": "n_pads of them, no overlap",
+          "pad_thickness_m": "0 (not given) or in [1 mm, R)", "groove_angle_deg": "plain only",
+          "feed": "plain only"})
+OPERATING = Obj({"speed_rpm": Num(ge=1.0, lt=1e6),  # no film below 1 rpm
+                 "load_N": LOAD, "moment_Nm": LOAD, "temperature_C": TEMPERATURE,
+                 "supply_temperature_C": TEMPERATURE, "sump_pressure_Pa": Num(ge=0.0, lt=1e8)},
+                optional=("moment_Nm", "supply_temperature_C"),
+                defaults={"load_N": [0.0, 0.0], "temperature_C": 40.0, "sump_pressure_Pa": 0.0})
+MODEL = Obj({"physics": Str(PHYSICS)}, defaults={"physics": "isothermal"})
+SOLVER = table_of(Solver)
+THERMAL = Obj({
+    "reference_temperature_C": Num(gt=-100.0, lt=300.0),
+    "journal": Str(JOURNALS),
+    "journal_temperature_C": Either(Str(("adiabatic",)), TEMPERATURE),
+    "journal_expansion_1_K": EXPANSION, "housing_expansion_1_K": EXPANSION,
+    "pad_E_Pa": Num(gt=1e6, lt=1e13), "pad_poisson": Num(ge=0.0, lt=0.5),
+    "pad_expansion_1_K": EXPANSION, "pad_conductivity_W_mK": CONDUCTIVITY,
+    "back_h_W_m2K": FILM, "relaxation": Num(gt=0.0, lt=1.0), "tol_K": Num(gt=0.0, lt=10.0),
+    "max_iter": Int(ge=1, le=10000), "pad_density_kg_m3": DENSITY,
+    "pad_specific_heat_J_kgK": HEAT, "journal_density_kg_m3": DENSITY,
+    "journal_specific_heat_J_kgK": HEAT, "film_profile": Str(FILM_PROFILES),
+    "film_layers": Int(ge=2, le=40),
+    # journal = "conduction": d_A from a micrometre (the end faces then sit at T_env
+    # already) to 10 km (the end conduction is then nil: the adiabatic journal)
+    "journal_environment_distance_m": Num(ge=1e-6, lt=1e4),
+    "journal_overhang_m": Num(ge=0.0, lt=10.0), "journal_conductivity_W_mK": CONDUCTIVITY,
+    "journal_environment_C": TEMPERATURE, "journal_shaft_h_W_m2K": FILM},
+    optional=("journal", "journal_temperature_C", "journal_environment_distance_m",
+              "journal_environment_C"),
+    defaults={"reference_temperature_C": _TH.reference_temperature_C,
+              "journal_expansion_1_K": _TH.journal_expansion_1_K,
+              "housing_expansion_1_K": _TH.housing_expansion_1_K,
+              "pad_E_Pa": _PAD.youngs_modulus_Pa, "pad_poisson": _PAD.poisson,
+              "pad_expansion_1_K": _PAD.expansion_1_K,
+              "pad_conductivity_W_mK": _PAD.conductivity_W_mK, "back_h_W_m2K": _PAD.back_h_W_m2K,
+              "relaxation": _TH.relaxation, "tol_K": _TH.tol_K, "max_iter": _TH.max_iter,
+              "pad_density_kg_m3": _PAD.density_kg_m3,
+              "pad_specific_heat_J_kgK": _PAD.specific_heat_J_kgK,
+              "journal_density_kg_m3": _TH.journal_density_kg_m3,
+              "journal_specific_heat_J_kgK": _TH.journal_specific_heat_J_kgK,
+              "film_profile": _TH.film_profile, "film_layers": _TH.film_layers,
+              "journal_overhang_m": _JC.overhang_m,
+              "journal_conductivity_W_mK": _JC.conductivity_W_mK,
+              "journal_shaft_h_W_m2K": _JC.shaft_h_W_m2K})
+# [thermal] keys of journal = "conduction" (journal_heat.JournalConduction)
+CONDUCTION_KEYS = tuple(k for k in THERMAL.fields if k.startswith("journal_") and k not in (
+    "journal_temperature_C", "journal_expansion_1_K", "journal_density_kg_m3",
+    "journal_specific_heat_J_kgK"))
+SUPPLY = Obj({"supply_pressure_Pa": Num(ge=0.0, lt=1e8), "orifice_diameter_m": Num(ge=1e-5, lt=1.0),
+              "orifices_per_sump": Int(ge=1, le=100), "orifice_Cd": CD,
+              "orifice_Cd_law": Str(ORIFICE_CD_LAWS), "orifice_length_m": Num(gt=0.0),
+              "leakage_law": Str(LEAKAGE_LAWS), "leakage_area_m2": Num(ge=1e-12, lt=1.0),
+              "leakage_Cd": CD, "leakage_conductance_m3": Num(gt=0.0, lt=1e-6),
+              "sump_volume_m3": Num(gt=0.0, lt=1.0), "bulk_modulus_Pa": Num(gt=1e3, lt=1e11),
+              "density_kg_m3": Num(gt=100.0, lt=3000.0), "smoothing_Pa": Num(gt=0.0, lt=1e4)},
+             optional=("orifice_Cd", "orifice_length_m", "leakage_area_m2", "leakage_Cd",
+                       "leakage_conductance_m3", "density_kg_m3"),
+             defaults={"orifices_per_sump": 1, "orifice_Cd_law": "constant",
+                       "leakage_law": "orifice", "bulk_modulus_Pa": 1.4e9, "smoothing_Pa": 100.0})
+ROTOR_FRACTION = Obj({"mass_kg": Num(gt=0.0, lt=1e7), "polar_inertia_kg_m2": Num(ge=0.0, lt=1e7),
+                      "transverse_inertia_kg_m2": Num(ge=0.0, lt=1e7)},
+                     defaults={"polar_inertia_kg_m2": 0.0, "transverse_inertia_kg_m2": 0.0})
+TRANSIENT = table_of(TransientSettings)
+# the case file's sections; lubricant, turbulence and pivot are read by their own modules
+SECTIONS = {"bearing": BEARING, "lubricant": None, "operating": OPERATING, "model": MODEL,
+            "turbulence": None, "pivot": None, "thermal": THERMAL, "supply": SUPPLY,
+            "rotor_fraction": ROTOR_FRACTION, "transient": TRANSIENT, "solver": SOLVER,
+            # written by tpjb calibrate (the fit's covariance and discrepancy): no input of the
+            # model, its values checked by fullmodel.validation.uncertainty where they are used
+            "calibration": None}
+CALIBRATION_KEYS = ("parameters", "covariance", "discrepancy", "discrepancy_rel_std", "fixed",
+                    "n_rows", "loo_inside", "loo_mean_half_width")
+
+
 def load_case(path: str | Path) -> Case:
     """Parse and validate a TOML case file."""
     data = read_toml(path, "config")
-    return make_case(data)
-
-
-def _choice(table, key, section, options, default):
-    v = table.get(key, default)
-    if v not in options:
-        raise ConfigError(f"{section}.{key}: must be one of {', '.join(map(str, options))}, got {v!r}")
-    return v
-
-
-def _int(table, key, section, lo, hi, default=None):
-    v = table.get(key, default)
-    if v is None:
-        raise ConfigError(f"{section}.{key}: required (integer in [{lo}, {hi}])")
-    return check_integer(v, f"{section}.{key}", lo, hi)
-
-
-def _num(table, key, section, lo=-math.inf, hi=math.inf, lo_ok=False, default=None):
-    v = table.get(key, default)
-    if v is None:
-        raise ConfigError(f"{section}.{key}: required")
-    return check_number(v, f"{section}.{key}", lo, hi, lo_ok)
-
-
-def _vector(table, key, section, n, default=None, bound=math.inf):
-    v = table.get(key, default)
-    if v is None:
-        return None
-    if not isinstance(v, list) or len(v) != n:
-        raise ConfigError(f"{section}.{key}: must be a list of {n} numbers, got {v!r}")
-    return tuple(check_number(x, f"{section}.{key}[{i}]", -bound, bound) for i, x in enumerate(v))
-
-
-# |load| [N] and |moment| [N m] components below this: a thousand times what the largest
-# industrial journal bearings carry (about 1 MN)
-MAX_LOAD_N = 1e9
+    with in_file(path):
+        return make_case(data)
 
 
 def make_case(data: dict) -> Case:
     """Validate a config mapping (as parsed from TOML) into a ``Case``."""
     for sec, table in data.items():
         if sec not in SECTIONS:
-            raise ConfigError(f"config: unknown section [{sec}] (admissible: {', '.join(SECTIONS)})")
+            unknown_key("", sec, SECTIONS, "section")
         if not isinstance(table, dict):
             raise ConfigError(f"config: [{sec}] must be a table")
-        keys = SECTIONS[sec]
-        for key in table if keys else ():
-            if key not in keys:
-                raise ConfigError(f"{sec}: unknown key {key!r} (admissible: {', '.join(keys)})")
+    for key in data.get("calibration", {}):
+        if key not in CALIBRATION_KEYS:
+            unknown_key("calibration", key, CALIBRATION_KEYS)
     for sec in ("bearing", "lubricant", "operating"):
         if sec not in data:
             raise ConfigError(f"config: missing section [{sec}]")
     geometry, inertia = _bearing(data["bearing"])
     lubricant = make_lubricant(data["lubricant"])
     op = data["operating"]
-    operating = Operating(
-        speed_rpm=_num(op, "speed_rpm", "operating", 1.0, 1e6, lo_ok=True),  # no film below 1 rpm
-        load_N=_vector(op, "load_N", "operating", 2, [0.0, 0.0], MAX_LOAD_N),
-        moment_Nm=_vector(op, "moment_Nm", "operating", 2, bound=MAX_LOAD_N),
-        temperature_C=_num(op, "temperature_C", "operating", -50.0, 300.0, default=40.0),
-        sump_pressure_Pa=_num(op, "sump_pressure_Pa", "operating", 0.0, 1e8, lo_ok=True, default=0.0))
-    sv = data.get("solver", {})
-    d = Solver()
-    solver = Solver(
-        cavitation=_choice(sv, "cavitation", "solver", CAVITATION_MODELS, d.cavitation),
-        n_theta=_int(sv, "n_theta", "solver", 4, 2000, 120 if geometry.kind == "plain" else d.n_theta),
-        n_z=_int(sv, "n_z", "solver", 2, 1000, d.n_z),
-        cavitation_pressure_Pa=_num(sv, "cavitation_pressure_Pa", "solver", -1e5, lo_ok=True,
-                                    default=0.0),
-        whirl_ratio=_num(sv, "whirl_ratio", "solver", 0.0, 100.0, default=d.whirl_ratio),
-        tol=_num(sv, "tol", "solver", 0.0, 1e-2, default=d.tol),
-        max_iter=_int(sv, "max_iter", "solver", 1, 1000, d.max_iter),
-        min_film_m=_num(sv, "min_film_m", "solver", 0.0, geometry.clearance_m, lo_ok=True,
-                        default=d.min_film_m),
-        max_time_s=_num(sv, "max_time_s", "solver", 0.0, 1e6, default=d.max_time_s))
+    o = OPERATING(op, "operating")
+    operating = Operating(o["speed_rpm"], tuple(o["load_N"]),
+                          tuple(o["moment_Nm"]) if "moment_Nm" in o else None,
+                          o["temperature_C"], o["sump_pressure_Pa"])
+    sv = SOLVER.read(data.get("solver"), "solver", n_theta=120 if geometry.kind == "plain" else 30)
+    Num(lt=geometry.clearance_m)(sv["min_film_m"], "solver.min_film_m")
+    solver = SOLVER.build(Solver, sv)
     if solver.cavitation_pressure_Pa > operating.sump_pressure_Pa:
         raise ConfigError(f"solver.cavitation_pressure_Pa: must be <= operating.sump_pressure_Pa "
                           f"= {operating.sump_pressure_Pa:g}, got {solver.cavitation_pressure_Pa:g}")
@@ -241,11 +274,8 @@ def make_case(data: dict) -> Case:
                          float(lubricant.viscosity(oil_C)))
     rotor = transient = None
     if "rotor_fraction" in data:
-        r = data["rotor_fraction"]
-        rotor = RotorFraction(
-            _num(r, "mass_kg", "rotor_fraction", 0.0, 1e7),
-            _num(r, "polar_inertia_kg_m2", "rotor_fraction", 0.0, 1e7, lo_ok=True, default=0.0),
-            _num(r, "transverse_inertia_kg_m2", "rotor_fraction", 0.0, 1e7, lo_ok=True, default=0.0))
+        r = ROTOR_FRACTION(data["rotor_fraction"], "rotor_fraction")
+        rotor = RotorFraction(r["mass_kg"], r["polar_inertia_kg_m2"], r["transverse_inertia_kg_m2"])
     if "transient" in data:
         transient = _transient(data["transient"], geometry, supply)
     turbulence = make_turbulence(data.get("turbulence", {}))
@@ -259,7 +289,7 @@ def make_case(data: dict) -> Case:
 
 def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeometry) -> Physics:
     """``[model] physics``, ``operating.supply_temperature_C``, ``[thermal]`` and ``[pivot]``."""
-    kind = _choice(data.get("model", {}), "physics", "model", PHYSICS, "isothermal")
+    kind = MODEL.read(data.get("model"), "model")["physics"]
     if kind == "isothermal":
         if "thermal" in data:
             raise ConfigError("thermal: only with model.physics = 'thd' or 'tehd'")
@@ -274,43 +304,24 @@ def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeomet
         if "supply_temperature_C" not in op:
             raise ConfigError("operating.supply_temperature_C: required with model.physics = "
                               f"{kind!r} (in [-50, 300] C)")
-        Ts = _num(op, "supply_temperature_C", "operating", -50.0, 300.0)
+        Ts = float(op["supply_temperature_C"])
         lubricant.viscosity(Ts)
-    t, s = data.get("thermal", {}), "thermal"
-    d, m = ThermalSettings(), PadMaterial()
-    journal, conduction = _journal(t)
+    t = data.get("thermal", {})
+    v = THERMAL(t, "thermal")
+    journal, conduction = _journal(t, v)
     thermal = ThermalSettings(
-        reference_temperature_C=_num(t, "reference_temperature_C", s, -100.0, 300.0,
-                                     default=d.reference_temperature_C),
+        reference_temperature_C=v["reference_temperature_C"],
         journal_temperature_C=None if journal == "adiabatic" else journal,
-        journal_expansion_1_K=_num(t, "journal_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
-                                   default=d.journal_expansion_1_K),
-        housing_expansion_1_K=_num(t, "housing_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
-                                   default=d.housing_expansion_1_K),
-        pad=PadMaterial(
-            youngs_modulus_Pa=_num(t, "pad_E_Pa", s, 1e6, 1e13, default=m.youngs_modulus_Pa),
-            poisson=_num(t, "pad_poisson", s, 0.0, 0.5, lo_ok=True, default=m.poisson),
-            expansion_1_K=_num(t, "pad_expansion_1_K", s, 0.0, 1e-3, lo_ok=True,
-                               default=m.expansion_1_K),
-            # from an aerogel's (0.01 W/(m K)) to beyond diamond's
-            conductivity_W_mK=_num(t, "pad_conductivity_W_mK", s, 1e-2, 1e4, lo_ok=True,
-                                   default=m.conductivity_W_mK),
-            back_h_W_m2K=_num(t, "back_h_W_m2K", s, 0.0, 1e6, lo_ok=True, default=m.back_h_W_m2K),
-            # solids from a foam's (10 kg/m3) to beyond osmium's (22600 kg/m3)
-            density_kg_m3=_num(t, "pad_density_kg_m3", s, 10.0, 1e5, lo_ok=True,
-                               default=m.density_kg_m3),
-            specific_heat_J_kgK=_num(t, "pad_specific_heat_J_kgK", s, 10.0, 1e5, lo_ok=True,
-                                     default=m.specific_heat_J_kgK)),
-        relaxation=_num(t, "relaxation", s, 0.0, 1.0, default=d.relaxation),
-        tol_K=_num(t, "tol_K", s, 0.0, 10.0, default=d.tol_K),
-        max_iter=_int(t, "max_iter", s, 1, 10000, d.max_iter),
-        journal_density_kg_m3=_num(t, "journal_density_kg_m3", s, 10.0, 1e5, lo_ok=True,
-                                   default=d.journal_density_kg_m3),
-        journal_specific_heat_J_kgK=_num(t, "journal_specific_heat_J_kgK", s, 10.0, 1e5,
-                                         lo_ok=True, default=d.journal_specific_heat_J_kgK),
-        journal_conduction=conduction,
-        film_profile=_choice(t, "film_profile", s, FILM_PROFILES, d.film_profile),
-        film_layers=_int(t, "film_layers", s, 2, 40, d.film_layers))
+        journal_expansion_1_K=v["journal_expansion_1_K"],
+        housing_expansion_1_K=v["housing_expansion_1_K"],
+        pad=PadMaterial(v["pad_E_Pa"], v["pad_poisson"], v["pad_expansion_1_K"],
+                        v["pad_conductivity_W_mK"], v["back_h_W_m2K"], v["pad_density_kg_m3"],
+                        v["pad_specific_heat_J_kgK"]),
+        relaxation=v["relaxation"], tol_K=v["tol_K"], max_iter=v["max_iter"],
+        journal_density_kg_m3=v["journal_density_kg_m3"],
+        journal_specific_heat_J_kgK=v["journal_specific_heat_J_kgK"],
+        journal_conduction=conduction, film_profile=v["film_profile"],
+        film_layers=v["film_layers"])
     if "film_layers" in t and thermal.film_profile != "layers":
         raise ConfigError("thermal.film_layers: only with thermal.film_profile = 'layers'")
     pivot = make_pivot(data.get("pivot", {}))
@@ -320,12 +331,12 @@ def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeomet
     return Physics(kind, Ts, thermal, pivot)
 
 
-def _journal(t: dict):
-    """``[thermal] journal`` and its keys: (fixed temperature or None, JournalConduction or
-    None). Without ``journal``, a number in ``journal_temperature_C`` means "fixed"."""
-    s = "thermal"
-    given = t.get("journal_temperature_C", "adiabatic")
-    kind = _choice(t, "journal", s, JOURNALS, "adiabatic" if given == "adiabatic" else "fixed")
+def _journal(t: dict, v: dict):
+    """``[thermal] journal`` and its keys (``t`` as given, ``v`` checked): (fixed temperature
+    or None, JournalConduction or None). Without ``journal``, a number in
+    ``journal_temperature_C`` means "fixed"."""
+    given = v.get("journal_temperature_C", "adiabatic")
+    kind = v.get("journal", "adiabatic" if given == "adiabatic" else "fixed")
     if kind != "conduction":
         for key in CONDUCTION_KEYS:
             if key in t:
@@ -338,70 +349,42 @@ def _journal(t: dict):
                               "'adiabatic'")
         return None, None
     if kind == "fixed":
-        if "journal_temperature_C" not in t:
+        if not isinstance(t.get("journal_temperature_C"), (int, float)):
             raise ConfigError("thermal.journal_temperature_C: required with thermal.journal = "
                               "'fixed' (in [-50, 300] C)")
-        return check_number(given, "thermal.journal_temperature_C", -50.0, 300.0), None
+        return given, None
     if "journal_temperature_C" in t:
         raise ConfigError("thermal.journal_temperature_C: not with thermal.journal = "
                           "'conduction' (the conducting journal's temperature is solved for)")
     if "journal_environment_distance_m" not in t:
         raise ConfigError("thermal.journal_environment_distance_m: required with thermal.journal "
                           "= 'conduction' (d_A of seed eq 5.73, in [1e-6, 1e4) m)")
-    # d_A from a micrometre (the end faces then sit at T_env already) to 10 km (the end
-    # conduction is then nil: the adiabatic journal)
-    return None, JournalConduction(
-        environment_distance_m=_num(t, "journal_environment_distance_m", s, 1e-6, 1e4,
-                                    lo_ok=True),
-        overhang_m=_num(t, "journal_overhang_m", s, 0.0, 10.0, lo_ok=True, default=0.0),
-        conductivity_W_mK=_num(t, "journal_conductivity_W_mK", s, 1e-2, 1e4, lo_ok=True,
-                               default=STEEL_CONDUCTIVITY_W_MK),
-        environment_C=(_num(t, "journal_environment_C", s, -50.0, 300.0)
-                       if "journal_environment_C" in t else None),
-        shaft_h_W_m2K=_num(t, "journal_shaft_h_W_m2K", s, 0.0, 1e6, lo_ok=True, default=0.0))
+    return None, JournalConduction(v["journal_environment_distance_m"], v["journal_overhang_m"],
+                                   v["journal_conductivity_W_mK"], v.get("journal_environment_C"),
+                                   v["journal_shaft_h_W_m2K"])
 
 
 def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> TransientSettings:
-    s, d = "transient", TransientSettings()
-    sched = t.get("supply_pressure_schedule")
+    v = TRANSIENT(t, "transient")
+    sched = v["supply_pressure_schedule"]
     if sched is not None:
         if supply is None:
             raise ConfigError("transient.supply_pressure_schedule: needs a [supply] section")
-        ok = (isinstance(sched, list) and len(sched) >= 1
-              and all(isinstance(p, list) and len(p) == 2 for p in sched))
-        if not ok:
-            raise ConfigError("transient.supply_pressure_schedule: must be [[t_s, p_Pa], ...]")
-        pts = [(check_number(a, f"{s}.supply_pressure_schedule[{i}][0]", 0.0, lo_ok=True),
-                check_number(b, f"{s}.supply_pressure_schedule[{i}][1]", 0.0, 1e8, lo_ok=True))
-               for i, (a, b) in enumerate(sched)]
-        if any(b[0] <= a[0] for a, b in zip(pts, pts[1:])):
+        for i, (_, p) in enumerate(sched):
+            Num(lt=1e8)(p, f"transient.supply_pressure_schedule[{i}][1]")
+        if any(b[0] <= a[0] for a, b in zip(sched, sched[1:])):
             raise ConfigError("transient.supply_pressure_schedule: times must increase")
-        sched = tuple(pts)
-    journal = _choice(t, "journal", s, ("free", "orbit", "step"), "free")
-    c = geometry.clearance_m
-    out = TransientSettings(
-        t_end_s=_num(t, "t_end_s", s, 0.0, 1e6, default=d.t_end_s),
-        rtol=_num(t, "rtol", s, 1e-10, 0.1, default=d.rtol),
-        max_step_s=(_num(t, "max_step_s", s, 0.0) if "max_step_s" in t else d.max_step_s),
-        start=_choice(t, "start", s, ("cold", "static"), d.start),
-        supply_pressure_schedule=sched, journal=journal,
-        orbit_center_m=_vector(t, "orbit_center_m", s, 2, list(d.orbit_center_m)),
-        orbit_amplitude_m=_vector(t, "orbit_amplitude_m", s, 2, list(d.orbit_amplitude_m)),
-        orbit_frequency_Hz=_num(t, "orbit_frequency_Hz", s, 0.0, 1e6, lo_ok=True, default=0.0),
-        step_from_m=_vector(t, "step_from_m", s, 2, list(d.step_from_m)),
-        step_to_m=_vector(t, "step_to_m", s, 2, list(d.step_to_m)),
-        step_time_s=_num(t, "step_time_s", s, 0.0, lo_ok=True, default=0.0),
-        step_ramp_s=_num(t, "step_ramp_s", s, 0.0, default=d.step_ramp_s),
-        max_time_s=_num(t, "max_time_s", s, 0.0, 1e7, default=d.max_time_s),
-        max_steps=_int(t, "max_steps", s, 1, 10**9, d.max_steps),
-        step_K=_num(t, "step_K", s, 0.0, 100.0, default=d.step_K),
-        initial_step_s=_num(t, "initial_step_s", s, 0.0, 1e4, default=d.initial_step_s))
+        v["supply_pressure_schedule"] = tuple(tuple(p) for p in sched)
     for key in ("orbit_center_m", "orbit_amplitude_m", "step_from_m", "step_to_m"):
-        v = getattr(out, key)
-        if math.hypot(*v) >= c and key != "orbit_amplitude_m":
+        v[key] = tuple(v[key])
+    out = TRANSIENT.build(TransientSettings, v)
+    c = geometry.clearance_m
+    for key in ("orbit_center_m", "orbit_amplitude_m", "step_from_m", "step_to_m"):
+        vec = getattr(out, key)
+        if math.hypot(*vec) >= c and key != "orbit_amplitude_m":
             raise ConfigError(f"transient.{key}: must lie inside the clearance circle "
-                              f"(|.| < {c:g} m), got {list(v)}")
-    if journal == "orbit" and math.hypot(*out.orbit_center_m) + max(map(abs, out.orbit_amplitude_m)) >= c:
+                              f"(|.| < {c:g} m), got {list(vec)}")
+    if out.journal == "orbit" and math.hypot(*out.orbit_center_m) + max(map(abs, out.orbit_amplitude_m)) >= c:
         raise ConfigError(f"transient.orbit_amplitude_m: the orbit must stay inside the clearance "
                           f"circle (|center| + amplitude < {c:g} m)")
     return out
@@ -410,109 +393,98 @@ def _transient(t: dict, geometry: BearingGeometry, supply: Supply | None) -> Tra
 def _supply(t: dict, density: float, viscosity: float) -> Supply:
     """``[supply]``; ``density`` [kg/m3] is the default of ``density_kg_m3`` and ``viscosity``
     [Pa s] the oil's at the supply temperature (for the viscous laws)."""
-    s = "supply"
-    d = _num(t, "orifice_diameter_m", s, 1e-5, 1.0, lo_ok=True)
-    cd_law = _choice(t, "orifice_Cd_law", s, ORIFICE_CD_LAWS, "constant")
+    v = SUPPLY(t, "supply")
+    d, cd_law = v["orifice_diameter_m"], v["orifice_Cd_law"]
     if cd_law == "lichtarowicz":
         lo, hi = LICHTAROWICZ_LD
-        if "orifice_length_m" not in t:
+        if "orifice_length_m" not in v:
             raise ConfigError(f"supply.orifice_length_m: required with orifice_Cd_law = "
                               f"'lichtarowicz' (in [{lo * d:g}, {hi * d:g}] m, {lo:g} to {hi:g} "
                               f"orifice diameters)")
-        length = check_number(t["orifice_length_m"], "supply.orifice_length_m", 0.0)
+        length = v["orifice_length_m"]
         if not lo <= length / d <= hi:
             raise ConfigError(f"supply.orifice_length_m: must be in [{lo * d:g}, {hi * d:g}] m "
                               f"({lo:g} to {hi:g} orifice diameters, the range of the "
                               f"Lichtarowicz correlation), got {length:g}")
-        cd = _num(t, "orifice_Cd", s, 1e-4, 1.0, lo_ok=True, default=lichtarowicz_cd_u(length / d))
+        cd = v.get("orifice_Cd", lichtarowicz_cd_u(length / d))
     else:
-        if "orifice_length_m" in t:
+        if "orifice_length_m" in v:
             raise ConfigError("supply.orifice_length_m: only with orifice_Cd_law = 'lichtarowicz'")
-        length, cd = 0.0, _num(t, "orifice_Cd", s, 1e-4, 1.0, lo_ok=True, default=0.61)
-    leak_law = _choice(t, "leakage_law", s, LEAKAGE_LAWS, "orifice")
-    if leak_law == "laminar":
+        length, cd = 0.0, v.get("orifice_Cd", 0.61)
+    if v["leakage_law"] == "laminar":
         for key in ("leakage_area_m2", "leakage_Cd"):
-            if key in t:
+            if key in v:
                 raise ConfigError(f"supply.{key}: not used by leakage_law = 'laminar' (remove it)")
+        if "leakage_conductance_m3" not in v:
+            raise ConfigError("supply.leakage_conductance_m3: required with leakage_law = "
+                              "'laminar' (in (0, 1e-6) m3)")
         area = cd_l = 0.0
-        conductance = _num(t, "leakage_conductance_m3", s, 0.0, 1e-6)
+        conductance = v["leakage_conductance_m3"]
     else:
-        if "leakage_conductance_m3" in t:
+        if "leakage_conductance_m3" in v:
             raise ConfigError("supply.leakage_conductance_m3: only with leakage_law = 'laminar'")
-        # a discharge coefficient below 1e-4 is no orifice (the bundled sump leakage: 0.0178)
-        area, cd_l = (_num(t, "leakage_area_m2", s, 1e-12, 1.0, lo_ok=True),
-                      _num(t, "leakage_Cd", s, 1e-4, 1.0, lo_ok=True))
-        conductance = 0.0
+        for key in ("leakage_area_m2", "leakage_Cd"):
+            if key not in v:
+                raise ConfigError(f"supply.{key}: required with leakage_law = 'orifice' "
+                                  f"({admits(SUPPLY.fields[key])})")
+        area, cd_l, conductance = v["leakage_area_m2"], v["leakage_Cd"], 0.0
     return Supply(
-        supply_pressure_Pa=_num(t, "supply_pressure_Pa", s, 0.0, 1e8, lo_ok=True),
-        orifice_diameter_m=d,
-        orifice_Cd=cd,
-        leakage_area_m2=area,
-        leakage_Cd=cd_l,
-        sump_volume_m3=_num(t, "sump_volume_m3", s, 0.0, 1.0),
-        bulk_modulus_Pa=_num(t, "bulk_modulus_Pa", s, 1e3, 1e11, default=1.4e9),
-        density_kg_m3=_num(t, "density_kg_m3", s, 100.0, 3000.0, default=density),
-        orifices_per_sump=_int(t, "orifices_per_sump", s, 1, 100, 1),
-        smoothing_Pa=_num(t, "smoothing_Pa", s, 0.0, 1e4, default=100.0),
-        orifice_Cd_law=cd_law, orifice_length_m=length, leakage_law=leak_law,
+        supply_pressure_Pa=v["supply_pressure_Pa"], orifice_diameter_m=d, orifice_Cd=cd,
+        leakage_area_m2=area, leakage_Cd=cd_l, sump_volume_m3=v["sump_volume_m3"],
+        bulk_modulus_Pa=v["bulk_modulus_Pa"], density_kg_m3=v.get("density_kg_m3", density),
+        orifices_per_sump=v["orifices_per_sump"], smoothing_Pa=v["smoothing_Pa"],
+        orifice_Cd_law=cd_law, orifice_length_m=length, leakage_law=v["leakage_law"],
         leakage_conductance_m3=conductance, viscosity_Pa_s=viscosity)
 
 
 def _bearing(b: dict):
-    s = "bearing"
-    kind = _choice(b, "kind", s, KINDS, "tilting_pad")
-    # physical bounds: a bearing from a millimetre to 10 m, a clearance above 0.1 um (below
-    # it the film is thinner than a polished surface's roughness)
-    R = _num(b, "journal_radius_m", s, 1e-3, 10.0, lo_ok=True)
-    L = _num(b, "length_m", s, 1e-3, 10.0, lo_ok=True)
-    Cb = _num(b, "bearing_clearance_m", s, 1e-7, 0.05 * R, lo_ok=True)
+    v = BEARING(b, "bearing")
+    kind, R, L = v["kind"], v["journal_radius_m"], v["length_m"]
+    Cb = Num(lt=0.05 * R)(v["bearing_clearance_m"], "bearing.bearing_clearance_m")
     if kind == "plain":
         for key in ("n_pads", "preload", "pad_clearance_m", "pad_arc_deg", "pivot_offset",
                     "pivot_angles_deg", "pivot", "pad_thickness_m", "pad_inertia_kg_m2", "load_on"):
             if key in b:
                 raise ConfigError(f"bearing.{key}: not used by kind = 'plain' (remove it)")
-        feed = _choice(b, "feed", s, ("groove", "sides"), "groove")
-        groove = math.radians(_num(b, "groove_angle_deg", s, -360.0, 360.0, lo_ok=True, default=90.0))
-        return build_geometry("plain", R, L, Cb, groove=groove if feed == "groove" else None), None
+        groove = math.radians(v["groove_angle_deg"])
+        return build_geometry("plain", R, L, Cb,
+                              groove=groove if v["feed"] == "groove" else None), None
     for key in ("groove_angle_deg", "feed"):
         if key in b:
             raise ConfigError(f"bearing.{key}: only for kind = 'plain'")
-    n = _int(b, "n_pads", s, 1, 64)
-    if "preload" in b and "pad_clearance_m" in b:
+    if "n_pads" not in v:
+        raise ConfigError("bearing.n_pads: required (an integer in [1, 64])")
+    n = v["n_pads"]
+    if "preload" in v and "pad_clearance_m" in v:
         raise ConfigError("bearing: give preload or pad_clearance_m, not both")
-    if "pad_clearance_m" in b:
-        Cp = _num(b, "pad_clearance_m", s, 0.0, 0.05 * R)
+    if "pad_clearance_m" in v:
+        Cp = Num(lt=0.05 * R)(v["pad_clearance_m"], "bearing.pad_clearance_m")
         if Cp < Cb:
             raise ConfigError(f"bearing.pad_clearance_m: must be >= bearing_clearance_m = {Cb:g} "
                               f"(preload in [0, 1)), got {Cp:g}")
     else:
-        m = _num(b, "preload", s, 0.0, 1.0, lo_ok=True, default=0.0)
-        Cp = Cb / (1.0 - m)
-    if "pad_arc_deg" not in b:
+        Cp = Cb / (1.0 - v.get("preload", 0.0))
+    if "pad_arc_deg" not in v:
         raise ConfigError(f"bearing.pad_arc_deg: required (in [1, {360.0 / n:g}] for {n} pads)")
     # below a degree a pad is no bearing surface (and its FEM mesh degenerates)
-    arc = _num(b, "pad_arc_deg", s, 1.0, lo_ok=True)
+    arc = v["pad_arc_deg"]
     if arc > 360.0 / n + 1e-9:
         raise ConfigError(f"bearing.pad_arc_deg: {n} pads of {arc:g} deg overlap (max {360 / n:g})")
-    offset = _num(b, "pivot_offset", s, 0.0, 1.0, default=0.5)
-    load_on = _choice(b, "load_on", s, ("pivot", "between"), "pivot")
-    pivots = _vector(b, "pivot_angles_deg", s, n)
+    pivots = v.get("pivot_angles_deg")
     if pivots is not None:
+        List(Num(), n, max_len=n)(pivots, "bearing.pivot_angles_deg")
         order = np.sort(np.mod(pivots, 360.0))
         gaps = np.diff(np.r_[order, order[0] + 360.0])
         if gaps.min() < arc - 1e-9:
             raise ConfigError(f"bearing.pivot_angles_deg: pads of {arc:g} deg overlap "
                               f"(pivots only {gaps.min():g} deg apart)")
         pivots = np.radians(pivots)
-    t = _num(b, "pad_thickness_m", s, 0.0, R, lo_ok=True, default=0.0)
-    if 0 < t < 1e-3:  # thinner is a foil, not a pad (and its FEM mesh degenerates)
+    t = v["pad_thickness_m"]
+    if not (t == 0 or 1e-3 <= t < R):  # thinner is a foil, not a pad (its FEM mesh degenerates)
         raise ConfigError(f"bearing.pad_thickness_m: must be 0 (not given) or in [0.001, {R:g}) m, "
                           f"got {t!r}")
-    pivot = _choice(b, "pivot", s, ("rocker", "spherical"), "rocker")
-    inertia = _vector(b, "pad_inertia_kg_m2", s, 2)
-    if inertia is not None and min(inertia) < 0:
-        raise ConfigError(f"bearing.pad_inertia_kg_m2: must be >= 0, got {list(inertia)}")
+    inertia = v.get("pad_inertia_kg_m2")
     geo = build_geometry(kind, R, L, Cb, n_pads=n, pad_clearance=Cp, pad_arc=math.radians(arc),
-                         pivot_offset=offset, pivots=pivots, load_on=load_on, pad_thickness=t,
-                         pitching=pivot == "spherical")
-    return geo, inertia
+                         pivot_offset=v["pivot_offset"], pivots=pivots, load_on=v["load_on"],
+                         pad_thickness=t, pitching=v["pivot"] == "spherical")
+    return geo, None if inertia is None else tuple(inertia)

@@ -40,7 +40,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.schema import check_number as _real
+from tpjb.schema import check_number as _real, unknown_key
 
 ALPHA_MINERAL_1_K = 6.4e-4
 _KELVIN = 273.15
@@ -212,7 +212,7 @@ def make_lubricant(table: dict) -> Lubricant:
         raise ConfigError(f"lubricant: must be a table, got {type(table).__name__}")
     for key in table:
         if key not in _KEYS:
-            raise ConfigError(f"lubricant: unknown key {key!r} (admissible: {', '.join(_KEYS)})")
+            unknown_key("lubricant", key, _KEYS)
     given = {f: keys for f, (req, _) in _FAMILIES.items()
              if (keys := [k for k in req if k in table and k != "density_kg_m3"])}
     if len(given) != 1:

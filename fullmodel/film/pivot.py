@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.schema import check_number as _real
+from tpjb.schema import check_number as _real, unknown_key
 
 KINDS = ("rigid", "hertz", "linear")
 STEEL_E_PA, STEEL_POISSON = 2.1e11, 0.3
@@ -163,6 +163,8 @@ def make_pivot(table: dict) -> Pivot:
         raise ConfigError(f"pivot.kind: must be {'|'.join(KINDS)}, got {kind!r}")
     allowed = _KIND_KEYS[kind]
     for key in table:
+        if key != "kind" and not any(key in keys for keys in _KIND_KEYS.values()):
+            unknown_key("pivot", key, ("kind", *(k for keys in _KIND_KEYS.values() for k in keys)))
         if key != "kind" and key not in allowed:
             raise ConfigError(f"pivot.{key}: not admissible with kind = {kind!r} "
                               f"(admissible: {', '.join(('kind',) + allowed)})")

@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.schema import check_number as _real
+from tpjb.schema import check_number as _real, unknown_key
 
 MODELS = ("laminar", "ng_pan", "constantinescu")
 TAYLOR_CONSTANT = 41.3
@@ -179,7 +179,7 @@ def make_turbulence(table: dict) -> TurbulenceModel:
         raise ConfigError(f"turbulence: must be a table, got {type(table).__name__}")
     for key in table:
         if key not in _KEYS:
-            raise ConfigError(f"turbulence: unknown key {key!r} (admissible: {', '.join(_KEYS)})")
+            unknown_key("turbulence", key, _KEYS)
     model = table.get("model", "laminar")
     if not isinstance(model, str):
         raise ConfigError(f"turbulence.model: must be a string ({'|'.join(MODELS)}), got {model!r}")

@@ -12,7 +12,7 @@ import sys
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.fullmodel.config import load_case
+from tpjb.fullmodel.config import TRANSIENT, load_case
 from tpjb.io import check_output_dir, check_output_file
 
 
@@ -143,8 +143,8 @@ def _transient(args) -> int:
 
     from tpjb.fullmodel.transient import plot_transient, simulate_case, write_csv
 
-    if args.t_end is not None and not args.t_end > 0:
-        raise ConfigError("--t-end: must be > 0 s")
+    if args.t_end is not None:  # the range of transient.t_end_s
+        TRANSIENT.check("t_end_s", args.t_end, "--t-end")
     case = load_case(args.config)
     if args.csv:
         check_output_file(args.csv, "--csv")
