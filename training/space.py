@@ -33,7 +33,7 @@ import numpy as np
 
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.config import make_case
-from tpjb.schema import read_toml
+from tpjb.schema import Map, Num, Obj, Rule, Str, in_file, read_toml
 
 
 @dataclass(frozen=True)
@@ -164,49 +164,45 @@ def apply_parameter(d: dict, name: str, v: float) -> None:
         raise ConfigError(f"space: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
 
 
+PARAMETER = Obj({"low": Num(), "high": Num(), "scale": Str(("linear", "log"))},
+                defaults={"scale": "linear"},
+                docs={"low": "the box's lower bound, in the parameter's unit",
+                      "high": "its upper bound", "scale": "of the design"},
+                rules=[Rule("high", "be > low", lambda t: t["low"] < t["high"],
+                            lambda t: f"{t['high']:g} for low = {t['low']:g}"),
+                       Rule("low", "be > 0 on a log scale",
+                            lambda t: t["scale"] != "log" or t["low"] > 0,
+                            lambda t: f"{t['low']:g}")])
+SPACE = Obj({"base": Map(lambda v, where: v), "parameters": Map(PARAMETER, tuple(PARAMETERS)),
+             "fixed": Map(Num(), tuple(PARAMETERS))},
+            defaults={"base": {}, "parameters": {}, "fixed": {}},
+            docs={"base": "the base case: case = FILE (relative to the space file) and/or the "
+                          "case tables inline under [base.*]",
+                  "parameters": "one [parameters.NAME] table per varied parameter (names: "
+                                + ", ".join(PARAMETERS) + ")",
+                  "fixed": "parameters held at a value (they override the base case)"})
+
+
 def load_space(path) -> Space:
     path = Path(path)
     data = read_toml(path, "space")
-    return make_space(data, path.parent)
+    with in_file(path):
+        return make_space(data, path.parent)
 
 
 def make_space(data: dict, root: Path = Path(".")) -> Space:
-    for key in data:
-        if key not in ("base", "parameters", "fixed"):
-            raise ConfigError(f"space: unknown section [{key}] (admissible: base, parameters, fixed)")
-    base = dict(data.get("base", {}))
+    d = SPACE(data, "")
+    base = dict(d["base"])
     if "case" in base:
-        base = {**read_toml(root / base.pop("case"), "base.case"), **base}
+        case = Str()(base.pop("case"), "base.case")
+        base = {**read_toml(root / case, "base.case"), **base}
     if not base:
         raise ConfigError("space: missing [base] (a case file or inline case tables)")
-    params = []
-    for name, t in data.get("parameters", {}).items():
-        if name not in PARAMETERS:
-            raise ConfigError(f"space: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
-        extra = set(t) - {"low", "high", "scale"}
-        if extra:
-            raise ConfigError(f"parameters.{name}: unknown key(s) {', '.join(sorted(extra))} "
-                              "(admissible: low, high, scale)")
-        try:
-            lo, hi = float(t["low"]), float(t["high"])
-        except (KeyError, TypeError, ValueError):
-            raise ConfigError(f"parameters.{name}: needs numbers low and high") from None
-        scale = t.get("scale", "linear")
-        if scale not in ("linear", "log"):
-            raise ConfigError(f"parameters.{name}.scale: must be linear or log, got {scale!r}")
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ConfigError(f"parameters.{name}: needs finite low < high, got {lo:g}, {hi:g}")
-        if scale == "log" and lo <= 0:
-            raise ConfigError(f"parameters.{name}: a log scale needs low > 0, got {lo:g}")
-        params.append(Parameter(name, lo, hi, scale))
+    params = [Parameter(name, t["low"], t["high"], t["scale"])
+              for name, t in d["parameters"].items()]
     if not params:
         raise ConfigError("space: no [parameters.*] to vary")
-    fixed = {}
-    for name, v in data.get("fixed", {}).items():
-        if name not in PARAMETERS:
-            raise ConfigError(f"fixed: unknown parameter {name!r} (admissible: {', '.join(PARAMETERS)})")
-        fixed[name] = float(v)
-    space = Space(base, tuple(params), fixed)
+    space = Space(base, tuple(params), d["fixed"])
     # both corners of the box must give valid cases: bad bounds fail here, not mid-run
     for u in (0.0, 1.0):
         make_case(space.case_dict({p.name: float(p.from_unit(np.array(u))) for p in params}))
