@@ -240,11 +240,11 @@ class List:
         self.max_len = max_len
 
     def admits(self) -> str:
-        n = (f"of {self.min_len}" if self.max_len == self.min_len else
-             f"of {self.min_len} to {self.max_len}" if self.max_len else
-             "non-empty" if self.min_len == 1 else
-             f"of at least {self.min_len}" if self.min_len else "")
-        return f"a {n} list, each {admits(self.item)}".replace("a  list", "a list")
+        n = (f" of {self.min_len}" if self.max_len == self.min_len else
+             f" of {self.min_len} to {self.max_len}" if self.max_len else
+             f" of at least {self.min_len}" if self.min_len > 1 else "")
+        return f"a {'non-empty ' if self.min_len == 1 and not self.max_len else ''}list{n}, " \
+               f"each {admits(self.item)}"
 
     def __call__(self, v, where):
         if not isinstance(v, list):
@@ -341,6 +341,9 @@ class Obj:
         for r in self.rules:
             r.check(out, where)
         return out
+
+    def admits(self) -> str:
+        return f"a table ({', '.join(self.fields)})"
 
     def read(self, v, where, **defaults):
         """``v`` checked (``defaults`` override the table's, e.g. one that depends on another

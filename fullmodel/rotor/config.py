@@ -122,7 +122,8 @@ UNBALANCE = Obj({"z_m": Z, "mass_eccentricity_kg_m": Num(ge=0.0, le=10.0),
 BEARING = Obj({"z_m": Z, "case": Str(), "k_N_m": Num(gt=0.0, le=1e12),
                "c_N_s_m": Num(ge=0.0, le=1e9)},
               optional=("case", "k_N_m", "c_N_s_m"),
-              docs={"case": "a bearing case file (relative to the rotor file); its load is "
+              docs={"z_m": "a node's position [m]; at least two bearings, on distinct nodes",
+                    "case": "a bearing case file (relative to the rotor file); its load is "
                             "replaced by the static reaction of the rotor's weight",
                     "k_N_m": "or a constant isotropic bearing: stiffness",
                     "c_N_s_m": "and damping (default 0)"})
