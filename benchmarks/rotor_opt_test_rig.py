@@ -44,10 +44,11 @@ from tpjb.schema import read_toml  # noqa: E402
 from tpjb.surrogates.laws.bearing import BearingLaws  # noqa: E402
 from tpjb.surrogates.protocol import training_box  # noqa: E402
 from tpjb.surrogates.rotor_opt import COEFFICIENTS, optimise, system_model, verify  # noqa: E402
-from tpjb.training.design import make_design  # noqa: E402
+from tpjb.training.design import append, make_design, to_unit  # noqa: E402
 from tpjb.training.runner import run  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
 from tpjb.training.store import Store  # noqa: E402
+from tpjb.workflows.refine import merge  # noqa: E402
 
 # the start per physics: Table 6.2 as each bearing file reads it (examples/test_rig_5pad_lop.toml,
 # examples/test_rig_tehd.toml), the space, the bearing case the full model checks with
@@ -74,6 +75,10 @@ def main(argv=None) -> int:
     ap.add_argument("--max-time", type=float, default=120.0, metavar="S",
                     help="IPOPT's wall-time budget of each optimisation (default 120 s)")
     ap.add_argument("--out", help="default docs/rotor_opt, docs/rotor_opt_tehd with --physics tehd")
+    ap.add_argument("--refine", type=int, default=0, metavar="ROUNDS",
+                    help="up to ROUNDS refinements: while an optimum is not confirmed, its "
+                         "verified operating points (each bearing at each analysis speed) join "
+                         "the store, and the surrogate is refitted and the studies rerun")
     a = ap.parse_args(argv)
     SEED, space_file, case_file = PHYSICS[a.physics]
     a.out = a.out or str(ROOT / "docs" / ("rotor_opt" if a.physics == "isothermal"
@@ -83,32 +88,52 @@ def main(argv=None) -> int:
     store = Store(a.store or tmp.name)
     space = load_space(ROOT / "examples" / space_file)
     t0 = time.perf_counter()
-    run(make_design(space, a.samples, "sobol", seed=0), store, workers=a.workers, progress=False)
-    st = store.status()
+    design = (store.design() if (store.path / "design.json").exists()
+              else make_design(space, a.samples, "sobol", seed=0))
+    run(design, store, workers=a.workers, progress=False)
     t_store = time.perf_counter() - t0
-    t = time.perf_counter()
-    rom = (BearingLaws(degree=3) if a.surrogate == "laws"
-           else ReducedBearing(RBFInterpolant(), fields=False)).fit(store)
-    t_fit = time.perf_counter() - t
     system = load_rotor(ROOT / "examples" / "test_rig_rotor.toml")
     cases = system.bearing_cases if case_file is None else _cases_at_the_reactions(
         read_toml(ROOT / "examples" / case_file, "case"), system.bearing_cases)
-    box = training_box(rom)
-    model = system_model(system, rom.to_casadi(list(COEFFICIENTS)), box,
-                         speeds_rpm=np.linspace(3000.0, 12000.0, a.speeds))
-    print(f"store: {st['ok']} ok, {st['failed']} failed, {t_store:.1f} s ({a.workers} workers); "
-          f"{a.surrogate} fit {t_fit:.2f} s; {model.speeds_rad_s.size} speeds, "
-          f"{model.n_modes} modes per speed, modes of interest up to "
-          f"{model.max_frequency_rad_s:.0f} rad/s")
-
-    studies = {}
-    for name, kw in (("stability", {}), ("response", {"min_log_decrement": a.min_log_dec})):
+    for round_ in range(a.refine + 1):
+        st = store.status()
         t = time.perf_counter()
-        res = optimise(model, SEED, objective=name, max_time_s=a.max_time, **kw)
-        t_opt = time.perf_counter() - t
+        rom = (BearingLaws(degree=3) if a.surrogate == "laws"
+               else ReducedBearing(RBFInterpolant(), fields=False)).fit(store)
+        t_fit = time.perf_counter() - t
+        box = training_box(rom)
+        model = system_model(system, rom.to_casadi(list(COEFFICIENTS)), box,
+                             speeds_rpm=np.linspace(3000.0, 12000.0, a.speeds))
+        print(f"store: {st['ok']} ok, {st['failed']} failed, {t_store:.1f} s ({a.workers} "
+              f"workers); {a.surrogate} fit {t_fit:.2f} s; {model.speeds_rad_s.size} speeds, "
+              f"{model.n_modes} modes per speed, modes of interest up to "
+              f"{model.max_frequency_rad_s:.0f} rad/s")
+        studies = {}
+        for name, kw in (("stability", {}), ("response", {"min_log_decrement": a.min_log_dec})):
+            t = time.perf_counter()
+            res = optimise(model, SEED, objective=name, max_time_s=a.max_time, **kw)
+            t_opt = time.perf_counter() - t
+            t = time.perf_counter()
+            ver = verify(model, res.optimum, cases)
+            studies[name] = (res, ver, t_opt, time.perf_counter() - t)
+        failing = [n for n, (_, v, *_) in studies.items() if not _full_model(v)["passed"]]
+        print(f"round {round_}: {len(design)} runs; "
+              + ("every optimum confirmed" if not failing else "NOT confirmed: "
+                 + ", ".join(f"{n} ({'; '.join(_full_model(studies[n][1])['failures'])})"
+                             for n in failing)))
+        if not failing or round_ == a.refine:
+            break
+        new = _refinement_points(model, space, design,
+                                 [studies[n][0].optimum for n in failing])
+        if not len(new):
+            print("refinement: every verified point is already in the store")
+            break
+        design = append(design, new)
         t = time.perf_counter()
-        ver = verify(model, res.optimum, cases)
-        studies[name] = (res, ver, t_opt, time.perf_counter() - t)
+        run(design, store, workers=a.workers, progress=False)
+        t_store += time.perf_counter() - t
+        print(f"refinement {round_ + 1}: {len(new)} runs at the unconfirmed optima's operating "
+              f"points, {time.perf_counter() - t:.1f} s")
     ver0 = verify(model, SEED, cases)
 
     rows = [("design", "start", *[f"opt ({n})" for n in studies])]
@@ -156,7 +181,8 @@ def main(argv=None) -> int:
                 "peak_response_per_speed_m": v.amplitude_m.max(axis=1).tolist(),
                 "peak_response_m": v.peak_response_m}
 
-    doc = {"speeds_rpm": rpm, "box": box, "n_samples": st["ok"],
+    doc = {"speeds_rpm": rpm, "box": box, "n_samples": store.status()["ok"],
+           "refinement_rounds": round_,
            "max_frequency_rad_s": model.max_frequency_rad_s,
            "start": {"design": SEED, "surrogate": ev(ver0.surrogate), "full": ev(ver0.full)},
            "studies": {n: {"optimum": r.optimum, "objective": [r.start_objective, r.optimum_objective],
@@ -198,6 +224,24 @@ def _isothermal_optima_in_tehd(model, cases):
               f"{study['full']['min_log_decrement']:.4f}), peak response "
               f"{full.peak_response_m * 1e6:.4f} um (isothermal "
               f"{study['full']['peak_response_m'] * 1e6:.4f} um)")
+
+
+def _refinement_points(model, space, design, optima) -> np.ndarray:
+    """The operating points the full-model check solved at each optimum (each bearing's
+    fixed inputs at each analysis speed, the optimum's geometry), in the space's order and
+    box, without those already in ``design`` (``workflows.refine.merge``)."""
+    pts = []
+    for opt in optima:
+        for b in model.bearings:
+            for w in model.speeds_rad_s:
+                values = {**b.fixed, **opt, "speed_rpm": w * 30.0 / math.pi}
+                pts.append([values[n] for n in space.names])
+    pts = np.array(pts)
+    for k, p in enumerate(space.parameters):
+        pts[:, k] = np.clip(pts[:, k], p.low, p.high)
+    keep = merge(to_unit(space, pts, "refine"), design.unit)
+    return np.column_stack([np.clip(p.from_unit(keep[:, k]), p.low, p.high)
+                            for k, p in enumerate(space.parameters)]) if len(keep) else keep
 
 
 def _cases_at_the_reactions(case: dict, rotor_cases: list[dict]) -> list[dict]:
