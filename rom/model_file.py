@@ -23,8 +23,8 @@
 
 This module holds the container: ``write`` puts a model's state (``ReducedBearing.to_state``:
 the header and the arrays) into the file, ``read`` takes it out, and the checks of the
-state's entries that ``ReducedBearing.from_state`` builds the model with (``need``,
-``shape_of``, ``fitted``, ``block``) live here with the estimator classes a file may name;
+state's entries that ``ReducedBearing.from_state`` builds the model with (``HEADERS``,
+``fitted``, ``block``) live here with the estimator classes a file may name;
 it never imports the model, which imports it.
 
 Reading checks everything before use: the keys the header names, finite real arrays of
@@ -47,6 +47,7 @@ import numpy as np
 
 from tpjb.errors import ConfigError, MissingFile
 from tpjb.io import atomic_output
+from tpjb.schema import Bool, Int, Json, List, Map, Maybe, Num, Obj, Str
 
 from .estimator import one_line
 from .pod import POD
@@ -111,37 +112,50 @@ def write(header: dict, arrays: dict, path) -> Path:
 
 
 # -- reading ----------------------------------------------------------------------------
-def need(d: dict, key: str, kind, where: str):
-    if not isinstance(d, dict) or key not in d:
-        raise ConfigError(f"{where}: missing {key!r}")
-    v = d[key]
-    if not isinstance(v, kind) or (isinstance(v, bool) and kind is not bool):
-        raise ConfigError(f"{where}.{key}: wrong type {type(v).__name__}")
-    return v
+# The header's tables (tpjb.schema): every key named, an unknown one refused with the closest
+# suggested; the values' meaning (transforms, regions, the space) is checked by the model.
+OBJECT, ARRAY = Json(dict, "an object"), Json(list, "a list")
+ENTRY = Obj({"class": Str(), "params": OBJECT})  # one fitted estimator: its class and settings
+SHAPE = List(Int(ge=1))
+_SETTINGS = {"energy": Num(gt=0.0, le=1.0), "fields": Bool(), "outputs": Maybe(List(Str())),
+             "region": Str()}
+_COMMON = {"format": Str((FORMAT,)), "version": Int(ge=1), "estimator": ENTRY, "space": OBJECT,
+           "names": List(Str()),
+           "outputs": Map(Obj({"shape": SHAPE, "transform": Str(),
+                               "columns": List(Int(ge=0), 2, max_len=2)})),
+           "fields": Map(Obj({"shape": SHAPE})), "estimators": Map(ARRAY), "pods": Map(ENTRY),
+           "provenance": OBJECT,
+           "fit_time_s": Num(ge=0.0)}
+HEADERS = {  # per format version
+    1: Obj({**_COMMON, "settings": Obj({k: v for k, v in _SETTINGS.items() if k != "region"})}),
+    2: Obj({**_COMMON, "settings": Obj(_SETTINGS), "inputs": Map(Str()),
+            "sump_outputs": List(Str()), "weakest_sump_input": Bool(), "n_fed": Int(ge=0)}),
+}
 
 
-def shape_of(entry: dict, where: str) -> tuple:
-    shape = need(entry, "shape", list, where)
-    if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in shape):
-        raise ConfigError(f"{where}.shape: must be a list of integers >= 1, got {shape}")
-    return tuple(shape)
+def checked_header(h: dict) -> dict:
+    """The header's tables checked against its version's (``HEADERS``)."""
+    return HEADERS[h.get("version", VERSION)](h, "header")
 
 
 def fitted(entry, prefix: str, classes: dict, arrays: dict):
     """The fitted estimator of one header entry and its prefixed arrays."""
-    name = need(entry, "class", str, prefix)
+    entry = ENTRY(entry, prefix)
+    name = entry["class"]
     if name not in classes:
         raise ConfigError(f"{prefix}: unknown estimator class {name!r} (known: {', '.join(classes)})")
     own = {k[len(prefix) + 1:]: v for k, v in arrays.items() if k.startswith(prefix + ".")}
     try:
-        return classes[name].from_state(need(entry, "params", dict, prefix), own)
+        return classes[name].from_state(entry["params"], own)
     except ConfigError as e:
         raise ConfigError(f"{prefix}: {e}") from None
 
 
 def block(blocks: dict, name: str, arrays: dict, d: int, m: int) -> list:
     """The fitted regressions of one block, checked to map d inputs to m outputs in all."""
-    entries = need(blocks, name, list, "estimators")
+    if name not in blocks:
+        raise ConfigError(f"estimators.{name}: required (a list of fitted estimators)")
+    entries = blocks[name]
     models = [fitted(e, f"{name}.{i}", REGRESSIONS, arrays) for i, e in enumerate(entries)]
     if any(est.n_features_in_ != d for est in models) or sum(est.n_outputs_ for est in models) != m:
         raise ConfigError(f"estimators.{name}: must map {d} inputs to {m} outputs, got "

@@ -82,7 +82,7 @@ from tpjb.fullmodel.config import make_case
 
 from . import model_file
 from .guards import generous_box, saturate
-from .model_file import FORMAT, PODS, VERSION, block, estimator_state, fitted, known, need, shape_of
+from .model_file import FORMAT, PODS, VERSION, block, checked_header, estimator_state, fitted, known
 from .pod import POD
 from .prediction import Prediction
 from .regression import REGRESSIONS, RBFInterpolant
@@ -601,24 +601,21 @@ class ReducedBearing:
         state is read as it was fitted (``rom.model_file``)."""
         from tpjb.training.space import make_space
 
-        settings = need(h, "settings", dict, "header")
-        template = need(h, "estimator", dict, "header")
-        est_cls = REGRESSIONS.get(need(template, "class", str, "estimator"))
+        h = checked_header(h)
+        settings, template = h["settings"], h["estimator"]
+        est_cls = REGRESSIONS.get(template["class"])
         if est_cls is None:
             raise ConfigError(f"estimator: unknown class {template['class']!r} (known: "
                               f"{', '.join(REGRESSIONS)})")
-        est = est_cls.from_params(need(template, "params", dict, "estimator"))
-        outputs = settings.get("outputs")
-        if outputs is not None and not (isinstance(outputs, list) and all(isinstance(k, str) for k in outputs)):
-            raise ConfigError("settings.outputs: must be null or a list of names")
-        v1 = h.get("version") == 1
-        region = "all" if v1 else need(settings, "region", str, "settings")
+        est = est_cls.from_params(template["params"])
+        outputs = settings["outputs"]
+        v1 = h["version"] == 1
+        region = "all" if v1 else settings["region"]
         if region not in REGIONS:
             raise ConfigError(f"settings.region: must be one of {', '.join(REGIONS)}, got {region!r}")
-        model = cls(est, energy=need(settings, "energy", (int, float), "settings"),
-                    fields=need(settings, "fields", bool, "settings"), outputs=outputs,
+        model = cls(est, energy=settings["energy"], fields=settings["fields"], outputs=outputs,
                     region=region)
-        sp = need(h, "space", dict, "header")
+        sp = h["space"]
         if not isinstance(sp.get("base"), dict) or "case" in sp["base"]:
             raise ConfigError("space.base: must hold the case tables themselves (a model file names "
                               "no other file)")
@@ -628,7 +625,7 @@ class ReducedBearing:
             raise ConfigError(f"space: malformed ({type(e).__name__}: {e})") from None
         except ConfigError as e:
             raise ConfigError(f"space: {e}") from None
-        if need(h, "names", list, "header") != space.names:
+        if h["names"] != space.names:
             raise ConfigError(f"names: {h['names']} differ from the space's {space.names}")
         model._set_space(space, _input_transforms(h, space, v1))
         if not v1 and model.input_transforms_.get("supply_temperature_C") == "ln_viscosity" and \
@@ -645,14 +642,13 @@ class ReducedBearing:
 
         model.output_shapes_, model.transforms_, model.columns_ = {}, {}, {}
         m = 0
-        for k, o in need(h, "outputs", dict, "header").items():
+        for k, o in h["outputs"].items():
             where = f"outputs.{k}"
-            shape = shape_of(o, where)
-            kind = need(o, "transform", str, where)
+            shape, kind = tuple(o["shape"]), o["transform"]
             if kind not in TRANSFORMS or (kind == "orifice" and not model.orifice_CdA_):
                 raise ConfigError(f"{where}.transform: {kind!r} is not one of {', '.join(TRANSFORMS)} "
                                   "(orifice needs a supply section in the base case)")
-            cols = need(o, "columns", list, where)
+            cols = o["columns"]
             if cols != [m, m + math.prod(shape)]:
                 raise ConfigError(f"{where}.columns: must be {[m, m + math.prod(shape)]}, got {cols}")
             model.output_shapes_[k], model.transforms_[k] = shape, kind
@@ -660,13 +656,13 @@ class ReducedBearing:
             m += math.prod(shape)
         if m == 0:
             raise ConfigError("outputs: none")
-        blocks = need(h, "estimators", dict, "header")
-        sumps = [] if v1 else need(h, "sump_outputs", list, "header")
+        blocks = h["estimators"]
+        sumps = [] if v1 else h["sump_outputs"]
         if sumps != [f"sump{i + 1}_fraction" for i in range(len(sumps))]:
             raise ConfigError(f"sump_outputs: must be sump1_fraction, sump2_fraction, ..., got {sumps}")
         if sumps and not model.orifice_CdA_:
             raise ConfigError("sump_outputs: sump fractions need a supply section in the base case")
-        weakest = False if v1 else need(h, "weakest_sump_input", bool, "header")
+        weakest = False if v1 else h["weakest_sump_input"]
         if weakest and not sumps:
             raise ConfigError("weakest_sump_input: true needs sump_outputs")
         model.sump_names_, model.weakest_sump_input_ = sumps, weakest
@@ -677,24 +673,26 @@ class ReducedBearing:
             model.columns_[k] = slice(m + i, m + i + 1)
             model.output_shapes_[k], model.transforms_[k] = (), "linear"
 
-        pods = need(h, "pods", dict, "header")
+        pods = h["pods"]
         model.pods_, model.coef_models_, model.field_shapes_ = {}, {}, {}
-        for k, f in need(h, "fields", dict, "header").items():
-            shape = shape_of(f, f"fields.{k}")
+        for k, f in h["fields"].items():
+            shape = tuple(f["shape"])
             pod = fitted(pods.get(k), f"pod.{k}", PODS, arrays)
             if pod.n_features_in_ != math.prod(shape):
                 raise ConfigError(f"pod.{k}: {pod.n_features_in_} features, the field shape "
                                   f"{list(shape)} has {math.prod(shape)}")
             model.field_shapes_[k], model.pods_[k] = shape, pod
             model.coef_models_[k] = block(blocks, f"coef.{k}", arrays, d_r, pod.n_modes_)
-        model.provenance_ = need(h, "provenance", dict, "header")
-        n = need(model.provenance_, "n_samples", int, "provenance")
-        n_fed = n if v1 else need(h, "n_fed", int, "header")
+        model.provenance_ = h["provenance"]
+        n = model.provenance_.get("n_samples")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+            raise ConfigError(f"provenance.n_samples: must be an integer >= 2, got {n!r}")
+        n_fed = n if v1 else h["n_fed"]
         if not 2 <= n_fed <= n or (region == "all" and n_fed != n):
             raise ConfigError(f"n_fed: must be in 2..{n} (n_samples)" + (" and equal n_samples for "
                               "region 'all'" if region == "all" else "") + f", got {n_fed}")
         model._set_fed(n_fed, n)
-        model.fit_time_s_ = float(need(h, "fit_time_s", (int, float), "header"))
+        model.fit_time_s_ = float(h["fit_time_s"])
         return model
 
     def save(self, path) -> Path:
@@ -719,7 +717,7 @@ def _input_transforms(h: dict, space, v1: bool) -> dict:
     state, a logarithm for the log-scale parameters alone."""
     if v1:
         return {p.name: "log" if p.scale == "log" else "linear" for p in space.parameters}
-    t = need(h, "inputs", dict, "header")
+    t = h["inputs"]
     if list(t) != space.names:
         raise ConfigError(f"inputs: must name the space's parameters {space.names}, got {list(t)}")
     for p in space.parameters:

@@ -384,6 +384,22 @@ class Map:
         return {k: self.value(x, key_path(where, k)) for k, x in v.items()}
 
 
+class Json:
+    """Any JSON value of one type (``dict``, ``list``): its contents are checked where they are
+    used (a fitted estimator's state, a space)."""
+
+    def __init__(self, kind, text):
+        self.kind, self.text = kind, text
+
+    def admits(self) -> str:
+        return self.text
+
+    def __call__(self, v, where):
+        if not isinstance(v, self.kind):
+            refuse(where, f"be {self.text}", v)
+        return v
+
+
 def validated(spec, d, what):
     """``d`` checked against ``spec``; a problem is one ConfigError line starting ``what``."""
     try:
