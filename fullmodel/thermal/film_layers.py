@@ -150,12 +150,11 @@ class LayeredPadEnergy:
         """The temperature responses of a group of these films (``layered_responses``)."""
         return layered_responses(energies, systems, pad_factors, offsets)
 
-    def assemble(self, sol: PadSolution, oil: OilHeat,
-                 profile: FilmProfile | None = None) -> LayeredSystem:
-        """``profile``: the film's viscosity across its thickness (the one its Reynolds
+    def coefficients(self, sol: PadSolution, oil: OilHeat,
+                     profile: FilmProfile | None = None) -> "LayerCoefficients":
+        """The layers' convection, conduction and heat at frozen flow, per face or cell and
+        layer; ``profile``: the film's viscosity across its thickness (the one its Reynolds
         solution ``sol`` was solved with), None for a uniform viscosity."""
-        import scipy.sparse as sp
-
         g, n, L = self.grid, self.grid.n, self.n_layers
         pr = self.uniform if profile is None else profile
         Qc = sol.couette_flow_m3_s
@@ -164,61 +163,97 @@ class LayeredPadEnergy:
         up_c = np.where(self.inner & (Qc < 0), g.fb, self.cell)
         up_p = np.where(self.inner, np.where(Qp >= 0, g.fa, g.fb), self.cell)
         q = Qc[:, None] * pr.couette_flow[up_c] + Qp[:, None] * pr.poiseuille_flow[up_p]
-        F = oil.rho_cp * q
         fa, fb, inn = g.fa, g.fb, self.inner
-        lay = np.arange(L)
-        ia = fa[inn, None] * L + lay  # unknowns of the two cells of each inner face
-        ib = fb[inn, None] * L + lay
-        Fi = F[inn]
-        Fp, Fm = np.maximum(Fi, 0.0), np.maximum(-Fi, 0.0)
-        rows, cols, vals = [ia, ia, ib, ib], [ia, ib, ib, ia], [Fp, -Fm, Fm, -Fp]
         h = sol.film_thickness_m.ravel()
         frac = sol.film_fraction.ravel()
         k = oil.conductivity_W_mK
         # in-plane conduction in each layer, through the oil of both cells
         kc = k * self.cond_geo[inn] * 0.5 * (h[fa[inn]] * frac[fa[inn]]
                                             + h[fb[inn]] * frac[fb[inn]])
-        kc = kc[:, None] * self.thickness
-        rows += [ia, ia, ib, ib]
-        cols += [ia, ib, ib, ia]
-        vals += [kc, -kc, kc, -kc]
         # each layer's net in-plane outflow, closed by the flow between layers (up: l -> l+1)
         out = np.zeros((n, L))
         np.add.at(out, fa[fa >= 0], q[fa >= 0])
         np.add.at(out, fb[fb >= 0], -q[fb >= 0])
         out -= out.sum(axis=1, keepdims=True) * self.thickness  # a transient film's storage
-        V = -np.cumsum(out, axis=1)[:, :-1] * oil.rho_cp  # (n, L - 1) [W/K]
-        lo = np.arange(n)[:, None] * L + lay[:-1]
-        hi = lo + 1
-        Vp, Vm = np.maximum(V, 0.0), np.maximum(-V, 0.0)
         # conduction between layer centres, h / L apart
         kA = k * g.area * frac / h  # laminar: the case refuses turbulence with layers
-        G = kA / self.gap[0]  # wall conductance (the pad side's the same: symmetric layers)
-        gl = kA[:, None] / self.gap[1:-1]
+        prof = sol.dissipation_profile_W
+        source = (prof[:, :1] * pr.drag_heat + prof[:, 1:2] * pr.cross_heat
+                  + prof[:, 2:3] * pr.poiseuille_heat)
+        boundary = []
+        bd = ~inn
+        for kind, col in ((1, 1), (2, 2), (3, 4), (4, 4)):
+            f = np.flatnonzero(bd & (g.kind == kind))
+            boundary.append((kind, col, self.cell[f],
+                             np.where(fb[f] < 0, 1.0, -1.0)[:, None] * q[f]))
+        return LayerCoefficients(
+            a=fa[inn], b=fb[inn], flow=oil.rho_cp * q[inn], conduction=kc[:, None] * self.thickness,
+            cross_flow=-np.cumsum(out, axis=1)[:, :-1] * oil.rho_cp,
+            cross_conduction=kA[:, None] / self.gap[1:-1],
+            # wall conductance (the pad side's the same: symmetric layers)
+            G=kA / self.gap[0], source=source, boundary=boundary, rho_cp=oil.rho_cp)
+
+    def assemble(self, sol: PadSolution, oil: OilHeat,
+                 profile: FilmProfile | None = None) -> LayeredSystem:
+        """The layered equations (``coefficients``) as one sparse system."""
+        import scipy.sparse as sp
+
+        n, L = self.grid.n, self.n_layers
+        c = self.coefficients(sol, oil, profile)
+        lay = np.arange(L)
+        ia = c.a[:, None] * L + lay  # unknowns of the two cells of each inner face
+        ib = c.b[:, None] * L + lay
+        Fp, Fm = np.maximum(c.flow, 0.0), np.maximum(-c.flow, 0.0)
+        kc = c.conduction
+        rows, cols, vals = [ia, ia, ib, ib], [ia, ib, ib, ia], [Fp, -Fm, Fm, -Fp]
+        rows += [ia, ia, ib, ib]
+        cols += [ia, ib, ib, ia]
+        vals += [kc, -kc, kc, -kc]
+        lo = np.arange(n)[:, None] * L + lay[:-1]
+        hi = lo + 1
+        Vp, Vm = np.maximum(c.cross_flow, 0.0), np.maximum(-c.cross_flow, 0.0)
+        gl = c.cross_conduction
         rows += [lo, hi, hi, lo, lo, lo, hi, hi]
         cols += [lo, lo, hi, hi, lo, hi, hi, lo]
         vals += [Vp, -Vp, Vm, -Vm, gl, -gl, gl, -gl]
         B = np.zeros((n * L, N_PARAMS))
-        prof = sol.dissipation_profile_W
-        B[:, 0] = (prof[:, :1] * pr.drag_heat + prof[:, 1:2] * pr.cross_heat
-                   + prof[:, 2:3] * pr.poiseuille_heat).ravel()
+        B[:, 0] = c.source.ravel()
         outflow, inflow = {}, {}
-        bd = ~inn
-        for kind, col in ((1, 1), (2, 2), (3, 4), (4, 4)):
-            f = np.flatnonzero(bd & (g.kind == kind))
-            idx = (self.cell[f, None] * L + lay).ravel()
-            leaving = (np.where(fb[f] < 0, 1.0, -1.0)[:, None] * q[f]).ravel()
+        for kind, col, cells, leaving in c.boundary:
+            idx = (cells[:, None] * L + lay).ravel()
+            leaving = leaving.ravel()
             o, i = leaving > 0, leaving < 0
             rows.append(idx[o])
             cols.append(idx[o])
-            vals.append(oil.rho_cp * leaving[o])
-            np.add.at(B[:, col], idx[i], -oil.rho_cp * leaving[i])
+            vals.append(c.rho_cp * leaving[o])
+            np.add.at(B[:, col], idx[i], -c.rho_cp * leaving[i])
             outflow[kind] = (idx[o], leaving[o])
             inflow[kind] = (idx[i], -leaving[i])
         A = sp.csr_matrix((np.concatenate([np.ravel(v) for v in vals]),
                            (np.concatenate([np.ravel(r) for r in rows]),
                             np.concatenate([np.ravel(c) for c in cols]))), shape=(n * L, n * L))
-        return LayeredSystem(A, B, G, outflow, inflow, L)
+        return LayeredSystem(A, B, c.G, outflow, inflow, L)
+
+
+@dataclass
+class LayerCoefficients:
+    """One pad's layered energy equations at frozen flow, per face or cell and layer (journal
+    side first): the heat capacity flows [W/K] of the inner faces ``a -> b`` (``flow``) and
+    their in-plane conductances (``conduction``), per cell the heat capacity flow from layer
+    ``l`` to ``l + 1`` (``cross_flow``, (n, L - 1)) and the conductance between their centres,
+    the wall conductance ``G`` (n,), the heat per layer ``source`` [W] (n, L), and per edge
+    ``(kind, theta column, cells, flows leaving the film [m3/s] (faces, L))``."""
+
+    a: np.ndarray
+    b: np.ndarray
+    flow: np.ndarray
+    conduction: np.ndarray
+    cross_flow: np.ndarray
+    cross_conduction: np.ndarray
+    G: np.ndarray
+    source: np.ndarray
+    boundary: list
+    rho_cp: float
 
 
 @dataclass
