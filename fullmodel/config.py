@@ -31,7 +31,8 @@ from tpjb.schema import (
 
 KINDS = ("tilting_pad", "fixed_pad", "plain")
 JOURNALS = ("adiabatic", "fixed", "conduction")
-FILM_PROFILES = ("parabolic", "layers")  # the temperature across the film (energy, film_layers)
+# the temperature across the film (film_energy, film_layers, film_modes)
+FILM_PROFILES = ("parabolic", "layers", "modes")
 # |load| [N] and |moment| [N m] components below this: a thousand times what the largest
 # industrial journal bearings carry (about 1 MN)
 MAX_LOAD_N = 1e9
@@ -173,7 +174,7 @@ THERMAL = Obj({
     "max_iter": Int(ge=1, le=10000), "pad_density_kg_m3": DENSITY,
     "pad_specific_heat_J_kgK": HEAT, "journal_density_kg_m3": DENSITY,
     "journal_specific_heat_J_kgK": HEAT, "film_profile": Str(FILM_PROFILES),
-    "film_layers": Int(ge=2, le=40),
+    "film_layers": Int(ge=2, le=40), "film_modes": Int(ge=2, le=12),
     # journal = "conduction": d_A from a micrometre (the end faces then sit at T_env
     # already) to 10 km (the end conduction is then nil: the adiabatic journal)
     "journal_environment_distance_m": Num(ge=1e-6, lt=1e4),
@@ -193,6 +194,7 @@ THERMAL = Obj({
               "journal_density_kg_m3": _TH.journal_density_kg_m3,
               "journal_specific_heat_J_kgK": _TH.journal_specific_heat_J_kgK,
               "film_profile": _TH.film_profile, "film_layers": _TH.film_layers,
+              "film_modes": _TH.film_modes,
               "journal_overhang_m": _JC.overhang_m,
               "journal_conductivity_W_mK": _JC.conductivity_W_mK,
               "journal_shaft_h_W_m2K": _JC.shaft_h_W_m2K})
@@ -279,9 +281,10 @@ def make_case(data: dict) -> Case:
     if "transient" in data:
         transient = _transient(data["transient"], geometry, supply)
     turbulence = make_turbulence(data.get("turbulence", {}))
-    if physics.thermal.film_profile == "layers" and turbulence.model != "laminar":
+    profile = physics.thermal.film_profile
+    if profile in ("layers", "modes") and turbulence.model != "laminar":
         # the layers carry laminar velocity profiles and molecular conduction across the film
-        raise ConfigError(f"thermal.film_profile: 'layers' is a laminar film model; not with "
+        raise ConfigError(f"thermal.film_profile: {profile!r} is a laminar film model; not with "
                           f"turbulence.model = {turbulence.model!r} (use 'parabolic')")
     return Case(geometry, lubricant, operating, solver, inertia, supply, rotor, transient,
                 physics, turbulence)
@@ -321,7 +324,9 @@ def _physics(data: dict, op: dict, lubricant: Lubricant, geometry: BearingGeomet
         journal_density_kg_m3=v["journal_density_kg_m3"],
         journal_specific_heat_J_kgK=v["journal_specific_heat_J_kgK"],
         journal_conduction=conduction, film_profile=v["film_profile"],
-        film_layers=v["film_layers"])
+        film_layers=v["film_layers"], film_modes=v["film_modes"])
+    if "film_modes" in t and thermal.film_profile != "modes":
+        raise ConfigError("thermal.film_modes: only with thermal.film_profile = 'modes'")
     if "film_layers" in t and thermal.film_profile != "layers":
         raise ConfigError("thermal.film_layers: only with thermal.film_profile = 'layers'")
     pivot = make_pivot(data.get("pivot", {}))

@@ -45,6 +45,7 @@ from tpjb.fullmodel.film.pivot import Pivot
 from tpjb.fullmodel.film.supply import SumpNetwork
 from .film_energy import OilHeat, PadEnergy, thermal_factors
 from .film_layers import FilmProfile, LayeredPadEnergy
+from .film_modes import SUB_LAYERS, ModalPadEnergy
 from .heat_balance import BearingHeat, solve_heat
 from .journal_heat import JournalConduction, journal_path
 from .pad_cache import condensed_pad
@@ -73,9 +74,11 @@ class ThermalSettings:
     # the journal's heat path into the shaft (``journal_heat``); None: no path
     journal_conduction: JournalConduction | None = None
     # the temperature across the film: a parabola through the walls and the film mean
-    # (``energy``), or resolved on film_layers layers (``film_layers``)
+    # (``energy``), resolved on film_layers layers (``film_layers``) or on film_modes
+    # polynomial modes (``film_modes``)
     film_profile: str = "parabolic"
     film_layers: int = 10
+    film_modes: int = 6
 
     def __post_init__(self):
         if self.journal_conduction is not None and self.journal_temperature_C is not None:
@@ -177,6 +180,8 @@ def heat_model(bearing: Bearing, thermal: ThermalSettings, lubricant,
                   float(lubricant.conductivity(supply_C)))
     if thermal.film_profile == "layers":
         energies = [LayeredPadEnergy(f.grid, thermal.film_layers) for f in bearing.films]
+    elif thermal.film_profile == "modes":
+        energies = [ModalPadEnergy(f.grid, thermal.film_modes) for f in bearing.films]
     else:
         energies = [PadEnergy(f.grid) for f in bearing.films]
     return HeatModel(energies, oil,
@@ -328,8 +333,9 @@ class _Coupling:
         self.housing = (th.housing_expansion_1_K * bearing.geometry.pads[0].pivot_radius_m
                         * self.rise_s) if self.elastic else 0.0
         # a layered film's state is its layer temperatures, whose viscosity profile enters
-        # the films (the generalised Reynolds equation) and the layers' flows and heat
-        self.layers = th.film_layers if th.film_profile == "layers" else 1
+        # the films (the generalised Reynolds equation) and the layers' flows and heat; a
+        # modal film's its modes' temperatures on their sub-layers
+        self.layers = {"layers": th.film_layers, "modes": SUB_LAYERS}.get(th.film_profile, 1)
         sizes = [("T", g.n * self.layers) for g in self.grids] if self.thermal else []
         sizes += [("piv", n), ("growth", 1), ("housing", 1)]
         self.with_pads = self.elastic and self.fem is not None
