@@ -43,10 +43,10 @@ def _pressure_film(n_layers, seed=3):
 
 THETA = np.array([1.0, 55.0, 60.0, 52.0, 40.0])
 EDGE_T = {1: 55.0, 2: 60.0, 3: 40.0, 4: 40.0}
-PAD = None  # the pad of the conservation case: each cell's face 0.5 K above supply per W
 
 
 def _pad(n):
+    """A pad whose face in each cell is 0.5 K above supply per W it receives there."""
     return np.eye(n), np.full(n, 0.5)
 
 
@@ -64,13 +64,15 @@ def test_modes_are_orthonormal_polynomials_with_the_mean_first():
 @pytest.mark.parametrize("pad", [True, False])
 def test_as_many_modes_as_sub_layers_is_the_layered_system(pad):
     """The projection onto a complete basis is the layered film itself: the same sub-layer
-    and pad-face responses to round-off, with a conducting or an adiabatic pad."""
+    and pad-face responses to round-off, with a conducting pad (and a thermal transient's
+    stored-heat offsets of its face) or an adiabatic one."""
     L = 6
     g, sol, profile = _pressure_film(L)
     lay, mod = LayeredPadEnergy(g, L), ModalPadEnergy(g, L, L)
     factors = [_pad(g.n) if pad else None]
-    (R0,) = lay.responses([lay], [lay.assemble(sol, OIL, profile)], factors)
-    (R1,) = mod.responses([mod], [mod.assemble(sol, OIL, profile)], factors)
+    offsets = [np.random.default_rng(1).uniform(0.0, 3.0, g.n)] if pad else None
+    (R0,) = lay.responses([lay], [lay.assemble(sol, OIL, profile)], factors, offsets)
+    (R1,) = mod.responses([mod], [mod.assemble(sol, OIL, profile)], factors, offsets)
     scale = np.abs(R0.layers).max()
     np.testing.assert_allclose(R1.layers, R0.layers, atol=1e-12 * scale)
     np.testing.assert_allclose(R1.pad, R0.pad, atol=1e-12 * scale)
