@@ -12,13 +12,14 @@ root leaves ``tpjb.errors``, ``tpjb.schema``, ``tpjb.io``, ``tpjb.budget``, ``tp
 =================  ==========================================================================
 ``film/``          geometry, lubricant, Reynolds films with cavitation, turbulence, pivots,
                    supply sumps, equilibrium of journal and pads, K and C, equations of motion
-``thermal/``       film energy (film-averaged or layered), heat balance, pad FE and its
+``thermal/``       film energy (film-averaged, layered or modal), heat balance, pad FE and its
                    cache, journal heat path, the coupled TEHD solve
 (top level)        the case (``config``), the static solve (``static``, ``selfcheck``,
                    ``resources``), the mechanical and thermal transients, the plots
 ``rotor/``         FE rotor, linear rotordynamics, nonlinear transients, Morton effect (the
                    journal's ``hot_spot``), the rotor TOML, the ROSS bridge
 ``validation/``    closed forms, lumped flow formulas, measured Table 6.1 flows, calibration
+                   and its intervals, the published tables compared one source at a time
 =================  ==========================================================================
 
 The names below are imported when first used, so that importing one module of the model (or
