@@ -171,9 +171,11 @@ class LayeredPadEnergy:
         kc = k * self.cond_geo[inn] * 0.5 * (h[fa[inn]] * frac[fa[inn]]
                                             + h[fb[inn]] * frac[fb[inn]])
         # each layer's net in-plane outflow, closed by the flow between layers (up: l -> l+1)
-        out = np.zeros((n, L))
-        np.add.at(out, fa[fa >= 0], q[fa >= 0])
-        np.add.at(out, fb[fb >= 0], -q[fb >= 0])
+        ia, ib = fa >= 0, fb >= 0
+        cells = np.concatenate([fa[ia], fb[ib]])
+        idx = (cells[:, None] * L + np.arange(L)).ravel()
+        out = np.bincount(idx, weights=np.concatenate([q[ia], -q[ib]]).ravel(),
+                          minlength=n * L).reshape(n, L)
         out -= out.sum(axis=1, keepdims=True) * self.thickness  # a transient film's storage
         # conduction between layer centres, h / L apart
         kA = k * g.area * frac / h  # laminar: the case refuses turbulence with layers

@@ -85,6 +85,13 @@ class ModalSystem:
     n_layers: int
 
 
+def _scatter(rows: np.ndarray, w: np.ndarray, n: int) -> np.ndarray:
+    """The rows of ``w`` (len(rows), L) summed into ``n`` rows by ``rows``."""
+    L = w.shape[1]
+    idx = (rows[:, None] * L + np.arange(L)).ravel()
+    return np.bincount(idx, weights=w.ravel(), minlength=n * L).reshape(n, L)
+
+
 class ModalPadEnergy:
     """Assembly of one pad's modal film energy equation on its Reynolds grid."""
 
@@ -116,27 +123,26 @@ class ModalPadEnergy:
         Fp = np.maximum(c.flow, 0.0) + c.conduction
         Fm = np.maximum(-c.flow, 0.0) + c.conduction
         Pp, Pm = self._project(Fp), self._project(Fm)
-        diag = np.zeros((n, M, M))
-        np.add.at(diag, c.a, Pp)
-        np.add.at(diag, c.b, Pm)
+        # a cell block is the projection of its faces' summed sub-layer weights (n, L)
+        W = _scatter(np.concatenate([c.a, c.b]), np.concatenate([Fp, Fm]), n)
         # across: the flow from l to l + 1 upwinded, conduction between sub-layer centres
         Vp, Vm = np.maximum(c.cross_flow, 0.0), np.maximum(-c.cross_flow, 0.0)
         E = Vp[:, :, None] * V[:-1] - Vm[:, :, None] * V[1:] \
             + c.cross_conduction[:, :, None] * self.dV
-        diag += np.einsum("lm,cln->cmn", self.dV, E)
         B = np.zeros((n, M, N_PARAMS))
         B[:, :, 0] = c.source @ V
         outflow, inflow = {}, {}
         lay = np.arange(L)
         for kind, col, cells, leaving in c.boundary:
-            out = np.maximum(leaving, 0.0)
-            np.add.at(diag, cells, c.rho_cp * self._project(out))
-            np.add.at(B[:, :, col], cells, c.rho_cp * (np.maximum(-leaving, 0.0) @ V))
+            W += c.rho_cp * _scatter(cells, np.maximum(leaving, 0.0), n)
+            B[:, :, col] += c.rho_cp * (_scatter(cells, np.maximum(-leaving, 0.0), n) @ V)
             idx = (cells[:, None] * L + lay).ravel()
             lv = leaving.ravel()
             o, i = lv > 0, lv < 0
             outflow[kind] = (idx[o], lv[o])
             inflow[kind] = (idx[i], -lv[i])
+        diag = self._project(W)
+        diag += np.einsum("lm,cln->cmn", self.dV, E)
         return ModalSystem(diag, c.a, c.b, -Pm, -Pp, B, c.G, V, outflow, inflow, L)
 
 
