@@ -236,6 +236,32 @@ def _factor(energies, systems, diagonal):
     return ModalBlockLU(D.reshape(k, nb, m, m), lower, upper)
 
 
+# The pad's face enters on the modes of its thermal influence ``U diag(s) U^T`` whose ``s``
+# [K/W] is at least FACE_MODES_RTOL of the largest: the others are face temperature patterns
+# of the FE face's finest scale, with the smallest rise per W. Each face mode costs a film
+# solve of ``n M`` unknowns; the test rig's 204 face modes come down to 119 with the accuracy
+# targets of issue 31 still met (benchmarks/bench_cross_film.py; 100 meet them, 50 do not).
+FACE_MODES_RTOL = 2e-3
+_FACE_MODES: dict = {}
+
+
+def face_modes(factors):
+    """The pad factors ``(U, s)`` on their modes with ``s >= FACE_MODES_RTOL max(s)`` (None:
+    an adiabatic face), kept per factors."""
+    if factors is None:
+        return None
+    hit = _FACE_MODES.get(id(factors))
+    if hit is not None and hit[0] is factors:
+        return hit[1]
+    U, s = factors
+    keep = s >= FACE_MODES_RTOL * s.max()
+    out = (np.ascontiguousarray(U[:, keep]), s[keep])
+    if len(_FACE_MODES) > 64:
+        _FACE_MODES.clear()
+    _FACE_MODES[id(factors)] = (factors, out)
+    return out
+
+
 def modal_responses(energies: list[ModalPadEnergy], systems: list[ModalSystem],
                     pad_factors: list, offsets: list | None = None) -> list[LayeredTemperatures]:
     """``film_layers.layered_responses`` for modal films: the sub-layer responses (n L,
@@ -249,7 +275,7 @@ def modal_responses(energies: list[ModalPadEnergy], systems: list[ModalSystem],
     for idx in groups.values():
         off = None if offsets is None else np.stack([offsets[i] for i in idx])
         layers, pad = _stack([energies[i] for i in idx], [systems[i] for i in idx],
-                             pad_factors[idx[0]], off)
+                             face_modes(pad_factors[idx[0]]), off)
         for i, T, p in zip(idx, layers, pad):
             out[i] = LayeredTemperatures(T, p, systems[i])
     return out
@@ -266,18 +292,19 @@ def _stack(energies, systems, factors, offsets):
     diag = np.stack([sy.diagonal for sy in systems])
     diag += G[:, :, None, None] * np.outer(v0, v0)
     r = 0 if factors is None else factors[1].size
-    rhs = np.zeros((k, n, M, N_PARAMS + r))
+    rhs = np.empty((k, n, M, N_PARAMS + r))
+    if factors is not None:  # written in place: the pad columns are ~20 x the others
+        U, s = factors
+        GU = G[:, :, None] * U
+        np.multiply(vL[:, None], GU[:, :, None, :], out=rhs[..., N_PARAMS:])
     rhs[..., :N_PARAMS] = np.stack([sy.B for sy in systems])
     rhs[..., 3] += G[:, :, None] * v0
     if factors is None:
         sol = _factor(energies, systems, diag).solve(rhs.reshape(k, n * M, -1), True)
         a = sol.reshape(k, n, M, N_PARAMS)
         return (V @ a).reshape(k, n * L, N_PARAMS), np.einsum("m,knmp->knp", vL, a)
-    U, s = factors
     diag += G[:, :, None, None] * np.outer(vL, vL)
     rhs[..., 4] += G[:, :, None] * vL
-    GU = G[:, :, None] * U
-    rhs[..., N_PARAMS:] = vL[:, None] * GU[:, :, None, :]
     if offsets is not None:
         rhs[..., 0] += (G * offsets)[:, :, None] * vL
     sol = _factor(energies, systems, diag).solve(rhs.reshape(k, n * M, -1), True)
