@@ -14,7 +14,7 @@ rpm, each candidate timed alternately with the parabolic profile in the same pro
 
 The 40-layer reference takes several minutes per case; ``--cache FILE`` keeps its results
 (JSON, written on the first run and read on later ones).
-Run: python benchmarks/bench_cross_film.py [--modes 3 4 5 6 8] [--repeat 3] [--cache FILE]
+Run: python benchmarks/bench_cross_film.py [--modes 3 4 5 6 7 8] [--repeat 3] [--cache FILE]
 """
 
 import argparse
@@ -101,7 +101,7 @@ def timing(candidates, repeat: int) -> dict:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--modes", type=int, nargs="+", default=[3, 4, 5, 6, 8])
+    ap.add_argument("--modes", type=int, nargs="+", default=[3, 4, 5, 6, 7, 8])
     ap.add_argument("--layers", type=int, nargs="+", default=[10])
     ap.add_argument("--reference-layers", type=int, default=40)
     ap.add_argument("--repeat", type=int, default=3)

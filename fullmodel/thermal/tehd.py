@@ -78,7 +78,7 @@ class ThermalSettings:
     # polynomial modes (``film_modes``)
     film_profile: str = "parabolic"
     film_layers: int = 10
-    film_modes: int = 8
+    film_modes: int = 7
 
     def __post_init__(self):
         if self.journal_conduction is not None and self.journal_temperature_C is not None:
