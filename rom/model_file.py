@@ -39,14 +39,17 @@ parameters as logarithms.
 
 from __future__ import annotations
 
+import io
 import json
+import math
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
 
-from tpjb.errors import ConfigError, MissingFile
-from tpjb.io import atomic_output
+from tpjb.errors import ConfigError
+from tpjb.io import atomic_output, loads_json, read_input
 from tpjb.schema import Bool, Int, Json, List, Map, Maybe, Num, Obj, Str
 
 from .estimator import one_line
@@ -57,6 +60,11 @@ FORMAT, VERSION = "tpjb-reduced-model", 2
 READS = (1, 2)  # the versions this toolkit reads
 PICKLE_SUFFIXES = (".pkl", ".pickle")
 PODS = {"POD": POD}
+# caps of what a model file may hold: the bundled model is 0.5 MB; a POD of 6 fields on a
+# 5-pad 200 x 60 mesh with 50 modes is about 150 MB
+FILE_MAX_BYTES = 1 << 30
+MEMBER_MAX_BYTES = 512 << 20
+TOTAL_MAX_BYTES = 1 << 30
 
 
 def _pickle_refusal(path) -> str:
@@ -65,12 +73,9 @@ def _pickle_refusal(path) -> str:
             "refit the model and save it as .npz (tpjb rom fit STORE --out MODEL.npz)")
 
 
-def _is_pickle(path: Path) -> bool:
-    """By its name, or by the protocol opcode a binary pickle starts with (only that byte is read)."""
-    if path.suffix.lower() in PICKLE_SUFFIXES:
-        return True
-    with open(path, "rb") as fh:
-        return fh.read(1) == b"\x80"
+def _is_pickle(path: Path, data: bytes) -> bool:
+    """By its name, or by the protocol opcode a binary pickle starts with."""
+    return path.suffix.lower() in PICKLE_SUFFIXES or data[:1] == b"\x80"
 
 
 # -- writing ----------------------------------------------------------------------------
@@ -164,33 +169,77 @@ def block(blocks: dict, name: str, arrays: dict, d: int, m: int) -> list:
 
 
 def _read_npz(path: Path) -> tuple[dict, dict]:
-    """(header, arrays) of the file, no pickle allowed."""
-    if not path.is_file():
-        raise MissingFile("model file", path)
-    if _is_pickle(path):
+    """(header, arrays) of the file, no pickle allowed. Read through ``tpjb.io.read_input``
+    (a regular file of at most ``FILE_MAX_BYTES``); each member's declared size is checked
+    against ``MEMBER_MAX_BYTES`` and their sum against ``TOTAL_MAX_BYTES`` before any is
+    inflated, inflation stops at the declared size, and each array's declared shape must
+    match its bytes: a crafted file is refused before it can take the memory it claims."""
+    data = read_input(path, "model file", FILE_MAX_BYTES)
+    if _is_pickle(path, data):
         raise ConfigError(_pickle_refusal(path))
-    with open(path, "rb") as fh:
-        if fh.read(2) != b"PK":
-            raise ConfigError(f"{path} is not a tpjb reduced model (an .npz file)")
+    if data[:2] != b"PK":
+        raise ConfigError(f"{path} is not a tpjb reduced model (an .npz file)")
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
+        arrays = _members(path, data)
+    except ConfigError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zipfile.LargeZipFile,
+            zlib.error, NotImplementedError) as e:
         raise ConfigError(f"{path} is not a readable .npz file ({one_line(e)})") from None
-    odd = [k for k, v in arrays.items() if not isinstance(v, np.ndarray)]
-    if odd:
-        raise ConfigError(f"{path}: the entry {odd[0]!r} is not a numpy array")
     h = arrays.pop("header", None)
-    try:
-        header = json.loads(str(h)) if h is not None and h.dtype.kind == "U" and h.ndim == 0 else None
-    except json.JSONDecodeError as e:
-        raise ConfigError(f"{path}: the header is not JSON ({e})") from None
+    text = str(h) if h is not None and h.dtype.kind == "U" and h.ndim == 0 else None
+    header = None if text is None else loads_json(text, f"{path}: the header")
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         raise ConfigError(f"{path} is not a tpjb reduced model (no {FORMAT} header)")
     if header.get("version") not in READS:
         raise ConfigError(f"{path}: format version {header.get('version')!r}, this toolkit "
                           f"reads versions {', '.join(map(str, READS))}")
     return header, arrays
+
+
+def _members(path: Path, data: bytes) -> dict:
+    """Name -> array of every ``.npy`` member, within the caps (see ``_read_npz``)."""
+    arrays = {}
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        infos = zf.infolist()
+        total = sum(i.file_size for i in infos)
+        big = max(infos, key=lambda i: i.file_size, default=None)
+        if big is not None and big.file_size > MEMBER_MAX_BYTES:
+            raise ConfigError(f"{path}: the entry {big.filename!r} inflates to {big.file_size} "
+                              f"bytes, over the cap of {MEMBER_MAX_BYTES >> 20} MiB per entry")
+        if total > TOTAL_MAX_BYTES:
+            raise ConfigError(f"{path}: its entries inflate to {total} bytes, over the cap of "
+                              f"{TOTAL_MAX_BYTES >> 20} MiB")
+        for info in infos:
+            if not info.filename.endswith(".npy"):
+                raise ConfigError(f"{path}: the entry {info.filename!r} is not a numpy array")
+            with zf.open(info) as fh:
+                raw = fh.read(info.file_size + 1)
+            arrays[info.filename[:-4]] = _npy(path, info.filename[:-4], raw)
+    return arrays
+
+
+def _npy(path: Path, name: str, raw: bytes) -> np.ndarray:
+    """The array of one ``.npy`` member; a shape its bytes do not hold is refused (before
+    anything is allocated for it), and so is an object array."""
+    fp = io.BytesIO(raw)
+    try:
+        version = np.lib.format.read_magic(fp)
+        read = np.lib.format.read_array_header_1_0 if version == (1, 0) else \
+            np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = read(fp)
+    except (ValueError, SyntaxError, TypeError) as e:
+        raise ConfigError(f"{path}: the entry {name!r} is not a numpy array ({one_line(e)})") \
+            from None
+    if dtype.hasobject:
+        raise ConfigError(f"{path}: the entry {name!r} is an object array, refused (reading it "
+                          "needs allow_pickle, and unpickling can run code)")
+    n = math.prod(shape)
+    if len(raw) - fp.tell() != n * dtype.itemsize:
+        raise ConfigError(f"{path}: the entry {name!r} declares a shape {shape} of {dtype} "
+                          f"that its {len(raw) - fp.tell()} bytes do not hold")
+    a = np.frombuffer(raw, dtype, n, fp.tell())
+    return a.reshape(shape, order="F" if fortran else "C").copy()
 
 
 def read(path, where: str = "rom") -> tuple[dict, dict]:

@@ -25,8 +25,8 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-from tpjb.errors import ConfigError, MissingFile
-from tpjb.io import write_text
+from tpjb.errors import ConfigError
+from tpjb.io import read_input, write_text
 
 _CHECK, _PROTOCOL = 123456789012345, 3
 _SERIALIZED_FUNCTION = 5
@@ -36,6 +36,7 @@ _UNARY = ("ASSIGN NEG EXP LOG SQRT SQ TWICE SIN COS TAN ASIN ACOS ATAN FLOOR CEI
 # OP_PRINTME is left out: it prints at every evaluation
 _BINARY = ("ADD SUB MUL DIV POW CONSTPOW LT LE EQ NE AND OR COPYSIGN FMOD REMAINDER FMIN "
            "FMAX ATAN2 LIFT HYPOT IF_ELSE_ZERO").split()
+CASADI_MAX_BYTES = 64 << 20  # a plant's exported functions are under 1 MB
 
 
 class _Refused(Exception):
@@ -54,12 +55,7 @@ def load_function(path, where: str, allow_external: bool = False,
     import casadi
 
     path = Path(path)
-    try:
-        text = path.read_bytes()
-    except FileNotFoundError:
-        raise MissingFile(where, path) from None
-    except OSError as e:
-        raise ConfigError(f"{where}: cannot read {path} ({e.strerror})") from None
+    text = read_input(path, where, CASADI_MAX_BYTES)
     if allow_external:
         try:
             return casadi.Function.load(str(path))

@@ -307,7 +307,7 @@ def test_a_network_bearing_on_a_damaged_laws_file_is_exit_2(tmp_path, capsys):
         "gejb200m05_tehd_laws.json: flow.draw.coef[0]: must be a finite number, got nan"), err
 
 
-@pytest.mark.parametrize("what, want", [("directory", "cannot read it"),
+@pytest.mark.parametrize("what, want", [("directory", "is a folder"),
                                         ("empty", "not valid JSON"),
                                         ("missing", "file not found")])
 def test_laws_show_on_what_is_not_a_laws_file(tmp_path, capsys, what, want):

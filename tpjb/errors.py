@@ -37,6 +37,10 @@ class MissingFile(ConfigError):
         super().__init__(f"{what}: file not found: {path}{hint}")
 
 
+class FileTooLarge(ConfigError):
+    """An input file or store record over its size cap (counted as it is read)."""
+
+
 class InputTypeError(ConfigError, TypeError):
     """Input of a wrong type (text, a mapping, a sparse matrix): bad input for the toolkit (a
     ConfigError, exit 2 at the CLI) and a TypeError as scikit-learn's conventions ask."""

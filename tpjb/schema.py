@@ -30,25 +30,22 @@ import operator
 from contextlib import contextmanager
 from numbers import Integral, Real
 
-from tpjb.errors import ConfigError, MissingFile
+from tpjb.errors import ConfigError
 
 MISSING = dataclasses.MISSING  # the default of a required key
 
 
 def read_toml(path, what: str) -> dict:
-    """Parse a TOML file; a missing file or bad syntax is a one-line ``ConfigError``."""
+    """Parse a TOML file (read by ``tpjb.io.read_text``: a regular file of at most 16 MiB); a
+    missing, special or oversized file or bad syntax is a one-line ``ConfigError``."""
     import tomllib
 
+    from tpjb.io import read_text
+
+    text = read_text(path, what)
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise MissingFile(what, path) from None
-    except IsADirectoryError:
-        raise ConfigError(f"{what}: {path} is a folder, expected a TOML file") from None
-    except OSError as e:
-        raise ConfigError(f"{what}: cannot read {path} ({e.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        return tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, RecursionError) as e:
         raise ConfigError(f"{what}: not valid TOML ({e})") from None
 
 

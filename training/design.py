@@ -12,6 +12,7 @@ extend it (its next points would not follow the earlier ones).
 from __future__ import annotations
 
 import csv
+import io
 import json
 import warnings
 from dataclasses import dataclass
@@ -20,13 +21,14 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from tpjb.errors import ConfigError, MissingFile
-from tpjb.io import write_text
+from tpjb.errors import ConfigError
+from tpjb.io import loads_json, read_text, write_text
 
 from .provenance import provenance
 from .space import PARAMETERS, Space, make_space, points_array
 
 METHODS = ("sobol", "lhs", "grid", "csv", "adaptive")
+DESIGN_MAX_BYTES = 256 << 20  # 1e5 points (the store's scale) of 10 parameters: about 40 MB
 
 
 @dataclass
@@ -56,17 +58,15 @@ class Design:
         return write_text(path, json.dumps(self.to_dict(), indent=1), "design")
 
 
-def load_design(path) -> Design:
+def load_design(path, follow_links: bool = True) -> Design:
     """A design file written by ``Design.save``, checked whole: a damaged or foreign file is
-    a one-line ConfigError naming what is wrong."""
+    a one-line ConfigError naming what is wrong. ``follow_links=False`` for a store's own copy
+    (``tpjb.io.read_input``: a link there is refused)."""
+    text = read_text(path, "design", DESIGN_MAX_BYTES, follow_links=follow_links)
     try:
-        d = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise MissingFile("design", path) from None
-    except IsADirectoryError:
-        raise ConfigError(f"design: {path} is a folder, expected a design file (JSON)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
-        raise ConfigError(f"design: {path} is not a design file ({e})") from None
+        d = loads_json(text, f"design: {path}")
+    except ConfigError as e:
+        raise ConfigError(f"{e} (not a design file)") from None
 
     def bad(what):
         return ConfigError(f"design: {path}: {what}")
@@ -191,11 +191,7 @@ def to_unit(space: Space, pts: np.ndarray, what: str) -> np.ndarray:
 
 def design_from_csv(space: Space, path) -> Design:
     """User points: a CSV whose header names the space's parameters (physical units)."""
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.DictReader(fh))
-    except FileNotFoundError:
-        raise MissingFile("design csv", path) from None
+    rows = list(csv.DictReader(io.StringIO(read_text(path, "design csv"))))
     missing = [nm for nm in space.names if rows and nm not in rows[0]]
     if not rows or missing:
         raise ConfigError(f"design csv: needs columns {', '.join(space.names)}"

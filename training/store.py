@@ -45,14 +45,16 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.errors import ConfigError, DamagedRecord, StoreWarning
-from tpjb.io import atomic_output, check_output_dir
+from tpjb.errors import ConfigError, DamagedRecord, FileTooLarge, MissingFile, StoreWarning
+from tpjb.io import atomic_output, check_output_dir, read_input
 
 from .design import Design, load_design
 
 RECORD_NAME = re.compile(r"\d{6,}\.npz")
 STATUSES = ("ok", "failed")
 MAX_HEADER_BYTES = 64 << 20  # a header holds a traceback at most: bounds a crafted file
+# a record's fields on a 400 x 150 mesh of 5 pads, float32, six of them: about 7 MB deflated
+MAX_RECORD_BYTES = 256 << 20
 
 
 class Store:
@@ -104,13 +106,14 @@ class Store:
         deletes the temporary files of writers that were killed."""
         if self._lock_fd is None:
             raise RuntimeError("Store.attach: hold Store.lock() first")
+        self._no_link(self.samples_dir)
         try:
             self.samples_dir.mkdir(exist_ok=True)
         except OSError as e:
             raise ConfigError(f"store: cannot create {self.samples_dir} ({e.strerror})") from None
         meta = self.path / "design.json"
-        if meta.exists():
-            old = load_design(meta)
+        if os.path.lexists(meta):
+            old = load_design(meta, follow_links=False)
             if old.space.hash() != design.space.hash() or len(old) > len(design) or \
                     not np.array_equal(old.points, design.points[:len(old)]):
                 raise ConfigError(f"store: {self.path} was run from another design (a store "
@@ -139,11 +142,18 @@ class Store:
     # -- reading ----------------------------------------------------------------------
     def design(self) -> Design:
         meta = self.path / "design.json"
-        if not meta.exists():
+        if not os.path.lexists(meta):
             raise ConfigError(f"store: {self.path} is not a dataset store (no design.json)")
-        return load_design(meta)
+        return load_design(meta, follow_links=False)
+
+    def _no_link(self, path: Path) -> None:
+        """A store reads and writes only inside itself: a link in it is refused."""
+        if path.is_symlink():
+            raise ConfigError(f"store: {path} is a symbolic link, refused (a store reads and "
+                              "writes only inside its own folder; replace the link by a folder)")
 
     def _paths(self) -> list[tuple[int, Path]]:
+        self._no_link(self.samples_dir)
         if not self.samples_dir.is_dir():
             return []
         return sorted((int(p.name[:-4]), p) for p in self.samples_dir.iterdir()
@@ -171,7 +181,8 @@ class Store:
 
     def read(self, index: int) -> dict:
         p = self.samples_dir / f"{index:06d}.npz"
-        if not p.exists():
+        self._no_link(self.samples_dir)
+        if not os.path.lexists(p):
             raise ConfigError(f"store: no record of sample {index} in {self.path}")
         try:
             return load_record(p, index)
@@ -261,9 +272,14 @@ def load_record(path, index: int, fields: bool = True) -> dict:
     """Record ``index`` read back whole from ``path``: every zip member inflated and checked
     against its CRC-32, the JSON header, and each field's shape against the header's mesh
     (pads x n_theta x n_z). With ``fields=False`` the fields are checked but only the header
-    is returned. Anything else raises DamagedRecord."""
+    is returned. Anything else raises DamagedRecord, except a record that is not a regular
+    file (a link, a FIFO, a device): a one-line ConfigError (``tpjb.io.read_input``, links not
+    followed), as nothing outside the store is read nor is a special file left in it."""
     try:
-        data = Path(path).read_bytes()
+        data = read_input(path, "store record", MAX_RECORD_BYTES, follow_links=False)
+    except (FileTooLarge, MissingFile) as e:
+        raise DamagedRecord(str(e)) from None
+    try:
         with zipfile.ZipFile(io.BytesIO(data)) as zf:
             infos = {i.filename: i for i in zf.infolist()}
         if "meta.npy" not in infos:

@@ -86,11 +86,10 @@ def default_data() -> Path:
 
 def read_rows(path) -> list[FlowRow]:
     """Rows of a CSV with the columns of ``COLUMNS`` ('#' lines are comments)."""
-    try:
-        with open(path, newline="") as fh:
-            lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
-    except OSError as e:
-        raise ConfigError(f"data: cannot read {path} ({e.strerror})") from None
+    from tpjb.io import read_text
+
+    lines = [ln for ln in read_text(path, "data").splitlines(keepends=True)
+             if ln.strip() and not ln.lstrip().startswith("#")]
     reader = csv.DictReader(lines)
     missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
     if missing:

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, MissingFile
-from tpjb.io import write_text
+from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, FileTooLarge
+from tpjb.io import check_json_depth, read_input, write_text
 from tpjb.rom.guards import generous_box
 from tpjb.rom.prediction import Prediction
 from tpjb.schema import short_repr, validated
@@ -527,16 +527,16 @@ class BearingLaws:
         file is one ConfigError line naming the file and what is wrong."""
         what = f"laws: {path}"
         try:
-            if Path(path).stat().st_size > FILE_MAX_BYTES:
-                raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file")
-            d = json.loads(Path(path).read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise MissingFile("laws", path) from None
-        except OSError as e:
-            raise ConfigError(f"{what}: cannot read it ({e.strerror})") from None
+            text = read_input(path, "laws", FILE_MAX_BYTES).decode("utf-8")
+        except FileTooLarge:
+            raise ConfigError(f"{what}: larger than {FILE_MAX_BYTES >> 20} MiB, not a laws file") \
+                from None
         except UnicodeDecodeError:
             raise ConfigError(f"{what}: not a text file, not a laws file") from None
-        except RecursionError:
+        try:
+            check_json_depth(text, what)
+            d = json.loads(text)
+        except (RecursionError, ConfigError):
             raise ConfigError(f"{what}: nested too deeply, not a laws file") from None
         except json.JSONDecodeError as e:
             raise ConfigError(f"{what}: not valid JSON ({e})") from None

@@ -129,7 +129,7 @@ def _simulate(args) -> int:
 def _optimise(args) -> int:
     from pathlib import Path
 
-    from tpjb.io import check_output_dir, check_output_file, write_text
+    from tpjb.io import check_output_dir, check_output_file, read_text, write_text
     from tpjb.surrogates.network.network import load_network
     from tpjb.surrogates.network.optimise import (
         check_writable_optimum, optimise, optimum_header, optimum_toml,
@@ -151,7 +151,7 @@ def _optimise(args) -> int:
     if args.plot:
         print(f"wrote {plot_optimum(res, net, args.plot)}", file=sys.stderr)
     if args.out:
-        text = optimum_toml(Path(args.network).read_text(),
+        text = optimum_toml(read_text(args.network, "network"),
                             {k: v["optimum"] for k, v in res.variables.items()},
                             optimum_header(res, args.network), Path(args.network).parent,
                             Path(args.out).parent)

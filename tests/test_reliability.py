@@ -1,0 +1,226 @@
+"""Issue 32's defects, one representative of each kind: the command's exit code, exactly one
+``tpjb`` line on stderr and, where a file is involved, nothing read or written outside the
+store or past the file's cap."""
+
+import json
+import os
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import TEST_RIG
+
+from tpjb.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SPACE = {"base": TEST_RIG, "parameters": {"speed_rpm": {"low": 6000.0, "high": 12000.0}}}
+
+
+def one_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("tpjb: "), err
+    return err[0]
+
+
+@pytest.fixture(scope="module")
+def store_master(tmp_path_factory):
+    """A finished store of 3 samples (and its design file), copied by ``store``."""
+    from tpjb.training.design import make_design
+    from tpjb.training.runner import run
+    from tpjb.training.space import make_space
+    from tpjb.training.store import Store
+
+    root = tmp_path_factory.mktemp("master")
+    d = make_design(make_space(SPACE), 3, "sobol", seed=0)
+    d.save(root / "d.json")
+    run(d, Store(root / "st"), workers=1, progress=False)
+    return root
+
+
+@pytest.fixture
+def store(store_master, tmp_path):
+    shutil.copytree(store_master, tmp_path / "w", symlinks=True)
+    return tmp_path / "w" / "st", tmp_path / "w" / "d.json"
+
+
+@pytest.fixture
+def opened(monkeypatch):
+    """Every path opened by ``os.open`` (the one safe opener) or ``open`` while a test runs."""
+    seen = []
+    real_os_open, real_open = os.open, open
+
+    def os_open(path, *a, **k):
+        seen.append(Path(path))
+        return real_os_open(path, *a, **k)
+
+    def py_open(path, *a, **k):
+        if isinstance(path, (str, Path)):
+            seen.append(Path(path))
+        return real_open(path, *a, **k)
+
+    monkeypatch.setattr(os, "open", os_open)
+    monkeypatch.setattr("builtins.open", py_open)
+    return seen
+
+
+# -- item 3: one safe file opener -----------------------------------------------------------
+@pytest.mark.parametrize("kind", ["fifo", "dev_zero", "folder"])
+@pytest.mark.parametrize("command", ["solve", "laws show", "train run", "validate --data"])
+def test_an_input_that_is_no_regular_file_is_refused_in_one_line(tmp_path, capsys, kind, command):
+    """A FIFO (which would block a plain read), a link to /dev/zero (which streams forever,
+    and whose st_size is 0) or a folder, given as a case TOML, a laws JSON, a design JSON or a
+    --data CSV: exit 2, one line naming the file; nothing blocks."""
+    path = tmp_path / "input"
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "dev_zero":
+        path.symlink_to("/dev/zero")
+    else:
+        path.mkdir()
+    argv = {"solve": ["solve", str(path)], "laws show": ["laws", "show", str(path)],
+            "train run": ["train", "run", str(path), "--out", str(tmp_path / "st")],
+            "validate --data": ["validate", "flow-rates", "--data", str(path)]}[command]
+    assert main(argv) == 2
+    line = one_line(capsys)
+    assert str(path) in line and ("FIFO" in line or "device" in line or "folder" in line), line
+    assert not (tmp_path / "st").exists()
+
+
+def test_an_input_over_its_cap_is_refused_while_it_streams(tmp_path, capsys, monkeypatch):
+    """The cap counts the bytes read, not st_size: a file that grows past it is refused."""
+    import tpjb.io
+
+    path = tmp_path / "case.toml"
+    path.write_text("# a comment\n" * 200)
+    with pytest.raises(tpjb.io.ConfigError, match="larger than 1000 bytes"):
+        tpjb.io.read_text(path, "config", 1000)
+    reads = []
+    real = os.read
+    monkeypatch.setattr(os, "read", lambda fd, n: reads.append(n) or real(fd, n))
+    with pytest.raises(tpjb.io.ConfigError, match=f"config: {path} is larger than"):
+        tpjb.io.read_input(path, "config", 100)
+    assert sum(reads) <= 101  # never read past the cap
+
+
+def test_a_user_input_may_be_a_link_to_a_regular_file(tmp_path, capsys):
+    case = tmp_path / "real.toml"
+    case.write_text((ROOT / "examples" / "test_rig_5pad_lop.toml").read_text())
+    (tmp_path / "link.toml").symlink_to(case)
+    from tpjb.io import read_text
+
+    assert read_text(tmp_path / "link.toml", "config") == case.read_text()
+    with pytest.raises(Exception, match="symbolic link, refused"):
+        read_text(tmp_path / "link.toml", "store record", follow_links=False)
+
+
+def test_a_store_whose_samples_folder_is_a_link_is_refused(store, tmp_path, capsys):
+    """`train run` would write every record into the link's target and delete its `.*.tmp`
+    files: refused (exit 2, one line), the target untouched."""
+    st, dpath = store
+    target = tmp_path / "elsewhere"
+    shutil.move(st / "samples", target)
+    (target / ".keep.tmp").write_text("not the store's")
+    (st / "samples").symlink_to(target)
+    before = sorted(p.name for p in target.iterdir())
+    for argv in (["train", "run", str(dpath), "--out", str(st), "--workers", "1"],
+                 ["train", "status", str(st)]):
+        assert main(argv) == 2
+        assert "samples is a symbolic link, refused" in one_line(capsys)
+    assert sorted(p.name for p in target.iterdir()) == before
+
+
+@pytest.mark.parametrize("kind", ["outside_link", "fifo", "dev_zero"])
+def test_a_record_that_is_a_link_or_special_file_is_refused(store, tmp_path, capsys, opened, kind):
+    """`train status`, the resume of `train run` and `rom fit` read no record through a link
+    (a record linked out of the store is not read) and never block on a FIFO."""
+    st, dpath = store
+    rec = st / "samples" / "000001.npz"
+    outside = tmp_path / "outside.npz"
+    shutil.copy(rec, outside)
+    rec.unlink()
+    if kind == "outside_link":
+        rec.symlink_to(outside)
+    elif kind == "fifo":
+        os.mkfifo(rec)
+    else:
+        rec.symlink_to("/dev/zero")
+    opened.clear()
+    for argv in (["train", "status", str(st)],
+                 ["train", "run", str(dpath), "--out", str(st), "--workers", "1"],
+                 ["rom", "fit", str(st), "--out", str(tmp_path / "m.npz")]):
+        assert main(argv) == 2, argv
+        line = one_line(capsys)
+        assert str(rec) in line and "refused" in line, line
+    assert not {rec, outside, Path("/dev/zero")} & set(opened)
+    assert not (tmp_path / "m.npz").exists()
+
+
+# -- item 2: memory bounded before work (file readers) --------------------------------------
+def _model_with(tmp_path, members: dict) -> Path:
+    """The bundled reduced model with ``members`` (name -> bytes) added."""
+    path = tmp_path / "model.npz"
+    shutil.copy(ROOT / "examples" / "gejb200m05_tehd_rom.npz", path)
+    with zipfile.ZipFile(path, "a", zipfile.ZIP_DEFLATED) as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+    return path
+
+
+def test_a_model_file_with_an_oversized_member_is_refused_before_inflating(tmp_path, capsys,
+                                                                          monkeypatch):
+    import tpjb.rom.model_file as mf
+
+    monkeypatch.setattr(mf, "MEMBER_MAX_BYTES", 1 << 20)
+    path = _model_with(tmp_path, {"zeros.npy": b"\0" * (4 << 20)})
+    inflated = []
+    real = zipfile.ZipFile.open
+    monkeypatch.setattr(zipfile.ZipFile, "open",
+                        lambda self, name, *a, **k: inflated.append(getattr(name, "filename", name))
+                        or real(self, name, *a, **k))
+    assert main(["rom", "predict", str(path), "--at", "speed_rpm=8000"]) == 2
+    line = one_line(capsys)
+    assert "'zeros.npy' inflates to 4194304 bytes, over the cap of 1 MiB" in line, line
+    assert not inflated
+
+
+def test_a_model_file_whose_members_inflate_past_the_total_cap_is_refused(tmp_path, capsys,
+                                                                        monkeypatch):
+    import tpjb.rom.model_file as mf
+
+    monkeypatch.setattr(mf, "TOTAL_MAX_BYTES", 2 << 20)
+    path = _model_with(tmp_path, {f"z{i}.npy": b"\0" * (1 << 20) for i in range(3)})
+    assert main(["rom", "predict", str(path), "--at", "speed_rpm=8000"]) == 2
+    assert "over the cap of 2 MiB" in one_line(capsys)
+
+
+def test_a_declared_shape_beyond_memory_is_refused(tmp_path, capsys):
+    head = np.lib.format.header_data_from_array_1_0(np.zeros(1))
+    head["shape"] = (10 ** 7, 10 ** 7)
+    import io
+
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, head)
+    path = _model_with(tmp_path, {"huge.npy": buf.getvalue() + b"\0" * 8})
+    assert main(["rom", "predict", str(path), "--at", "speed_rpm=8000"]) == 2
+    assert "declares a shape (10000000, 10000000)" in one_line(capsys)
+
+
+def test_a_deeply_nested_json_header_is_refused(tmp_path, capsys):
+    deep = "[" * 10 ** 6 + "]" * 10 ** 6
+    path = tmp_path / "model.npz"
+    with open(path, "wb") as fh:
+        np.savez(fh, header=np.array(deep))
+    assert main(["rom", "predict", str(path), "--at", "speed_rpm=8000"]) == 2
+    assert "nested deeper than 64 levels" in one_line(capsys)
+    laws = tmp_path / "laws.json"
+    laws.write_text(deep)
+    assert main(["laws", "show", str(laws)]) == 2
+    assert "nested too deeply" in one_line(capsys)
+    design = tmp_path / "d.json"
+    design.write_text(json.dumps({"a": 1})[:-1] + ', "b": ' + deep + "}")
+    assert main(["train", "status", str(tmp_path)]) == 2  # no design.json: not a store
+    capsys.readouterr()
+    assert main(["train", "run", str(design), "--out", str(tmp_path / "st")]) == 2
+    assert "nested deeper than" in one_line(capsys)
