@@ -224,3 +224,78 @@ def test_a_deeply_nested_json_header_is_refused(tmp_path, capsys):
     capsys.readouterr()
     assert main(["train", "run", str(design), "--out", str(tmp_path / "st")]) == 2
     assert "nested deeper than" in one_line(capsys)
+
+
+def _plant(tmp_path, network: str = "", simulate: str = "") -> Path:
+    """The bundled test plant with lines added to its [network] and [simulate] tables."""
+    from tpjb import examples
+
+    src = examples.path("network_test_plant.toml").read_text()
+    src = src.replace("[network]\n", f"[network]\n{network}\n", 1)
+    src = src.replace("[simulate]", "[simulate]\n" + simulate, 1) if simulate else src
+    cfg = tmp_path / "net.toml"
+    cfg.write_text(src)
+    return cfg
+
+
+def _simulate_keys(tmp_path, **keys) -> Path:
+    cfg = _plant(tmp_path)
+    text = cfg.read_text()
+    for k, v in keys.items():
+        text = text.replace(f"\n{k} = ", f"\n{k} = {v}\n# was: ", 1) if f"\n{k} = " in text \
+            else text.replace("[simulate]", f"[simulate]\n{k} = {v}", 1)
+    cfg.write_text(text)
+    return cfg
+
+
+def test_a_network_output_grid_beyond_the_cap_is_refused_before_any_work(tmp_path, capsys,
+                                                                        monkeypatch):
+    from tpjb.surrogates.network.network import Network
+
+    monkeypatch.setattr(Network, "solve", lambda *a, **k: pytest.fail("solved first"))
+    cfg = _simulate_keys(tmp_path, t_end_s="1e12")
+    assert main(["network", "simulate", str(cfg)]) == 2
+    assert "are 5e+13 output times, more than 2e+05" in one_line(capsys)
+
+
+def test_rotor_modes_are_bounded_by_the_rotors_degrees_of_freedom(tmp_path, capsys):
+    from conftest import disk_rotor_file
+
+    cfg = disk_rotor_file(tmp_path, "n_speeds = 3")
+    for bad in ("1000000000000", "0", "-2"):
+        assert main(["rotor", str(cfg), "--modes", bad]) == 2
+        assert "--modes: must be an integer in [1, 44]" in one_line(capsys)
+    assert main(["rotor", str(cfg), "--modes", "44", "--json"]) == 0
+    cb = json.loads(capsys.readouterr().out)["campbell"]
+    ld = np.array(cb["log_decrement"], dtype=float)  # null -> nan: a mode not present there
+    f = np.array(cb["frequency_rad_s"], dtype=float)
+    assert ld.shape == (3, 44) and not np.any(f == 0.0) and not np.any(ld == 0.0)
+    assert main(["rotor", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert "smallest log decrement 0.000" not in out
+
+
+# -- item 1: budgets that bound the whole command -------------------------------------------
+MARGIN_S = 0.5  # interpreter start, imports and the result's printing, on top of the budget
+
+
+def test_a_network_simulation_ends_within_its_budget(tmp_path, capsys):
+    """Each IDAS call takes only the steps that the budget left pays for (at the step rate
+    measured so far): the budget bounds the integration, not just the gaps between calls."""
+    import time
+
+    cfg = _simulate_keys(tmp_path, t_end_s="1900.0", rtol="1e-10")
+    text = cfg.read_text().replace("[network]\n", "[network]\nmax_time_s = 1.0\n", 1)
+    cfg.write_text(text)
+    t0 = time.perf_counter()
+    assert main(["network", "simulate", str(cfg)]) == 3
+    wall = time.perf_counter() - t0
+    line = one_line(capsys)
+    assert "stopped at the wall-time budget of 1 s ([network] max_time_s)" in line, line
+    assert wall < 1.0 * 1.1 + MARGIN_S, wall
+
+
+def test_a_network_tolerance_below_what_idas_can_meet_is_refused(tmp_path, capsys):
+    cfg = _simulate_keys(tmp_path, rtol="1e-300")
+    assert main(["network", "simulate", str(cfg)]) == 2
+    assert "simulate.rtol: must be >= 1e-14" in one_line(capsys)

@@ -31,6 +31,13 @@ def time_budget(seconds: float, key: str = "[solver] max_time_s"):
         _DEADLINE.reset(token)
 
 
+def remaining() -> float | None:
+    """Seconds left of the open budget (None: no budget open); for a loop that sizes its next
+    uninterruptible step (an integrator call) to what is left."""
+    d = _DEADLINE.get()
+    return None if d is None else d[0] - time.perf_counter()
+
+
 def check(what: str, residual: float | None = None) -> None:
     """Raise ``BudgetExceeded`` once the open budget is spent (no budget open: nothing);
     ``residual``, where the loop has one, is named in the message."""

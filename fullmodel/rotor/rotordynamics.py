@@ -18,6 +18,9 @@ from typing import Callable
 import numpy as np
 import scipy.linalg as sla
 
+from tpjb.errors import ConfigError
+from tpjb.schema import check_integer
+
 from .fe_rotor import NODE_DOF, Rotor
 
 Coefficients = Callable[[float], tuple[np.ndarray, np.ndarray]]  # omega -> (K, C) 2 x 2
@@ -163,14 +166,24 @@ class Campbell:
         return out
 
 
+def check_modes(rotor: Rotor, n_modes, field: str = "n_modes") -> int:
+    """``n_modes`` as the number of modes to track: an integer from 1 to the rotor's degrees
+    of freedom (its most damped modes), else a one-line ConfigError naming ``field``."""
+    return check_integer(n_modes, field, 1, rotor.n_dof)
+
+
 def campbell(rotor: Rotor, bearings: list[LinearBearing], speeds, n_modes: int = 8) -> Campbell:
+    """Damped modes at each speed: (n_speeds, n_modes) arrays; a speed with fewer oscillatory
+    modes than ``n_modes`` (the others overdamped) has NaN (and not forward) in their place."""
+    n_modes = check_modes(rotor, n_modes)
     speeds = np.asarray(speeds, float)
-    f, d, fw = (np.zeros((speeds.size, n_modes)) for _ in range(3))
+    f, d = (np.full((speeds.size, n_modes), np.nan) for _ in range(2))
+    fw = np.zeros((speeds.size, n_modes), bool)
     for k, w in enumerate(speeds):
         m = damped_modes(rotor, bearings, w, n_modes)
         j = m.frequency_rad_s.size
         f[k, :j], d[k, :j], fw[k, :j] = m.frequency_rad_s, m.log_decrement, m.forward
-    return Campbell(speeds, f, d, fw.astype(bool))
+    return Campbell(speeds, f, d, fw)
 
 
 def unbalance_response(rotor: Rotor, bearings: list[LinearBearing], speeds) -> np.ndarray:

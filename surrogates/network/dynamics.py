@@ -28,15 +28,19 @@ below the bearing's ``min_flow_l_min`` and the total time below it.
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
+import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-from tpjb.budget import check, time_budget
-from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.budget import check, remaining, time_budget
+from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
 from tpjb.io import atomic_output, check_output_dir, save_figure
 from tpjb.schema import List, Num, Obj, Str
 
@@ -119,8 +123,10 @@ class SimulationResult:
 EVENT = Obj({"t_s": Num(ge=0.0, lt=1e7), "action": Str(("trip", "start", "set")),
              "parameter": Str(), "value": Num(), "pump": Str()},
             optional=("parameter", "value", "pump"))
+RTOL_MIN = 1e-14  # below about 100 machine epsilons IDAS cannot meet it (its initial-condition
+# search at 1e-300 never returns)
 SIMULATE = Obj({"case": Str(), "t_end_s": Num(gt=0.0, lt=1e7), "dt_s": Num(gt=0.0, lt=1e7),
-                "rtol": Num(gt=0.0, lt=1e-2), "event": List(EVENT)},
+                "rtol": Num(ge=RTOL_MIN, lt=1e-2), "event": List(EVENT)},
                optional=("case",), defaults={"t_end_s": 10.0, "dt_s": 0.01, "rtol": 1e-8,
                                              "event": []})
 
@@ -154,10 +160,90 @@ def read_events(net, raw: list) -> list:
 
 
 CHUNK = 100  # output times per IDAS call
+STEP_CAP = 100000  # IDAS steps between two output times, at most
+FIRST_STEP_CAP = 1000  # of the first call, a single output time, which measures the step rate
+MAX_OUTPUT_TIMES = 200_000  # of a simulation's output grid (t_end_s / dt_s): the rows it holds
+# (about 0.6 kB each on the test plant) before anything is allocated
 
 
-def _chunks(tout):
-    return [tout[i:i + CHUNK] for i in range(0, tout.size, CHUNK)]
+class _Steps:
+    """Output times per IDAS call and the step cap of each, sized to the wall-time budget
+    that is left. An IDAS call cannot be interrupted, so the budget is enforced by what each
+    call may do: after a first call of one output time, the step rate measured so far gives
+    the steps that the time left pays for, spread over the call's output times."""
+
+    def __init__(self):
+        self.steps, self.wall, self.n = 0, 0.0, CHUNK
+
+    def plan(self, n_out: int, single: bool = False) -> tuple[int, int, bool]:
+        """(output times, step cap per output time, whether the budget set the cap)."""
+        left = remaining()
+        if self.steps == 0:
+            return 1, FIRST_STEP_CAP, False
+        n = 1 if single else min(n_out, self.n)
+        if left is None:
+            return n, STEP_CAP, False
+        afford = int(max(left, 0.0) * self.steps / max(self.wall, 1e-9) / n)
+        return n, max(10, min(STEP_CAP, afford)), afford < STEP_CAP
+
+    def measured(self, F, wall: float) -> None:
+        self.steps += int(F.stats().get("nsteps", 0) or 0) + 1
+        self.wall += wall
+
+
+@contextlib.contextmanager
+def _quiet(into):
+    """CasADi's and SUNDIALS' prints (on the Python streams) into ``into`` instead of the
+    terminal, unless TPJB_DEBUG is set."""
+    if os.environ.get("TPJB_DEBUG"):
+        yield
+        return
+    with contextlib.redirect_stderr(into), contextlib.redirect_stdout(into):
+        yield
+
+
+def _advance(net, dae, tol, c0, tout, x0, z0, pvec, steps: _Steps, xdot=None):
+    """Integrate from ``c0`` through the output times ``tout`` (as many as the budget allows
+    per call): (the times reached, X, Z) of one IDAS call. ``xdot``: the state derivatives
+    where (x0, z0) continue an earlier call, consistent already (IDACalcIC runs only after an
+    event: at a restart of a smooth run it can fail where no search is needed)."""
+    single = False
+    ic = {"calc_ic": True} if xdot is None else {"calc_ic": False, "init_xdot": xdot}
+    while True:
+        check(f"network {net.name!r} simulation at t = {c0:g} s")
+        n, cap, by_budget = steps.plan(tout.size, single)
+        chunk = tout[:n]
+        # IDACalcIC scales its search by the first requested time: that of a full call,
+        # however few output times this one takes (a close one makes it fail after events)
+        F = ca.integrator("segment", "idas", dae, c0, chunk,
+                          {"abstol": tol, "reltol": tol, "max_num_steps": cap,
+                           "first_time": float(tout[min(CHUNK, tout.size) - 1]),
+                           "disable_internal_warnings": not os.environ.get("TPJB_DEBUG"), **ic})
+        t0 = time.perf_counter()
+        said = io.StringIO()  # SUNDIALS' messages: folded into the one line of a failure
+        try:
+            with _quiet(said):
+                sol = F(x0=x0, z0=z0, p=pvec)
+        except RuntimeError as err:
+            steps.measured(F, time.perf_counter() - t0)
+            msg = str(err).splitlines()[-1][:200]
+            last = [ln.strip() for ln in said.getvalue().splitlines() if ln.strip()]
+            msg += f"; IDAS: {last[-1][:160]}" if last and "TOO_MUCH_WORK" not in msg else ""
+            if "TOO_MUCH_WORK" in msg and (by_budget or cap < STEP_CAP):
+                if by_budget and single:
+                    raise BudgetExceeded(
+                        f"network {net.name!r} simulation at t = {c0:g} s: stopped at the "
+                        f"wall-time budget of {net.max_time_s:g} s ([network] max_time_s): the "
+                        f"next output time needs more IDAS steps than the time left allows"
+                    ) from None
+                # the first call's cap, or a cap spread over too many output times: fewer
+                single, steps.n = True, max(1, steps.n // 4)
+                continue
+            raise ConvergenceError(f"network {net.name!r}: IDAS failed between t = {c0:g} "
+                                   f"and {chunk[-1]:g} s ({msg})") from None
+        steps.measured(F, time.perf_counter() - t0)
+        steps.n = min(CHUNK, 2 * steps.n)
+        return chunk, np.asarray(sol["xf"]), np.asarray(sol["zf"])
 
 
 def simulate(net, case=None, t_end_s=None, dt_s=None, events=None, rtol=None) -> SimulationResult:
@@ -183,6 +269,10 @@ def _simulate(net, case, t_end_s, dt_s, events, rtol) -> SimulationResult:
                 net.check_parameter(e.target, e.value, f"events[{i}].value")
     if not 0 < dt <= t_end:
         raise ConfigError(f"simulate.dt_s: must be in (0, t_end_s = {t_end:g}], got {dt:g}")
+    if t_end / dt > MAX_OUTPUT_TIMES:
+        raise ConfigError(f"simulate.t_end_s, simulate.dt_s: {t_end:g} s in steps of {dt:g} s "
+                          f"are {t_end / dt:.3g} output times, more than {MAX_OUTPUT_TIMES:.0e}; "
+                          "use a larger dt_s or a shorter t_end_s")
     asm = net.assembly
     steady = net.solve(case)
     pumps, accs = net.pumps, net.accumulators
@@ -204,6 +294,7 @@ def _simulate(net, case, t_end_s, dt_s, events, rtol) -> SimulationResult:
     pp = ca.vertcat(p, tau)
     dae = {"x": x, "z": z, "p": pp, "ode": ca.vertcat(*ode), "alg": ca.vertcat(*alg)}
     y_fun = ca.Function("y", [x, z, pp], [ca.vertcat(*out.values())])
+    xdot_fun = ca.Function("xdot", [x, z, pp], [dae["ode"]])
     # initial state: the steady solution
     par = steady.p.copy()
     taus = np.array([pu.element.rundown_time_s for pu in pumps])
@@ -212,27 +303,22 @@ def _simulate(net, case, t_end_s, dt_s, events, rtol) -> SimulationResult:
     z0 = steady.z.copy()
     cuts = sorted({e.t_s for e in evs if 0 <= e.t_s < t_end} | {0.0, t_end})
     grid = np.unique(np.concatenate([np.arange(0.0, t_end + 0.5 * dt, dt)[:-1], [t_end], cuts]))
+    steps = _Steps()
     times, rows = [0.0], [np.asarray(y_fun(x0, z0, np.concatenate([par, taus]))).ravel()]
     for t0, t1 in zip(cuts[:-1], cuts[1:]):
         for e in evs:
             if e.t_s == t0:
                 _apply(e, net, asm, par, taus, pumps)
         tout = grid[(grid > t0) & (grid <= t1)]
-        # in chunks of output times, so that the wall-time budget is checked as the run goes
-        for c0, chunk in zip(np.r_[t0, tout[CHUNK - 1:-1:CHUNK]], _chunks(tout)):
-            check(f"network {net.name!r} simulation at t = {c0:g} s of {t_end:g} s")
-            F = ca.integrator("segment", "idas", dae, c0, chunk,
-                              {"abstol": tol, "reltol": tol, "max_num_steps": 100000})
-            try:
-                sol = F(x0=x0, z0=z0, p=np.concatenate([par, taus]))
-            except RuntimeError as err:
-                raise ConvergenceError(f"network {net.name!r}: IDAS failed between t = {c0:g} "
-                                       f"and {chunk[-1]:g} s ({str(err).splitlines()[-1][:200]})") from None
-            X, Z = np.asarray(sol["xf"]), np.asarray(sol["zf"])
+        # in calls of as many output times as the wall-time budget left allows (_Steps)
+        c0, pvec, xdot = t0, np.concatenate([par, taus]), None
+        while tout.size:
+            chunk, X, Z = _advance(net, dae, tol, c0, tout, x0, z0, pvec, steps, xdot)
+            xdot = np.asarray(xdot_fun(X[:, -1], Z[:, -1], pvec)).ravel().tolist()
             for k, tk in enumerate(chunk):
                 times.append(tk)
-                rows.append(np.asarray(y_fun(X[:, k], Z[:, k], np.concatenate([par, taus]))).ravel())
-            x0, z0 = X[:, -1], Z[:, -1]
+                rows.append(np.asarray(y_fun(X[:, k], Z[:, k], pvec)).ravel())
+            x0, z0, c0, tout = X[:, -1], Z[:, -1], chunk[-1], tout[chunk.size:]
     tt = np.array(times)
     Y = np.array(rows)
     cols = {k: Y[:, i] for i, k in enumerate(names)}

@@ -14,15 +14,14 @@ import numpy as np
 
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.rotor.config import SPEED, RotorSystem, load_rotor
-from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF
 from tpjb.fullmodel.rotor.morton import steady, threshold, transient
 from tpjb.fullmodel.rotor.plots import plot_bode, plot_campbell, plot_runup
 from tpjb.fullmodel.rotor.rotordynamics import (
-    bearing_solves, campbell, major_semi_axis, phase_lag_deg,
+    bearing_solves, campbell, check_modes, major_semi_axis, phase_lag_deg,
 )
 from tpjb.fullmodel.rotor.transient import runup, static_deflection
 from tpjb.io import check_output_dir
-from tpjb.schema import check_integer, field_spec
+from tpjb.schema import field_spec
 
 RPM = 30 / math.pi
 
@@ -52,8 +51,7 @@ def register(p) -> None:
 
 def run(args) -> int:
     s = load_rotor(args.config)
-    # at most one mode per degree of freedom (4 a node): more were padded with zeros
-    check_integer(args.modes, "--modes", 1, NODE_DOF * s.rotor.n_nodes)
+    check_modes(s.rotor, args.modes, "--modes")  # before any work
     for opt in ("static", "morton_steady", "morton_transient"):  # speeds as in the file
         if getattr(args, opt) is not None:
             SPEED(getattr(args, opt), f"--{opt.replace('_', '-')}")
@@ -85,13 +83,13 @@ def run(args) -> int:
         cb = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes)
         crit = cb.critical_speeds()
         out["campbell"] = {"speeds_rad_s": cb.speeds_rad_s.tolist(),
-                           "frequency_rad_s": cb.frequency_rad_s.tolist(),
-                           "log_decrement": cb.log_decrement.tolist(),
+                           "frequency_rad_s": _none_for_nan(cb.frequency_rad_s),
+                           "log_decrement": _none_for_nan(cb.log_decrement),
                            "forward": cb.forward.tolist(), "critical_speeds_rad_s": crit}
         text.append("critical speeds (forward modes crossing 1x) [rpm]: "
                     + (", ".join(f"{c * RPM:.0f}" for c in crit) or "none in range"))
-        k = np.argmin(cb.log_decrement, axis=1)
-        worst = cb.log_decrement[np.arange(len(k)), k]
+        # a mode overdamped at a speed (NaN) has no log decrement there
+        worst = np.where(np.isnan(cb.log_decrement), np.inf, cb.log_decrement).min(axis=1)
         text.append(f"smallest log decrement {worst.min():.3f} at {cb.speeds_rad_s[np.argmin(worst)] * RPM:.0f} rpm"
                     + ("  UNSTABLE" if worst.min() < 0 else ""))
     if args.unbalance:
@@ -163,6 +161,11 @@ def run(args) -> int:
             print(f"wrote {path}", file=sys.stderr)
     # a run-up that ended early (film failure, budget) printed and plotted what it reached
     return 3 if args.runup and tr.status != "ok" else 0
+
+
+def _none_for_nan(a) -> list:
+    """Rows of ``a`` for JSON, a NaN (a mode not present at that speed) as null."""
+    return [[None if np.isnan(v) else float(v) for v in row] for row in np.asarray(a)]
 
 
 def _peak_text(p) -> str:
