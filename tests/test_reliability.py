@@ -299,3 +299,61 @@ def test_a_network_tolerance_below_what_idas_can_meet_is_refused(tmp_path, capsy
     cfg = _simulate_keys(tmp_path, rtol="1e-300")
     assert main(["network", "simulate", str(cfg)]) == 2
     assert "simulate.rtol: must be >= 1e-14" in one_line(capsys)
+
+
+# -- item 6: one line per failure ----------------------------------------------------------
+def test_sigterm_stops_a_run_like_ctrl_c_with_its_own_line_and_exit_143(tmp_path):
+    """`kill PID` of `tpjb train run`: the finished records kept, exit 143, one tpjb line on
+    stderr (no traceback, no resource_tracker warning), and the resume computes the rest."""
+    import signal
+    from test_training import _run_in_background
+
+    from tpjb.training.runner import run
+
+    design, store, proc = _run_in_background(tmp_path, seed=5)
+    os.kill(proc.pid, signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    lines = [ln for ln in err.decode().splitlines() if not ln.startswith("[")]  # progress
+    assert proc.returncode == 143, (out, err)
+    assert lines == ["tpjb: stopped: terminated (SIGTERM): finished samples are kept"], err
+    kept = store.indices()
+    assert 6 <= len(kept) < 128
+    assert run(design, store, workers=2, progress=False)["computed"] == 128 - len(kept)
+
+
+def test_numpy_noise_is_held_back_on_a_failure(tmp_path, capsys, monkeypatch):
+    """A command that fails after numpy warned (overflow far from the answer) prints its one
+    line; the same warning on a success is printed once, as a tpjb line."""
+    import warnings
+
+    import tpjb.cli.examples as ex
+
+    def noisy(fail):
+        def run(args):
+            for _ in range(5):
+                warnings.warn("overflow encountered in exp", RuntimeWarning)
+            if fail:
+                from tpjb.errors import ConvergenceError
+
+                raise ConvergenceError("no equilibrium (last residual 1e3)")
+            return 0
+        return run
+
+    real = ex.register
+    for fail, code, want in ((True, 3, ["tpjb: no solution: no equilibrium (last residual 1e3)"]),
+                             (False, 0, ["tpjb: warning: overflow encountered in exp"])):
+        monkeypatch.setattr(ex, "register", lambda p, f=fail: (real(p), p.set_defaults(run=noisy(f))))
+        assert main(["examples"]) == code
+        assert capsys.readouterr().err.strip().splitlines() == want
+
+
+def test_a_transient_stopped_early_prints_its_one_line(tmp_path, capsys):
+    from test_budgets import _step1_transient
+    from conftest import transient_cli
+
+    code, _ = transient_cli(tmp_path, _step1_transient(max_steps=3))
+    assert code == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("wrote ") and len(err) == 2  # the series up to there, kept
+    assert err[1].startswith("tpjb: no solution: transient: stopped at the step budget of 3 "
+                             "steps")

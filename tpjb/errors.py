@@ -54,6 +54,11 @@ class SelfCheckError(EquilibriumError):
     """A converged-looking answer fails one of its own balances."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, taken as Ctrl-C is (``tpjb`` raises it from its handler): a run stops as it
+    does on an interrupt, its finished work kept, and the command ends with exit 143."""
+
+
 class DamagedRecord(Exception):
     """A store record that cannot be read back whole (reason in the message); the store skips
     it and ``tpjb train run`` recomputes it."""

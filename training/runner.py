@@ -194,8 +194,12 @@ def _run_locked(design, store, client, workers, retry_failed, progress) -> dict:
             _run_dask(client, space_json, samples, todo, record)
         else:
             _run_local(workers or default_workers(), space_json, samples, todo, record, summary)
-    except KeyboardInterrupt:
-        summary["stopped"] = "interrupted (Ctrl-C): finished samples are kept"
+    except KeyboardInterrupt as e:
+        from tpjb.errors import Terminated
+
+        summary["stopped"] = ("terminated (SIGTERM): finished samples are kept"
+                              if isinstance(e, Terminated) else
+                              "interrupted (Ctrl-C): finished samples are kept")
     finally:
         if bar:
             bar.close()
@@ -255,6 +259,10 @@ def _worker_start(coordinator: int) -> None:
     outlives them); elsewhere a thread watches the parent pid. Either way, no worker, nor the
     resource tracker that waits for them, outlives a killed coordinator."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if not os.environ.get("TPJB_DEBUG"):  # numpy's noise far from an answer: the record says it
+        import warnings
+
+        warnings.simplefilter("ignore", RuntimeWarning)
     try:
         armed = sys.platform.startswith("linux") and \
             ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0

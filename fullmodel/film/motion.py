@@ -255,9 +255,15 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
     """Run a scipy ODE solver object to its end, keeping every step. A film failure, a
     step-size collapse or a spent budget (``max_time_s`` of wall time, ``max_steps`` steps,
     set by the config ``keys`` named in the status) ends the run early: the steps so far are
-    returned with a status saying why (nothing integrated is lost)."""
+    returned with a status saying why (nothing integrated is lost).
+
+    The wall-time budget covers the caller's post-processing too, one film solve per kept
+    step (the forces and flows of the series): the run stops once the time spent plus those
+    solves, each costed at the mean time per evaluation so far (right-hand sides and
+    Jacobians), would pass it."""
     ts, ys, status = [solver.t], [solver.y.copy()], "ok"
-    deadline = time.perf_counter() + max_time_s
+    start = time.perf_counter()
+    deadline = start + max_time_s
     while solver.status == "running":
         try:
             solver.step()
@@ -273,7 +279,9 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
             progress(solver.t)
         if solver.status != "running":
             break
-        if time.perf_counter() > deadline:
+        now = time.perf_counter()
+        per_eval = (now - start) / max(1, solver.nfev + getattr(solver, "njev", 0))
+        if now + len(ts) * per_eval > deadline:
             status = (f"stopped at the wall-time budget of {max_time_s:g} s ({keys[0]}) "
                       f"at t = {solver.t:.6g} s of {solver.t_bound:g} s")
             break

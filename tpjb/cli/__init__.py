@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import warnings
 from importlib import import_module
@@ -91,6 +92,26 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"tpjb: warning: {' '.join(str(message).split())}", file=sys.stderr)
 
 
+class _HeldWarnings:
+    """``warnings.showwarning`` of a command: the toolkit's own categories print at once, as
+    one line each; numpy's floating-point RuntimeWarnings (overflow, invalid value: a solver
+    probing far from its answer) are held, and printed once each only if the command
+    succeeds: a failure's exit 2 or 3 prints its one line and nothing else."""
+
+    def __init__(self):
+        self.held = {}
+
+    def __call__(self, message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, RuntimeWarning):
+            self.held.setdefault(" ".join(str(message).split()), None)
+        else:
+            _one_line_warning(message, category, filename, lineno)
+
+    def release(self):
+        for text in self.held:
+            print(f"tpjb: warning: {text}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     from tpjb.threads import pin_environment
 
@@ -100,11 +121,24 @@ def main(argv=None) -> int:
     args = build_parser(command if command in COMMANDS else None).parse_args(argv)
     from tpjb.errors import ConfigError, ConvergenceError
 
+    held = _HeldWarnings()
+    from tpjb.errors import Terminated
+
+    def terminate(signum, frame):
+        raise Terminated()
+
+    try:
+        old = signal.signal(signal.SIGTERM, terminate)  # as Ctrl-C: runs stop, work is kept
+    except ValueError:  # not the main thread: leave the signal alone
+        old = None
     try:
         with warnings.catch_warnings():
             if not os.environ.get("TPJB_DEBUG"):  # TPJB_DEBUG=1 keeps Python's format
-                warnings.showwarning = _one_line_warning
-            return args.run(args)
+                warnings.showwarning = held
+            code = args.run(args)
+        if code == 0:
+            held.release()
+        return code
     except ConfigError as e:
         print(f"tpjb: error: {e}", file=sys.stderr)
         return 2
@@ -120,6 +154,12 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # output piped into head & co. that stopped reading: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except Terminated:
+        print("tpjb: terminated (SIGTERM)", file=sys.stderr)
+        return 143
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":

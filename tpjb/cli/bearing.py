@@ -183,7 +183,10 @@ def _transient(args) -> int:
     if args.plot:
         for path in plot_transient(r, args.plot):
             print(f"wrote {path}", file=sys.stderr)
-    return 0 if r.status == "ok" else 3
+    if r.status != "ok":  # the series up to there is printed and written; exit 3 says why
+        print(f"tpjb: no solution: transient: {r.status}", file=sys.stderr)
+        return 3
+    return 0
 
 
 def _validate(args) -> int:

@@ -12,7 +12,8 @@ Exit codes (set by the caller's ``main``): 0 done, 2 bad input (ConfigError, one
 model does not confirm (``optimise``, which checks every surrogate bearing's optimum with the
 full model unless ``--no-verify``: the table and JSON are printed, then one line naming the
 worst failure; ``refine``: the run budget spent before the full model confirmed the optimum),
-130 interrupted (``refine``: the finished runs are kept; run it again to resume).
+130 interrupted, 143 terminated (SIGTERM) (``refine``: the finished runs are kept; run it
+again to resume).
 """
 
 from __future__ import annotations
@@ -194,9 +195,11 @@ def _refine(args) -> int:
               f"{res.wall_s:.0f} s; laws: {res.laws}")
     if res.passed:
         return 0
-    if res.early:  # as `tpjb train run`: 130 interrupted, 3 a worker died
+    if res.early:  # as `tpjb train run`: 130 interrupted, 143 terminated, 3 a worker or the scheduler lost
         print(f"tpjb: refine stopped: {res.stopped}", file=sys.stderr)
-        return 130 if res.stopped.startswith("interrupted") else 3
+        from tpjb.cli.train import stop_code
+
+        return stop_code(res.stopped)
     last = res.history[-1]["failures"] if res.history else []
     print(f"tpjb: not confirmed by the full model: {res.stopped}"
           + (f"; last: {last[0]}" if last else ""), file=sys.stderr)

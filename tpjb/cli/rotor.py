@@ -160,7 +160,10 @@ def run(args) -> int:
         for path in written:
             print(f"wrote {path}", file=sys.stderr)
     # a run-up that ended early (film failure, budget) printed and plotted what it reached
-    return 3 if args.runup and tr.status != "ok" else 0
+    if args.runup and tr.status != "ok":
+        print(f"tpjb: no solution: run-up: {tr.status}", file=sys.stderr)
+        return 3
+    return 0
 
 
 def _none_for_nan(a) -> list:

@@ -9,12 +9,20 @@
 A run into an existing store resumes it: only samples without a record that reads back whole
 are computed (and the failed ones with ``--retry-failed``); one run at a time. Exit codes: 0
 done, 2 bad input (also: the store is in use, a record cannot be written), 3 stopped early (a
-worker died), 130 interrupted.
+worker died, the scheduler lost), 130 interrupted, 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import json
+import sys
+
+
+def stop_code(stopped: str) -> int:
+    """The exit code of a run stopped early: 130 Ctrl-C, 143 SIGTERM, 3 otherwise (a worker
+    or the scheduler lost)."""
+    return 130 if stopped.startswith("interrupted") else 143 if stopped.startswith(
+        "terminated") else 3
 
 
 def register(pt) -> None:
@@ -105,7 +113,8 @@ def _run(args) -> int:
           f"pending {st['pending']}")
     if summary["stopped"]:
         print(f"stopped: {summary['stopped']}")
-        return 130 if summary["stopped"].startswith("interrupted") else 3
+        print(f"tpjb: stopped: {summary['stopped']}", file=sys.stderr)
+        return stop_code(summary["stopped"])
     return 0
 
 
