@@ -357,3 +357,20 @@ def test_a_transient_stopped_early_prints_its_one_line(tmp_path, capsys):
     assert err[0].startswith("wrote ") and len(err) == 2  # the series up to there, kept
     assert err[1].startswith("tpjb: no solution: transient: stopped at the step budget of 3 "
                              "steps")
+
+
+def test_a_rotor_sweep_on_full_model_bearings_ends_within_its_budget(tmp_path, capsys):
+    """2000 speeds of the test rig's full-model bearings (minutes) under [analysis]
+    max_time_s = 0.5: exit 3, one line naming the budget, within the budget plus the
+    rotor's set-up (two static solves for the reactions) and the margin."""
+    import time
+
+    for name in ("test_rig_rotor.toml", "test_rig_5pad_lop.toml"):
+        shutil.copy(ROOT / "examples" / name, tmp_path / name)
+    cfg = tmp_path / "test_rig_rotor.toml"
+    cfg.write_text(cfg.read_text().replace("n_speeds = 22", "n_speeds = 2000\nmax_time_s = 0.5"))
+    t0 = time.perf_counter()
+    assert main(["rotor", str(cfg), "--unbalance"]) == 3
+    wall = time.perf_counter() - t0
+    assert "stopped at the wall-time budget of 0.5 s ([analysis] max_time_s)" in one_line(capsys)
+    assert wall < 0.5 * 1.1 + MARGIN_S + 1.5, wall  # 1.5 s: the set-up's static solves

@@ -20,8 +20,10 @@ _DEADLINE = contextvars.ContextVar("tpjb_solve_deadline", default=None)
 
 
 @contextlib.contextmanager
-def time_budget(seconds: float, key: str = "[solver] max_time_s"):
-    now = time.perf_counter()
+def time_budget(seconds: float, key: str = "[solver] max_time_s", since: float | None = None):
+    """``since``: the ``time.perf_counter()`` the budget counts from (default: now), for one
+    budget over several stretches of a command."""
+    now = time.perf_counter() if since is None else since
     outer = _DEADLINE.get()
     mine = (now + seconds, seconds, key)
     token = _DEADLINE.set(mine if outer is None or mine[0] < outer[0] else outer)

@@ -85,6 +85,8 @@ class RotorSystem:
     max_added_speeds: int = param(200, Int(ge=0, le=10000), "speeds the refinement may add "
                                   "(each one bearing solve per full-model bearing)")
     operating_rad_s: tuple[float, float] | None = None  # [min, max continuous] speed
+    max_time_s: float = param(3600.0, Num(gt=0.0, lt=1e7), "wall-time budget of the Campbell "
+                              "and unbalance sweeps together [s]")
 
     def unbalance(self, critical_speeds=None, n_modes: int = 8) -> UnbalanceSweep:
         """The unbalance response at the response nodes, its peaks resolved: the damped
@@ -224,7 +226,8 @@ def make_rotor(data: dict, root: Path = Path(".")) -> RotorSystem:
     return RotorSystem(rotor, bearings, cases, speeds, resp or sorted(set(nodes)), reactions,
                        (float(ru[0]), float(ru[1])), a["runup_time_s"], a["runup_max_time_s"],
                        a["runup_max_steps"], morton, a["af_tolerance"], a["max_added_speeds"],
-                       None if op is None else (op[0] * math.pi / 30, op[1] * math.pi / 30))
+                       None if op is None else (op[0] * math.pi / 30, op[1] * math.pi / 30),
+                       a["max_time_s"])
 
 
 def _supports(bearings: list[dict], node) -> list[int]:

@@ -18,6 +18,7 @@ from typing import Callable
 import numpy as np
 import scipy.linalg as sla
 
+from tpjb.budget import check
 from tpjb.errors import ConfigError
 from tpjb.schema import check_integer
 
@@ -59,7 +60,9 @@ def full_model_bearing(node: int, case_at_speed: Callable[[float], object]) -> L
 
 
 def system(rotor: Rotor, bearings: list[LinearBearing], omega: float):
-    """(M, C, K) of the rotor-bearing system at spin speed omega (C includes Omega G)."""
+    """(M, C, K) of the rotor-bearing system at spin speed omega (C includes Omega G). Every
+    speed of a sweep comes here: the open wall-time budget is checked (``tpjb.budget``)."""
+    check(f"rotor analysis at {omega * 30 / np.pi:.0f} rpm")
     M = rotor.M
     C = rotor.C + omega * rotor.G
     K = rotor.K.copy()

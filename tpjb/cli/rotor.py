@@ -8,10 +8,12 @@ from __future__ import annotations
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
+from tpjb.budget import time_budget
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.rotor.config import SPEED, RotorSystem, load_rotor
 from tpjb.fullmodel.rotor.morton import steady, threshold, transient
@@ -79,8 +81,14 @@ def run(args) -> int:
                         f"{x * 1e6:.2f}, {y * 1e6:.2f} um")
         k = int(np.argmin(q[1::4]))
         text.append(f"  largest sag {-q[4 * k + 1] * 1e6:.2f} um at z = {s.rotor.node_z[k]:.3f} m")
+    t_sweeps = time.perf_counter()  # [analysis] max_time_s bounds Campbell and unbalance together
+
+    def sweeps():
+        return time_budget(s.max_time_s, "[analysis] max_time_s", t_sweeps)
+
     if do_c:
-        cb = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes)
+        with sweeps():
+            cb = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes)
         crit = cb.critical_speeds()
         out["campbell"] = {"speeds_rad_s": cb.speeds_rad_s.tolist(),
                            "frequency_rad_s": _none_for_nan(cb.frequency_rad_s),
@@ -93,9 +101,10 @@ def run(args) -> int:
         text.append(f"smallest log decrement {worst.min():.3f} at {cb.speeds_rad_s[np.argmin(worst)] * RPM:.0f} rpm"
                     + ("  UNSTABLE" if worst.min() < 0 else ""))
     if args.unbalance:
-        if crit is None:  # the grid's speeds are solved anyway: no extra bearing solves
-            crit = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes).critical_speeds()
-        sw = s.unbalance(crit)
+        with sweeps():
+            if crit is None:  # the grid's speeds are solved anyway: no extra bearing solves
+                crit = campbell(s.rotor, s.bearings, s.speeds_rad_s, args.modes).critical_speeds()
+            sw = s.unbalance(crit)
         solves = bearing_solves(s.bearings)
         out["unbalance"] = {"speeds_rad_s": sw.speeds_rad_s.tolist(), "nodes": [],
                             "n_given_speeds": sw.n_given, "n_added_speeds": sw.n_added,
