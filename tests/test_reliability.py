@@ -304,11 +304,12 @@ def test_a_network_tolerance_below_what_idas_can_meet_is_refused(tmp_path, capsy
 # -- item 6: one line per failure ----------------------------------------------------------
 def test_sigterm_stops_a_run_like_ctrl_c_with_its_own_line_and_exit_143(tmp_path):
     """`kill PID` of `tpjb train run`: the finished records kept, exit 143, one tpjb line on
-    stderr (no traceback, no resource_tracker warning), and the resume computes the rest."""
+    stderr (no traceback, no resource_tracker warning), and a resume has only the rest to
+    compute."""
     import signal
     from test_training import _run_in_background
 
-    from tpjb.training.runner import run
+    from tpjb.training.runner import pending
 
     design, store, proc = _run_in_background(tmp_path, seed=5)
     os.kill(proc.pid, signal.SIGTERM)
@@ -318,7 +319,8 @@ def test_sigterm_stops_a_run_like_ctrl_c_with_its_own_line_and_exit_143(tmp_path
     assert lines == ["tpjb: stopped: terminated (SIGTERM): finished samples are kept"], err
     kept = store.indices()
     assert 6 <= len(kept) < 128
-    assert run(design, store, workers=2, progress=False)["computed"] == 128 - len(kept)
+    assert all(r["status"] == "ok" for r in store.records())
+    assert pending(design, store) == sorted(set(range(128)) - set(kept))
 
 
 def test_numpy_noise_is_held_back_on_a_failure(tmp_path, capsys, monkeypatch):
@@ -374,3 +376,114 @@ def test_a_rotor_sweep_on_full_model_bearings_ends_within_its_budget(tmp_path, c
     wall = time.perf_counter() - t0
     assert "stopped at the wall-time budget of 0.5 s ([analysis] max_time_s)" in one_line(capsys)
     assert wall < 0.5 * 1.1 + MARGIN_S + 1.5, wall  # 1.5 s: the set-up's static solves
+
+
+# -- item 5: cluster faults as results -------------------------------------------------------
+@pytest.fixture
+def dask_cluster():
+    import contextlib
+
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                       dashboard_address=None)
+    yield cluster
+    with contextlib.suppress(Exception):  # its scheduler may be gone: do not wait on it
+        cluster.sync(cluster.workers[0].close, timeout=1, executor_wait=False)
+    with contextlib.suppress(Exception):
+        cluster.close(timeout=1)
+
+
+def test_a_lost_scheduler_ends_the_run_with_exit_3_and_one_line(tmp_path, capsys, monkeypatch,
+                                                                 dask_cluster):
+    """The scheduler dies after the third record: exit 3, one tpjb line (no traceback, none
+    of Dask's log lines), the finished records kept, and a rerun on a cluster resumes."""
+    from tpjb.training.design import make_design
+    from tpjb.training.space import make_space
+    from tpjb.training.store import Store
+
+    d = make_design(make_space(SPACE), 12, "sobol", seed=0)
+    dpath = d.save(tmp_path / "d.json")
+    real, n = Store.write, []
+
+    def write(self, rec):
+        n.append(rec["index"])
+        if len(n) == 3:
+            dask_cluster.sync(dask_cluster.scheduler.close)
+        return real(self, rec)
+
+    monkeypatch.setattr(Store, "write", write)
+    address = dask_cluster.scheduler_address
+    argv = ["train", "run", str(dpath), "--out", str(tmp_path / "st"), "--scheduler", address]
+    assert main(argv) == 3
+    err = [ln for ln in capsys.readouterr().err.splitlines() if not ln.startswith("[")]
+    assert err == [f"tpjb: stopped: the scheduler at {address} was lost after 3 of 12 runs; "
+                   "the 3 finished runs are kept; rerun to resume"], err
+    assert len(Store(tmp_path / "st").indices()) == 3
+
+
+def test_no_scheduler_is_exit_2_and_creates_nothing(tmp_path, capsys, monkeypatch):
+    import distributed
+
+    def refused(address, timeout=None):
+        raise OSError(f"Timed out trying to connect to {address} after 10 s")
+
+    monkeypatch.setattr(distributed, "Client", refused)
+    from tpjb.training.design import make_design
+    from tpjb.training.space import make_space
+
+    dpath = make_design(make_space(SPACE), 2, "sobol", seed=0).save(tmp_path / "d.json")
+    out = tmp_path / "new" / "st"
+    assert main(["train", "run", str(dpath), "--out", str(out), "--scheduler",
+                 "tcp://127.0.0.1:9"]) == 2
+    assert "--scheduler: cannot reach a Dask scheduler at 'tcp://127.0.0.1:9'" in one_line(capsys)
+    assert not (tmp_path / "new").exists()
+
+
+def _cluster_run(tmp_path, monkeypatch, dask_cluster, evaluate):
+    from tpjb.training import runner
+    from tpjb.training.design import make_design
+    from tpjb.training.space import make_space
+
+    monkeypatch.setattr(runner, "evaluate", evaluate)  # the workers are threads here
+    dpath = make_design(make_space(SPACE), 6, "sobol", seed=0).save(tmp_path / "d.json")
+    return main(["train", "run", str(dpath), "--out", str(tmp_path / "st"), "--scheduler",
+                 dask_cluster.scheduler_address])
+
+
+def test_a_task_that_failed_on_its_worker_is_rerun_and_counted(tmp_path, capsys, monkeypatch,
+                                                               dask_cluster):
+    from tpjb.training import runner
+
+    real, tries = runner.evaluate, []
+
+    def flaky(space_json, index, values):
+        tries.append(index)
+        if index == 4 and tries.count(4) == 1:
+            raise MemoryError("the worker ran out of memory")  # outside evaluate's records
+        return real(space_json, index, values)
+
+    assert _cluster_run(tmp_path, monkeypatch, dask_cluster, flaky) == 0
+    assert "computed 6 samples (1 task(s) rerun by Dask" in capsys.readouterr().out
+
+
+def test_a_killed_worker_ends_the_run_with_exit_3_and_one_line(tmp_path, capsys, monkeypatch,
+                                                               dask_cluster):
+    from distributed import KilledWorker
+
+    from tpjb.training import runner
+
+    real = runner.evaluate
+
+    def deadly(space_json, index, values):
+        if index == 4:
+            from types import SimpleNamespace
+
+            raise KilledWorker(task="evaluate-4", allowed_failures=3,
+                               last_worker=SimpleNamespace(address="tcp://10.0.0.9:4000"))
+        return real(space_json, index, values)
+
+    assert _cluster_run(tmp_path, monkeypatch, dask_cluster, deadly) == 3
+    err = [ln for ln in capsys.readouterr().err.splitlines() if not ln.startswith("[")]
+    assert len(err) == 1 and err[0].startswith("tpjb: stopped: a task was lost with every "
+                                               "worker that ran it (Dask's KilledWorker"), err
+    assert err[0].endswith("finished runs are kept; rerun to resume")

@@ -74,12 +74,22 @@ def save_figure(fig, path, what: str = "plot", **savefig) -> Path:
     return Path(path)
 
 
-def check_output_dir(path, what: str) -> Path:
+def check_output_dir(path, what: str, create: bool = True) -> Path:
     """``path`` as a folder to write into: created if missing (with its parents), else an
-    existing writable folder. A file there, or an unwritable place, is a ConfigError."""
+    existing writable folder. A file there, or an unwritable place, is a ConfigError.
+    ``create=False`` checks a missing folder could be created (its nearest existing parent
+    is a writable folder) and leaves it missing: nothing is made for a command that may
+    still be refused (a scheduler that does not answer)."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{what}: {path} exists and is not a folder")
+    if not create and not path.exists():
+        parent = next((p for p in path.absolute().parents if p.exists()), None)
+        if parent is None or not parent.is_dir():
+            raise ConfigError(f"{what}: cannot create the folder {path} ({parent} is not a folder)")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise ConfigError(f"{what}: cannot create the folder {path} ({parent} is not writable)")
+        return path
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:

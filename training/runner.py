@@ -117,7 +117,8 @@ def scalar_outputs(case, r) -> dict:
 class Progress:
     """One-line progress on stderr: done / total, failures, rate, ETA."""
 
-    def __init__(self, total: int, already: int = 0, stream=sys.stderr):
+    def __init__(self, total: int, already: int = 0, stream=None):
+        stream = sys.stderr if stream is None else stream  # the one of now, not of the import
         self.total, self.done, self.failed, self.stream = total, already, 0, stream
         self.start, self.t0_done, self.last = time.perf_counter(), already, 0.0
         self.tty = getattr(stream, "isatty", lambda: False)()
@@ -175,7 +176,7 @@ def _run_locked(design, store, client, workers, retry_failed, progress) -> dict:
     space_json = json.dumps(design.space.to_dict(), sort_keys=True)
     samples = design.samples()
     bar = Progress(len(design), len(design) - len(todo)) if progress else None
-    summary = {"computed": 0, "stopped": "", "pending_before": len(todo)}
+    summary = {"computed": 0, "stopped": "", "pending_before": len(todo), "rerun": 0}
 
     def record(rec):
         try:
@@ -191,7 +192,7 @@ def _run_locked(design, store, client, workers, retry_failed, progress) -> dict:
         if not todo:
             return summary
         if client is not None:
-            _run_dask(client, space_json, samples, todo, record)
+            _run_dask(client, space_json, samples, todo, record, summary, len(design))
         else:
             _run_local(workers or default_workers(), space_json, samples, todo, record, summary)
     except KeyboardInterrupt as e:
@@ -281,20 +282,70 @@ def _watch_parent(coordinator: int, every_s: float = 0.5) -> None:
 
 
 def connect(address: str):
-    """A Dask client for the scheduler at ``address`` (ConfigError if unreachable)."""
+    """A Dask client for the scheduler at ``address`` (ConfigError if unreachable). Dask's
+    own log lines are kept off the terminal (a lost scheduler is one line of ours; TPJB_DEBUG
+    shows them)."""
+    import logging
+
     from distributed import Client
 
     from tpjb.errors import ConfigError
 
+    if not os.environ.get("TPJB_DEBUG"):  # each module's logger: Dask's config sets their levels
+        for name in [n for n in logging.Logger.manager.loggerDict
+                     if n.split(".")[0] in ("distributed", "tornado")]:
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     try:
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as e:
         raise ConfigError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({e})") from None
 
 
-def _run_dask(client, space_json, samples, todo, record):
-    from distributed import as_completed
+RETRIES = 2  # Dask reruns of a task that raised on its worker (beyond evaluate's own records)
 
-    futures = [client.submit(evaluate, space_json, i, samples[i], pure=False) for i in todo]
-    for f in as_completed(futures):
-        record(f.result())
+
+def _run_dask(client, space_json, samples, todo, record, summary, total):
+    """The samples on the cluster, each record written as it arrives. A task lost with its
+    worker is rerun by the scheduler (up to its ``allowed-failures``), one that raised there up
+    to ``RETRIES`` times (``summary["rerun"]`` counts both); a scheduler or connection lost, or a task that killed worker after worker
+    (KilledWorker), stops the run with ``summary["stopped"]`` saying so, every finished record
+    kept."""
+    from concurrent.futures import CancelledError  # FutureCancelledError's base
+
+    from distributed import KilledWorker, as_completed
+    from distributed.comm import CommClosedError
+
+    address = client.scheduler.address
+    futures = [client.submit(evaluate, space_json, i, samples[i], pure=False, retries=RETRIES)
+               for i in todo]
+    keys = [f.key for f in futures]
+
+    def finished():
+        n = total - len(todo) + summary["computed"]
+        return f"after {n} of {total} runs; the {n} finished runs are kept; rerun to resume"
+
+    try:
+        for f in as_completed(futures):
+            record(f.result())
+        summary["rerun"] = _rerun_count(client, keys)
+    except KilledWorker as e:
+        summary["stopped"] = (f"a task was lost with every worker that ran it (Dask's "
+                              f"KilledWorker, task {getattr(e, 'task', '?')}) {finished()}")
+    except (CancelledError, CommClosedError, OSError, TimeoutError):
+        summary["stopped"] = f"the scheduler at {address} was lost {finished()}"
+    finally:
+        for f in futures:
+            f.release()
+
+
+def _rerun_count(client, keys) -> int:
+    """How many times the scheduler reran the tasks ``keys``: after losing their worker
+    (``suspicious``) or after they raised on it (``retries`` spent)."""
+    def count(dask_scheduler, keys):
+        return sum(ts.suspicious + RETRIES - ts.retries
+                   for k in keys if (ts := dask_scheduler.tasks.get(k)))
+
+    try:
+        return int(client.run_on_scheduler(count, keys=keys))
+    except Exception:  # a count for the summary: never a reason to fail a finished run
+        return 0

@@ -180,7 +180,7 @@ def _refine(args) -> int:
         if v < 1:
             raise ConfigError(f"--{name.replace('_', '-')}: must be >= 1, got {v}")
     space = load_space(args.space)
-    store = Store(check_output_dir(args.store, "--store"))
+    store = Store(check_output_dir(args.store, "--store", create=False))  # created once it runs
     laws_out = check_output_file(args.laws_out or default_laws_path(store.path), "--laws-out")
     out = sys.stderr if args.json else sys.stdout
     res = refine(args.network, space, store, start=args.start, budget=args.budget,

@@ -105,11 +105,13 @@ def _run(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
     design = load_design(args.design)
-    store = Store(check_output_dir(args.out, "--out"))
+    store = Store(check_output_dir(args.out, "--out", create=False))  # created once it runs
     summary = run(design, store, workers=args.workers, scheduler=args.scheduler,
                   retry_failed=args.retry_failed)
     st = store.status()
-    print(f"computed {summary['computed']} samples; store: ok {st['ok']}, failed {st['failed']}, "
+    rerun = (f" ({summary['rerun']} task(s) rerun by Dask: lost with a worker or failed on it)"
+             if summary.get("rerun") else "")
+    print(f"computed {summary['computed']} samples{rerun}; store: ok {st['ok']}, failed {st['failed']}, "
           f"pending {st['pending']}")
     if summary["stopped"]:
         print(f"stopped: {summary['stopped']}")
