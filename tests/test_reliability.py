@@ -487,3 +487,29 @@ def test_a_killed_worker_ends_the_run_with_exit_3_and_one_line(tmp_path, capsys,
     assert len(err) == 1 and err[0].startswith("tpjb: stopped: a task was lost with every "
                                                "worker that ran it (Dask's KilledWorker"), err
     assert err[0].endswith("finished runs are kept; rerun to resume")
+
+
+def test_a_transient_ends_within_its_budget_with_its_post_processing(tmp_path, capsys):
+    """An orbit transient of 10 s (minutes) under [transient] max_time_s = 1: the films of
+    the kept steps, solved again for the series, fit in the budget too. The margin is the
+    command's set-up before the integration (the bearing built, its first Jacobian), measured
+    on the same case stopped after one step."""
+    import time
+
+    from test_budgets import _step1_transient
+    from conftest import transient_cli
+
+    orbit = dict(t_end_s=10.0, journal="orbit", orbit_center_m=[0.0, -2e-5],
+                 orbit_amplitude_m=[1e-5, 1e-5], orbit_frequency_Hz=100.0)
+    t0 = time.perf_counter()
+    assert transient_cli(tmp_path, _step1_transient(max_steps=1, **orbit))[0] == 3
+    setup = time.perf_counter() - t0
+    capsys.readouterr()
+    t0 = time.perf_counter()
+    code, _ = transient_cli(tmp_path, _step1_transient(max_time_s=1.0, **orbit))
+    wall = time.perf_counter() - t0
+    assert code == 3
+    cap = capsys.readouterr()
+    err = cap.err.strip().splitlines()
+    assert "stopped at the wall-time budget of 1 s ([transient] max_time_s)" in err[-1]
+    assert wall < 1.0 * 1.1 + setup, (wall, setup, cap.out.splitlines()[0])

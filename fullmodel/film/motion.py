@@ -244,14 +244,15 @@ def simulate(bearing: Bearing, rotor: RotorFraction, applied: np.ndarray, t_end:
     from scipy.integrate import BDF  # here: a static solve never loads scipy.integrate
 
     solver = BDF(model.rhs, 0.0, y0, t_end, jac=model.jac, rtol=rtol, atol=atol, max_step=max_step)
-    ts, ys, status = step_through(solver, progress, max_time_s, max_steps)
+    ts, ys, status = step_through(solver, progress, max_time_s, max_steps, since=t0)
     wall = time.perf_counter() - t0
     return _series(model, ts, ys, status, wall)
 
 
 def step_through(solver, progress=None, max_time_s: float = math.inf,
                  max_steps: int | None = None,
-                 keys=("[transient] max_time_s", "[transient] max_steps")):
+                 keys=("[transient] max_time_s", "[transient] max_steps"),
+                 since: float | None = None):
     """Run a scipy ODE solver object to its end, keeping every step. A film failure, a
     step-size collapse or a spent budget (``max_time_s`` of wall time, ``max_steps`` steps,
     set by the config ``keys`` named in the status) ends the run early: the steps so far are
@@ -260,9 +261,10 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
     The wall-time budget covers the caller's post-processing too, one film solve per kept
     step (the forces and flows of the series): the run stops once the time spent plus those
     solves, each costed at the mean time per evaluation so far (right-hand sides and
-    Jacobians), would pass it."""
+    Jacobians), would pass it. ``since``: the ``time.perf_counter()`` the budget counts from
+    (default: now), the solver's construction included (its first Jacobian)."""
     ts, ys, status = [solver.t], [solver.y.copy()], "ok"
-    start = time.perf_counter()
+    start = time.perf_counter() if since is None else since
     deadline = start + max_time_s
     while solver.status == "running":
         try:

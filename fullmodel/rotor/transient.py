@@ -234,10 +234,11 @@ def simulate_rotor(rotor: Rotor, bearings: list[BearingAtNode], t_end: float, *,
     atol = np.concatenate([np.full(rotor.n_dof, 1e-6 * c), np.full(rotor.n_dof, 1e-3 * c),
                            np.full(sysm.n_p, 1e-8), np.full(sysm.n_p, 1e-5),
                            np.ones(sysm.n_s)])
-    solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
     t0 = time.perf_counter()
+    solver = Radau(sysm.rhs, 0.0, y0, t_end, jac=sysm.jac, rtol=rtol, atol=atol, max_step=max_step)
     ts, ys, status = step_through(solver, progress, max_time_s, max_steps,
-                                  ("[analysis] runup_max_time_s", "[analysis] runup_max_steps"))
+                                  ("[analysis] runup_max_time_s", "[analysis] runup_max_steps"),
+                                  since=t0)
     wall = time.perf_counter() - t0
     forces = np.zeros((ts.size, len(bearings), 2))
     for k, (t, y) in enumerate(zip(ts, ys)):
