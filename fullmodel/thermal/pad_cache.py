@@ -21,6 +21,7 @@ geometries would otherwise fill the disk), and deleting the folder is always saf
 from __future__ import annotations
 
 import hashlib
+import io
 import os
 import zipfile
 from dataclasses import fields
@@ -29,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.io import atomic_output
+from tpjb.io import atomic_output, read_input
 from .pad_fem import CondensedPad, PadFEM, PadMaterial, PadMesh
 
 FORMAT = "tpjb-pad-operators-2"  # 2: with the heat-capacity modes
@@ -86,8 +87,12 @@ def _skfem_version() -> str:
 def _load(path: Path, key: str, grid) -> CondensedPad | None:
     """The stored operators if the file is a valid entry for ``key`` and ``grid``, else None."""
     names = [f.name for f in fields(CondensedPad)]
+    try:  # a regular file of the cache's own, never a link or a FIFO planted there
+        data = read_input(path, "pad cache", 1 << 30, follow_links=False)
+    except ConfigError:
+        return None
     try:
-        with np.load(path, allow_pickle=False) as z:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
             if sorted(z.files) != sorted(names + ["key"]) or str(z["key"][()]) != key:
                 return None
             arrays = {n: z[n] for n in names}
