@@ -15,7 +15,10 @@ nothing written, but a power loss may leave the last records empty or cut short.
 therefore verifies each record whole (each zip member read back against its CRC-32, a
 decodable header, field shapes that match the header's mesh); a record that fails counts as
 missing: status reports it as damaged, a run recomputes it (the new record replaces it
-atomically), and readers skip it with a warning. Records are written by the coordinating
+atomically), and readers skip it with a warning. A store reads and writes only inside its
+own folder: a ``samples/``, ``design.json`` or record that is a symbolic link, and a record
+that is a FIFO or a device, are refused (a one-line ConfigError, exit 2; every file is read
+through ``tpjb.io.read_input``, links not followed). Records are written by the coordinating
 process only, so workers on a cluster need no access to the store. npz is numpy's own format
 (no extra dependency, read back as arrays, fields keep their shapes); HDF5 or zarr would need
 a single writer with journaling to give the same guarantee. The cost is one file per sample:
