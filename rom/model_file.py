@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError
-from tpjb.io import atomic_output, loads_json, read_input
+from tpjb.io import atomic_output, loads_json, read_input, zip_entry_count
 from tpjb.schema import Bool, Int, Json, List, Map, Maybe, Num, Obj, Str
 
 from .estimator import one_line
@@ -65,6 +65,7 @@ PODS = {"POD": POD}
 FILE_MAX_BYTES = 1 << 30
 MEMBER_MAX_BYTES = 512 << 20
 TOTAL_MAX_BYTES = 1 << 30
+MAX_ENTRIES = 10000  # the bundled model has 88
 
 
 def _pickle_refusal(path) -> str:
@@ -199,6 +200,10 @@ def _read_npz(path: Path) -> tuple[dict, dict]:
 
 def _members(path: Path, data: bytes) -> dict:
     """Name -> array of every ``.npy`` member, within the caps (see ``_read_npz``)."""
+    n = zip_entry_count(data)
+    if n is not None and n > MAX_ENTRIES:
+        raise ConfigError(f"{path}: declares {n} entries, more than the {MAX_ENTRIES} a model "
+                          "holds at most")
     arrays = {}
     with zipfile.ZipFile(io.BytesIO(data)) as zf:
         infos = zf.infolist()

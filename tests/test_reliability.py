@@ -513,3 +513,14 @@ def test_a_transient_ends_within_its_budget_with_its_post_processing(tmp_path, c
     err = cap.err.strip().splitlines()
     assert "stopped at the wall-time budget of 1 s ([transient] max_time_s)" in err[-1]
     assert wall < 1.0 * 1.1 + setup, (wall, setup, cap.out.splitlines()[0])
+
+
+def test_a_model_file_of_millions_of_entries_is_refused_before_its_directory_is_read(
+        tmp_path, capsys, monkeypatch):
+    path = _model_with(tmp_path, {f"e{i}.npy": b"" for i in range(20)})
+    import tpjb.rom.model_file as mf
+
+    monkeypatch.setattr(mf, "MAX_ENTRIES", 100)
+    monkeypatch.setattr(zipfile.ZipFile, "__init__", lambda *a, **k: pytest.fail("parsed"))
+    assert main(["rom", "predict", str(path), "--at", "speed_rpm=8000"]) == 2
+    assert "declares 108 entries, more than the 100" in one_line(capsys)

@@ -224,3 +224,14 @@ def loads_json(text: str, what: str, max_depth: int = JSON_MAX_DEPTH):
         raise ConfigError(f"{what}: not valid JSON ({e})") from None
     except (ValueError, RecursionError) as e:
         raise ConfigError(f"{what}: not a readable JSON file ({e})") from None
+
+
+def zip_entry_count(data: bytes) -> int | None:
+    """The number of entries a zip file's end-of-central-directory record declares, read
+    before ``zipfile`` parses the directory (a crafted file of millions of empty entries
+    takes gigabytes as ``ZipInfo`` objects); None where there is no such record, 65535 or
+    more for a ZIP64 file."""
+    at = data.rfind(b"PK\x05\x06", max(0, len(data) - 22 - 65535))
+    if at < 0 or len(data) < at + 22:
+        return None
+    return int.from_bytes(data[at + 10:at + 12], "little")

@@ -118,7 +118,9 @@ class Progress:
     """One-line progress on stderr: done / total, failures, rate, ETA."""
 
     def __init__(self, total: int, already: int = 0, stream=None):
-        stream = sys.stderr if stream is None else stream  # the one of now, not of the import
+        # the terminal's stderr: the one bound at import may have been closed since (a test
+        # harness's capture)
+        stream = sys.__stderr__ if stream is None else stream
         self.total, self.done, self.failed, self.stream = total, already, 0, stream
         self.start, self.t0_done, self.last = time.perf_counter(), already, 0.0
         self.tty = getattr(stream, "isatty", lambda: False)()

@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError, DamagedRecord, FileTooLarge, MissingFile, StoreWarning
-from tpjb.io import atomic_output, check_output_dir, read_input
+from tpjb.io import atomic_output, check_output_dir, read_input, zip_entry_count
 
 from .design import Design, load_design
 
@@ -58,6 +58,7 @@ STATUSES = ("ok", "failed")
 MAX_HEADER_BYTES = 64 << 20  # a header holds a traceback at most: bounds a crafted file
 # a record's fields on a 400 x 150 mesh of 5 pads, float32, six of them: about 7 MB deflated
 MAX_RECORD_BYTES = 256 << 20
+MAX_RECORD_ENTRIES = 64  # the header and at most six fields
 
 
 class Store:
@@ -283,6 +284,8 @@ def load_record(path, index: int, fields: bool = True) -> dict:
     except (FileTooLarge, MissingFile) as e:
         raise DamagedRecord(str(e)) from None
     try:
+        if (zip_entry_count(data) or 0) > MAX_RECORD_ENTRIES:
+            raise DamagedRecord("too many members")
         with zipfile.ZipFile(io.BytesIO(data)) as zf:
             infos = {i.filename: i for i in zf.infolist()}
         if "meta.npy" not in infos:
