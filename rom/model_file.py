@@ -239,6 +239,10 @@ def _npy(path: Path, name: str, raw: bytes) -> np.ndarray:
     if dtype.hasobject:
         raise ConfigError(f"{path}: the entry {name!r} is an object array, refused (reading it "
                           "needs allow_pickle, and unpickling can run code)")
+    if (dtype.kind, dtype.itemsize) not in (("f", 8), ("i", 8)) and not (
+            name == "header" and dtype.kind == "U"):
+        raise ConfigError(f"{path}: the entry {name!r} is an array of {dtype}; a model holds "
+                          "float64 and int64 arrays (and its header)")
     n = math.prod(shape)
     if len(raw) - fp.tell() != n * dtype.itemsize:
         raise ConfigError(f"{path}: the entry {name!r} declares a shape {shape} of {dtype} "

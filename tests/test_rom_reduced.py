@@ -178,7 +178,7 @@ def _edit(src, dst, edit):
     (lambda h, a: h["settings"].update(energy=True), r"header.settings.energy: must be a number"),
     (lambda h, a: h["outputs"]["Kxx_N_m"].update(colums=[0, 1]), r"header.outputs.Kxx_N_m.colums: unknown key; did you mean 'columns'\?"),
     (lambda h, a: h.update(version=7), "format version 7"),
-    (lambda h, a: a.update(features=np.array(["a", "b"])), "features: must be a finite float array"),
+    (lambda h, a: a.update(features=np.array(["a", "b"])), "the entry .features. is an array of <U1; a model holds float64"),
     (lambda h, a: h["inputs"].update(load_N="exp"), "inputs.load_N: 'exp' is not one of"),
     (lambda h, a: h["settings"].update(region="dry"), "settings.region: must be one of"),
     (lambda h, a: h.update(n_fed=1), r"n_fed: must be in 2..40"),

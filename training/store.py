@@ -308,7 +308,8 @@ def load_record(path, index: int, fields: bool = True) -> dict:
     except DamagedRecord:
         raise
     except (OSError, ValueError, KeyError, TypeError, IndexError, RecursionError,
-            zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error) as e:
+            NotImplementedError, zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error) as e:
+        # NotImplementedError: zipfile's refusal of a directory naming a later zip version
         raise DamagedRecord(f"{type(e).__name__}: {e}") from None
     if fields:
         rec["fields"] = {k: a.copy() for k, a in arrays.items()}  # writable, off the buffer
