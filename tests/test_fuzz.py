@@ -33,11 +33,14 @@ CASES = ["test_rig_5pad_lop.toml", "gejb200m05_step1.toml", "test_rig_tehd.toml"
 NETWORK = "network_test_plant.toml"
 CI_EXAMPLES, LONG_EXAMPLES = 12, 500
 CI_NETWORK, LONG_NETWORK = 6, 200
+CI_SIMULATE, LONG_SIMULATE = 4, 500
+CI_ROTOR, LONG_ROTOR = 4, 500
+ROTOR = "test_rig_rotor.toml"
 BUDGET_S = 5.0   # [solver] max_time_s of every mutant (unless the mutant is that key)
 SLACK_S = 15.0   # what a solve may take past its budget: K, C and the output after it, on a busy machine
 FACTORS = [0.0, -1.0, 1e-300, 1e-30, 1e-3, 1e3, 1e30, 1e300]
 SPECIAL = [math.nan, math.inf, -math.inf, 10**400]
-COUNTS = {"case": collections.Counter(), "network": collections.Counter()}
+COUNTS = {k: collections.Counter() for k in ("case", "network", "simulate", "rotor")}
 LONG = os.environ.get("TPJB_FUZZ") == "long"
 
 
@@ -61,6 +64,16 @@ NET_BASE = read_toml(ROOT / "examples" / NETWORK, "network")
 for key in ("simulate", "optimise"):
     NET_BASE.pop(key, None)  # the steady solve is fuzzed here
 NET_LEAVES = list(_leaves(NET_BASE))
+# the simulation: its [simulate] table (horizon, step, tolerance, events) and [network] budget
+SIM_BASE = read_toml(ROOT / "examples" / NETWORK, "network")
+SIM_BASE.pop("optimise", None)
+SIM_LEAVES = [p for p in _leaves(SIM_BASE) if p[0] in ("simulate", "network")]
+# the rotor on its full-model bearings: Campbell over 4 speeds (a short sweep, so that the
+# budget of 5 s bounds what a mutant makes of it)
+ROTOR_BASE = read_toml(ROOT / "examples" / ROTOR, "rotor")
+ROTOR_BASE.pop("morton", None)
+ROTOR_BASE["analysis"]["n_speeds"] = 4
+ROTOR_LEAVES = list(_leaves(ROTOR_BASE))
 
 
 def _set(d, path, v):
@@ -138,18 +151,38 @@ def network_mutants(draw):
     return NETWORK, path, new, d
 
 
+@st.composite
+def simulate_mutants(draw):
+    path = draw(st.sampled_from(SIM_LEAVES))
+    d, new = _mutate(draw, SIM_BASE, path)
+    if path != ("network", "max_time_s"):
+        d.setdefault("network", {})["max_time_s"] = BUDGET_S
+    return "simulate", path, new, d
+
+
+@st.composite
+def rotor_mutants(draw):
+    path = draw(st.sampled_from(ROTOR_LEAVES))
+    d, new = _mutate(draw, ROTOR_BASE, path)
+    if path != ("analysis", "max_time_s"):
+        d["analysis"]["max_time_s"] = BUDGET_S
+    for b in d["bearing"]:  # the bearings' case beside the mutant
+        b["case"] = str(ROOT / "examples" / b["case"])
+    return "rotor", path, new, d
+
+
 def _profile(ci, long):
     return settings(max_examples=long if LONG else ci, deadline=None, derandomize=True,
                     database=None, suppress_health_check=[HealthCheck.too_slow,
                                                           HealthCheck.function_scoped_fixture])
 
 
-def _run(tmp_path_factory, m, argv, budget_of):
+def _run(tmp_path_factory, m, argv, budget_of, flags=("--json",)):
     """Run one mutant through the CLI: (exit code, stdout); asserts every property but the
     answer's own check."""
     name, path, new, d = m
     where = f"{name} {'.'.join(map(str, path))} = {new!r}"[:200]
-    counts = COUNTS["network" if name == NETWORK else "case"]
+    counts = COUNTS["network" if name == NETWORK else name if name in COUNTS else "case"]
     cfg = tmp_path_factory.mktemp("fuzz") / "mutant.toml"
     cfg.write_text(_toml(d))
     capture = pytest.MonkeyPatch()
@@ -161,7 +194,7 @@ def _run(tmp_path_factory, m, argv, budget_of):
     capture.setattr(sys, "stdout", out)
     t0 = time.perf_counter()
     try:
-        rc = main(argv + [str(cfg), "--json"])
+        rc = main(argv + [str(cfg), *flags])
     except BaseException as e:  # a traceback: the defect this test exists to find
         counts["traceback"] += 1
         raise AssertionError(f"{where}: {type(e).__name__}: {e}") from None
@@ -175,7 +208,7 @@ def _run(tmp_path_factory, m, argv, budget_of):
     if wall > budget + SLACK_S:
         counts["past its budget"] += 1
     assert wall <= budget + SLACK_S, f"{where}: {wall:.1f} s"
-    lines = err.getvalue().strip().splitlines()
+    lines = [ln for ln in err.getvalue().strip().splitlines() if not ln.startswith("wrote ")]
     if rc in (2, 3):
         assert len(lines) == 1 and lines[0].startswith(("tpjb: error: ", "tpjb: no solution: ")), \
             (where, lines)
@@ -261,6 +294,48 @@ def test_a_mutated_network_is_bad_input_no_solution_or_a_balanced_answer(tmp_pat
                           lambda d: d.get("network", {}).get("max_time_s", BUDGET_S))
     if rc == 0:
         _failed_check("network", where, _network_problems(m[3], json.loads(out)))
+
+
+@_profile(CI_SIMULATE, LONG_SIMULATE)
+@given(simulate_mutants())
+def test_a_mutated_simulation_is_bad_input_no_solution_or_a_whole_series(tmp_path_factory, m):
+    """`tpjb network simulate` of the plant with one value of [simulate] (horizon, step,
+    tolerance, an event's time, pump or action) or [network] made absurd: within its budget,
+    and an answer is the whole series: increasing times from 0 to t_end_s, finite values."""
+    import csv
+
+    out = tmp_path_factory.mktemp("sim") / "series.csv"
+    rc, _, where = _run(tmp_path_factory, m, ["network", "simulate"],
+                        lambda d: d.get("network", {}).get("max_time_s", BUDGET_S),
+                        ("--csv", str(out)))
+    if rc == 0:
+        rows = list(csv.reader(out.open()))
+        t = [float(r[0]) for r in rows[1:]]
+        vals = [float(x) for r in rows[1:] for x in r[1:]]
+        t_end = m[3]["simulate"].get("t_end_s", 10.0)
+        problems = [] if t[0] == 0.0 and all(b > a for a, b in zip(t, t[1:])) and \
+            math.isclose(t[-1], t_end, rel_tol=1e-9) else [f"times {t[0]} .. {t[-1]} of {t_end}"]
+        problems += [] if all(map(math.isfinite, vals)) else ["a value not finite"]
+        _failed_check("simulate", where, problems)
+
+
+@_profile(CI_ROTOR, LONG_ROTOR)
+@given(rotor_mutants())
+def test_a_mutated_rotor_is_bad_input_no_solution_or_a_campbell_diagram(tmp_path_factory, m):
+    """`tpjb rotor` (Campbell) of the test rig on its full-model bearings with one value of
+    the rotor file made absurd: within [analysis] max_time_s, and an answer has a finite
+    frequency (or none: an overdamped mode) for every mode at every speed."""
+    rc, out, where = _run(tmp_path_factory, m, ["rotor"],
+                          lambda d: d["analysis"].get("max_time_s", BUDGET_S))
+    if rc == 0:
+        cb = json.loads(out)["campbell"]
+        f = [v for row in cb["frequency_rad_s"] for v in row]
+        ld = [v for row in cb["log_decrement"] for v in row]
+        problems = [] if all(v is None or (math.isfinite(v) and v > 0) for v in f) else \
+            ["a damped frequency not finite or not positive"]
+        problems += [] if all(v is None or math.isfinite(v) for v in ld) else \
+            ["a log decrement not finite"]
+        _failed_check("rotor", where, problems)
 
 
 def test_zz_print_the_counts(capsys):
