@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from tpjb.budget import check
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.schema import check_integer
 
 from .fe_rotor import NODE_DOF, Rotor
@@ -90,7 +90,13 @@ def damped_modes(rotor: Rotor, bearings: list[LinearBearing], omega: float,
                  n_modes: int = 8) -> Modes:
     M, C, K = system(rotor, bearings, omega)
     n = M.shape[0]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    with np.errstate(all="ignore"):
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                       [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    if not np.isfinite(A).all():
+        raise ConvergenceError(f"rotor analysis at {omega * 30 / np.pi:.0f} rpm: the system "
+                               "matrices M^-1 K, M^-1 C are not finite (a mass, stiffness or "
+                               "damping far outside a rotor's range)")
     lam, vec = sla.eig(A)
     keep = lam.imag > 1e-7 * np.abs(lam)  # oscillatory roots; overdamped ones are real
     lam, vec = lam[keep], vec[:n, keep]
