@@ -30,7 +30,7 @@ import operator
 from contextlib import contextmanager
 from numbers import Integral, Real
 
-from tpjb.errors import ConfigError
+from tpjb.errors import ConfigError, MissingFile
 
 MISSING = dataclasses.MISSING  # the default of a required key
 

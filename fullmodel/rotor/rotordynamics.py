@@ -19,7 +19,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from tpjb.budget import check
-from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.errors import ConvergenceError
 from tpjb.schema import check_integer
 
 from .fe_rotor import NODE_DOF, Rotor
