@@ -22,7 +22,7 @@ from tpjb.fullmodel.film.supply import (
     LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u,
 )
 from tpjb.fullmodel.film.turbulence import TurbulenceModel, make_turbulence
-from tpjb.fullmodel.thermal.journal_heat import STEEL_CONDUCTIVITY_W_MK, JournalConduction
+from tpjb.fullmodel.thermal.journal_heat import JournalConduction
 from tpjb.fullmodel.thermal.pad_fem import PadMaterial
 from tpjb.fullmodel.thermal.tehd import PHYSICS, Physics, ThermalSettings
 from tpjb.schema import (

@@ -34,7 +34,7 @@ import numpy as np
 from tpjb.budget import check, time_budget
 from tpjb.errors import ConfigError, ConvergenceError
 from tpjb.schema import (
-    Either, Int, List, Map, Num, Obj, Str, field_spec, in_file, param, read_toml, table_of,
+    Either, Int, Map, Num, Obj, Str, field_spec, in_file, param, read_toml, table_of,
     unknown_key,
 )
 
