@@ -253,9 +253,10 @@ def test_a_network_output_grid_beyond_the_cap_is_refused_before_any_work(tmp_pat
     from tpjb.surrogates.network.network import Network
 
     monkeypatch.setattr(Network, "solve", lambda *a, **k: pytest.fail("solved first"))
-    cfg = _simulate_keys(tmp_path, t_end_s="1e12")
+    # a horizon and step inside their keys' ranges, whose grid is still beyond the cap
+    cfg = _simulate_keys(tmp_path, t_end_s="1e6", dt_s="1e-3")
     assert main(["network", "simulate", str(cfg)]) == 2
-    assert "are 5e+13 output times, more than 2e+05" in one_line(capsys)
+    assert "are 1e+09 output times, more than 2e+05" in one_line(capsys)
 
 
 def test_rotor_modes_are_bounded_by_the_rotors_degrees_of_freedom(tmp_path, capsys):
