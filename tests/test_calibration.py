@@ -214,6 +214,7 @@ def test_drained_sumps_cannot_lift_the_hot_flow_by_more_than_their_pressure_allo
     assert abs(F[0.20] / F[0.17] - 1) < 0.02  # measured: +11.7 %
 
 
+@pytest.mark.slow  # about 15 s: .ci/run runs it (pytest -m slow)
 def test_bundled_rows_identified_calibration_and_its_intervals(tmp_path, capsys):
     """The acceptance of issue 33 on the 12 bundled rows: what the rows do not identify is
     fixed with its reason, and the leave-one-out 95 % intervals hold 11 of 12 rows (row 8,

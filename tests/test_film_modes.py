@@ -147,6 +147,7 @@ def test_config_selects_and_checks_the_modes():
                    + '[turbulence]\nmodel = "ng_pan"\n')
 
 
+@pytest.mark.slow  # about 17 s: .ci/run runs it (pytest -m slow)
 def test_thd_solve_with_modes_conserves_heat_and_meets_the_layers():
     """A whole THD bearing on modal films: heat conserved to round-off, no net heat into the
     adiabatic journal, and the maximum pad temperature within 0.2 K of 40 layers'."""
