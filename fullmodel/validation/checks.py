@@ -39,6 +39,12 @@ class Check:
         return asdict(self) | {"error": self.error, "passed": self.passed}
 
 
+def overshoot(model, error, tolerance) -> float:
+    """How far a check's error goes into (< 1) or past (> 1) its tolerance; no answer, or a
+    zero tolerance, is infinitely far."""
+    return math.inf if model is None or tolerance == 0 else abs(error) / tolerance
+
+
 def within(rel: float, atol: float = 0.0):
     """The tolerance ``max(rel |reference|, atol)`` as a function of the reference."""
     return lambda ref: max(rel * abs(ref), atol)
@@ -79,8 +85,7 @@ class Comparison:
         scored = [c for c in self.checks if c.tolerance is not None]
         if not scored:
             return None
-        return max(scored, key=lambda c: math.inf if c.model is None
-                   else abs(c.error) / c.tolerance if c.tolerance > 0 else math.inf)
+        return max(scored, key=lambda c: overshoot(c.model, c.error, c.tolerance))
 
     def to_dict(self) -> dict:
         return {"key": self.key, "title": self.title, "source": self.source,

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.fullmodel.validation import published
-from tpjb.fullmodel.validation.checks import Comparison, within
+from tpjb.fullmodel.validation.checks import Comparison, overshoot, within
 
 REPORT_MD, REPORT_JSON = "report.md", "report.json"
 
@@ -200,8 +200,7 @@ def summary_table(report: dict) -> str:
             continue
         scored = [k for k in c["checks"] if k["tolerance"] is not None]
         worst = "no target" if not scored else max(
-            scored, key=lambda k: math.inf if k["model"] is None or k["tolerance"] == 0
-            else abs(k["error"]) / k["tolerance"])
+            scored, key=lambda k: overshoot(k["model"], k["error"], k["tolerance"]))
         if isinstance(worst, dict):
             worst = (f"{worst['label']}: {_num(worst['model'])} vs {_num(worst['reference'])}"
                      f"{_unit(worst['unit'])}, ± {_num(worst['tolerance'])}")
