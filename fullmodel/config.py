@@ -22,9 +22,9 @@ from tpjb.fullmodel.film.supply import (
     LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u,
 )
 from tpjb.fullmodel.film.turbulence import TurbulenceModel, make_turbulence
-from tpjb.fullmodel.thermal.journal_heat import JournalConduction
-from tpjb.fullmodel.thermal.pad_fem import PadMaterial
-from tpjb.fullmodel.thermal.tehd import PHYSICS, Physics, ThermalSettings
+from tpjb.fullmodel.thermal.settings import (
+    PHYSICS, JournalConduction, PadMaterial, Physics, ThermalSettings,
+)
 from tpjb.schema import (
     Either, Int, List, Num, Obj, Str, admits, in_file, param, read_toml, table_of, unknown_key,
 )
@@ -198,7 +198,7 @@ THERMAL = Obj({
               "journal_overhang_m": _JC.overhang_m,
               "journal_conductivity_W_mK": _JC.conductivity_W_mK,
               "journal_shaft_h_W_m2K": _JC.shaft_h_W_m2K})
-# [thermal] keys of journal = "conduction" (journal_heat.JournalConduction)
+# [thermal] keys of journal = "conduction" (settings.JournalConduction)
 CONDUCTION_KEYS = tuple(k for k in THERMAL.fields if k.startswith("journal_") and k not in (
     "journal_temperature_C", "journal_expansion_1_K", "journal_density_kg_m3",
     "journal_specific_heat_J_kgK"))

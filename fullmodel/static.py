@@ -13,6 +13,7 @@ import json
 import math
 import time
 from dataclasses import asdict, dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,13 +26,13 @@ from tpjb.fullmodel.film.equilibrium import (
 )
 from tpjb.fullmodel.film.geometry import N_JOURNAL
 from tpjb.fullmodel.film.supply import SumpNetwork
-from tpjb.fullmodel.thermal.tehd import (
-    CoupledState, effective_clearance, max_pad_temperature, pad_model,
-    radial_pad_loads, solve_coupled,
-)
+from tpjb.fullmodel.film.pivot import radial_pad_loads
 from .config import Case
 from .resources import check_mesh_memory
 from .selfcheck import check_static
+
+if TYPE_CHECKING:  # the thermal solver loads only for a coupled case (``_equilibrium``)
+    from tpjb.fullmodel.thermal.tehd import CoupledState
 
 
 @dataclass
@@ -141,6 +142,8 @@ def _equilibrium(case: Case, bearing: Bearing, applied, coords0, free, progress=
     kw = dict(**_supply_args(case, bearing), tol=case.solver.tol, max_iter=case.solver.max_iter)
     if not case.physics.coupled:
         return bearing, solve_equilibrium(bearing, applied, coords0, free, **kw), None
+    from tpjb.fullmodel.thermal.tehd import solve_coupled
+
     st = solve_coupled(bearing, applied, coords0, free, case.physics, case.lubricant,
                        case.operating.temperature_C, progress=progress, **kw)
     return st.bearing, st.equilibrium, st
@@ -276,6 +279,8 @@ def plausibility_warnings(max_pressure_Pa: float, min_film_m: float, clearance_m
 def _coupled_fields(case: Case, bearing: Bearing, st: CoupledState | None) -> dict:
     if st is None:
         return {}
+    from tpjb.fullmodel.thermal.tehd import effective_clearance, max_pad_temperature, pad_model
+
     grids = [f.grid for f in bearing.films]
     cb, cp = effective_clearance(grids, st.deformation_m)
     out = dict(physics=case.physics.physics, outer_iterations=st.iterations,

@@ -19,7 +19,8 @@ from tpjb.errors import ConfigError
 from tpjb.errors import SelfCheckError
 from tpjb.fullmodel import make_case, solve_static
 from tpjb.fullmodel.selfcheck import check_static
-from tpjb.fullmodel.thermal.journal_heat import JournalConduction, fraction_field, journal_path
+from tpjb.fullmodel.thermal.journal_heat import fraction_field, journal_path
+from tpjb.fullmodel.thermal.settings import JournalConduction
 from tpjb.fullmodel.thermal.tehd import heat_model
 from tpjb.fullmodel.transient import simulate_case
 

@@ -176,6 +176,9 @@ def test_an_isothermal_solve_loads_no_plant_or_fem_library():
     assert "numpy" in mods
     assert not {"casadi", "torch", "skfem", "matplotlib", "sklearn", "scipy.integrate",
                 "scipy.sparse"} & mods
+    # nor the thermal solver: a case reads its [thermal] settings from a leaf of their own
+    thermal = {m for m in mods if m.startswith("tpjb.fullmodel.thermal.")}
+    assert thermal == {"tpjb.fullmodel.thermal.settings"}, thermal
 
 
 def test_the_root_leaves_load_no_model():

@@ -10,7 +10,8 @@ import pytest
 from tpjb.fullmodel.film.geometry import build_geometry
 from tpjb.fullmodel.film.reynolds import PadGrid
 from tpjb.fullmodel.thermal import pad_cache
-from tpjb.fullmodel.thermal.pad_fem import CondensedPad, PadFEM, PadMaterial, PadMesh
+from tpjb.fullmodel.thermal.pad_fem import CondensedPad, PadFEM, PadMesh
+from tpjb.fullmodel.thermal.settings import PadMaterial
 
 GEO = build_geometry("tilting_pad", 0.07, 0.056, 7e-5, n_pads=5, pad_clearance=1.24e-4,
                      pad_arc=np.radians(56.3), pad_thickness=0.019)

@@ -10,7 +10,8 @@ from skfem.models.elasticity import lame_parameters, linear_elasticity
 from tpjb.errors import ConfigError
 from tpjb.fullmodel.film.geometry import build_geometry
 from tpjb.fullmodel.film.reynolds import PadGrid
-from tpjb.fullmodel.thermal.pad_fem import PadFEM, PadMaterial, PadMesh
+from tpjb.fullmodel.thermal.pad_fem import PadFEM, PadMesh
+from tpjb.fullmodel.thermal.settings import PadMaterial
 
 R, L, CB, CP, T_PAD = 0.07, 0.056, 7e-5, 1.24e-4, 0.019
 GEO = build_geometry("tilting_pad", R, L, CB, n_pads=5, pad_clearance=CP,

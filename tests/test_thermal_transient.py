@@ -15,7 +15,8 @@ from tpjb.errors import ConfigError
 from tpjb.fullmodel import make_case, solve_static
 from tpjb.fullmodel.film.geometry import build_geometry
 from tpjb.fullmodel.film.reynolds import PadGrid
-from tpjb.fullmodel.thermal.pad_fem import PadFEM, PadMaterial, PadMesh
+from tpjb.fullmodel.thermal.pad_fem import PadFEM, PadMesh
+from tpjb.fullmodel.thermal.settings import PadMaterial
 from tpjb.fullmodel.transient import simulate_case
 from conftest import transient_cli
 

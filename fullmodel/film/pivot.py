@@ -32,11 +32,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tpjb.errors import ConfigError
 from tpjb.schema import check_number as _real, unknown_key
+
+if TYPE_CHECKING:  # the annotation only: the bearing holds its pivots
+    from .bearing import Bearing
 
 KINDS = ("rigid", "hertz", "linear")
 STEEL_E_PA, STEEL_POISSON = 2.1e11, 0.3
@@ -177,3 +181,12 @@ def make_pivot(table: dict) -> Pivot:
         else:
             num[key] = _real(value, f"pivot.{key}")
     return Pivot(kind=kind, **num)
+
+
+def radial_pad_loads(bearing: Bearing, films) -> np.ndarray:
+    """Film load of each pad along its pivot line [N] (positive pressing it onto the pivot)."""
+    out = []
+    for pad, s in zip(bearing.geometry.pads, films):
+        fx, fy = -s.generalized_force[0], -s.generalized_force[1]  # force on the pad
+        out.append(fx * math.cos(pad.pivot_rad) + fy * math.sin(pad.pivot_rad))
+    return np.array(out)

@@ -45,39 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tpjb.schema import check_number
-
-# shaft steel: the pads' default (pad_fem.PadMaterial, 45 W/(m K)); the seed's rig rotor is
-# 44.5 W/(m K) (seed Table 6.2)
-STEEL_CONDUCTIVITY_W_MK = 45.0
-
-
-@dataclass(frozen=True)
-class JournalConduction:
-    """``[thermal] journal = "conduction"``: the rotor fraction's heat path (SI).
-
-    ``environment_distance_m``: d_A of seed eq 5.73; ``overhang_m``: the fraction's length
-    beyond each side of the bearing; ``environment_C``: T_env, None for the supply
-    temperature; ``shaft_h_W_m2K``: convection from the overhang's surface to T_env."""
-
-    environment_distance_m: float
-    overhang_m: float = 0.0
-    conductivity_W_mK: float = STEEL_CONDUCTIVITY_W_MK
-    environment_C: float | None = None
-    shaft_h_W_m2K: float = 0.0
-
-    def __post_init__(self):
-        check_number(self.environment_distance_m, "JournalConduction.environment_distance_m", 0.0)
-        check_number(self.overhang_m, "JournalConduction.overhang_m", 0.0, lo_ok=True)
-        check_number(self.conductivity_W_mK, "JournalConduction.conductivity_W_mK", 0.0)
-        check_number(self.shaft_h_W_m2K, "JournalConduction.shaft_h_W_m2K", 0.0, lo_ok=True)
-        if self.environment_C is not None:
-            check_number(self.environment_C, "JournalConduction.environment_C", -273.15)
-
-    def environment(self, supply_C: float) -> float:
-        """T_env [C]."""
-        return float(supply_C if self.environment_C is None else self.environment_C)
-
+from .settings import JournalConduction
 
 @dataclass(frozen=True)
 class JournalPath:

@@ -80,6 +80,7 @@ if TYPE_CHECKING:  # the annotations only; imported where used
 
 from tpjb.errors import ConfigError
 from tpjb.schema import check_number
+from .settings import PadMaterial
 
 # Gauss points per (element x film cell) piece of the film face: the integrands are shape
 # functions (degree <= 2) times cos/sin of an arc of a few degrees, so 4 points are exact to
@@ -89,27 +90,6 @@ _FACE_GAUSS = 4
 # Thermal modes faster than this time constant [s] are left quasi-static (a static
 # correction) by the thermal transient; the pads' transients that matter last minutes.
 MODE_MIN_TIME_S = 0.3
-
-
-@dataclass(frozen=True)
-class PadMaterial:
-    """Pad steel and its cooling (SI)."""
-
-    youngs_modulus_Pa: float = 2.1e11
-    poisson: float = 0.3
-    expansion_1_K: float = 1.2e-5
-    conductivity_W_mK: float = 45.0
-    back_h_W_m2K: float = 50.0  # seed eq 5.52: faces other than film and pivot
-    # heat capacity, only in a thermal transient: structural steel's density (EN 1993-1-1,
-    # 3.2.6) and the rig steel's specific heat (seed Table 6.2, rotor: 475 J/(kg K))
-    density_kg_m3: float = 7850.0
-    specific_heat_J_kgK: float = 475.0
-
-    def __post_init__(self):
-        for name in ("youngs_modulus_Pa", "expansion_1_K", "conductivity_W_mK", "back_h_W_m2K",
-                     "density_kg_m3", "specific_heat_J_kgK"):
-            check_number(getattr(self, name), f"PadMaterial.{name}", 0.0)
-        check_number(self.poisson, "PadMaterial.poisson", 0.0, 0.5)
 
 
 @dataclass(frozen=True)

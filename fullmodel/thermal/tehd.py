@@ -38,74 +38,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tpjb.budget import check
-from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
+from tpjb.errors import BudgetExceeded, ConvergenceError
 from tpjb.fullmodel.film.bearing import Bearing
 from tpjb.fullmodel.film.equilibrium import Equilibrium, solve_equilibrium
-from tpjb.fullmodel.film.pivot import Pivot
+from tpjb.fullmodel.film.pivot import radial_pad_loads
 from tpjb.fullmodel.film.supply import SumpNetwork
 from .film_energy import OilHeat, PadEnergy, thermal_factors
 from .film_layers import FilmProfile, LayeredPadEnergy
 from .film_modes import SUB_LAYERS, ModalPadEnergy
 from .heat_balance import BearingHeat, solve_heat
-from .journal_heat import JournalConduction, journal_path
+from .journal_heat import journal_path
 from .pad_cache import condensed_pad
-from .pad_fem import CondensedPad, PadMaterial
-
-PHYSICS = ("isothermal", "thd", "tehd")
-
-
-@dataclass(frozen=True)
-class ThermalSettings:
-    """``[thermal]``: solid properties and the outer iteration. Steel by default."""
-
-    reference_temperature_C: float = 20.0
-    journal_temperature_C: float | None = None   # None: adiabatic journal (or conduction)
-    journal_expansion_1_K: float = 1.2e-5
-    housing_expansion_1_K: float = 1.2e-5
-    pad: PadMaterial = PadMaterial()
-    relaxation: float = 0.6
-    tol_K: float = 1e-3
-    tol_m: float = 1e-10
-    max_iter: int = 80
-    # the adiabatic journal's heat capacity in a thermal transient (``thermal_transient``):
-    # the journal in the bearing width, steel (EN 1993-1-1 3.2.6; seed Table 6.2, rotor)
-    journal_density_kg_m3: float = 7850.0
-    journal_specific_heat_J_kgK: float = 475.0
-    # the journal's heat path into the shaft (``journal_heat``); None: no path
-    journal_conduction: JournalConduction | None = None
-    # the temperature across the film: a parabola through the walls and the film mean
-    # (``energy``), resolved on film_layers layers (``film_layers``) or on film_modes
-    # polynomial modes (``film_modes``)
-    film_profile: str = "parabolic"
-    film_layers: int = 10
-    film_modes: int = 7
-
-    def __post_init__(self):
-        if self.journal_conduction is not None and self.journal_temperature_C is not None:
-            raise ConfigError("thermal.journal_temperature_C: not with journal = 'conduction' "
-                              "(the conducting journal's temperature is solved for)")
-
-    @property
-    def journal(self) -> str:
-        """``[thermal] journal``: "adiabatic", "fixed" or "conduction"."""
-        if self.journal_conduction is not None:
-            return "conduction"
-        return "adiabatic" if self.journal_temperature_C is None else "fixed"
-
-
-@dataclass(frozen=True)
-class Physics:
-    """What the static solve couples (see module docstring)."""
-
-    physics: str = "isothermal"
-    supply_temperature_C: float = 40.0
-    thermal: ThermalSettings = ThermalSettings()
-    pivot: Pivot = Pivot()
-
-    @property
-    def coupled(self) -> bool:
-        return self.physics != "isothermal" or self.pivot.kind != "rigid"
-
+from .pad_fem import CondensedPad
+from .settings import PadMaterial, Physics, ThermalSettings
 
 @dataclass
 class CoupledState:
@@ -187,15 +132,6 @@ def heat_model(bearing: Bearing, thermal: ThermalSettings, lubricant,
     return HeatModel(energies, oil,
                      [None if fem is None else pad_factors(fem)] * len(bearing.films),
                      bearing.geometry, supply_C)
-
-
-def radial_pad_loads(bearing: Bearing, films) -> np.ndarray:
-    """Film load of each pad along its pivot line [N] (positive pressing it onto the pivot)."""
-    out = []
-    for pad, s in zip(bearing.geometry.pads, films):
-        fx, fy = -s.generalized_force[0], -s.generalized_force[1]  # force on the pad
-        out.append(fx * math.cos(pad.pivot_rad) + fy * math.sin(pad.pivot_rad))
-    return np.array(out)
 
 
 def solve_coupled(bearing: Bearing, applied, coords0, free, physics: Physics, lubricant,
