@@ -10,7 +10,6 @@ import pytest
 
 from tpjb.cli import main
 from tpjb.errors import ConfigError, ConvergenceError
-from tpjb.schema import read_toml
 from tpjb.surrogates.network import make_network
 from tpjb.surrogates.network.optimise import optimise
 from tpjb.workflows.verify import verify_optimum
@@ -128,16 +127,14 @@ def test_a_margin_no_design_can_hold_is_an_infeasible_problem_naming_the_sump():
 
 
 @pytest.mark.filterwarnings("ignore:laws.predict")
-def test_a_state_outside_the_oil_s_range_or_a_law_s_box_is_never_silent():
+def test_a_state_outside_the_oil_s_range_is_no_solution():
     """A 6 mm, 100 m riser starves the bearings (a few Pa of supply pressure, far below the
-    laws' 1 bar): their oil leaves above 250 C, where the property laws are held at their
-    edge. The steady result says both."""
+    laws' 1 bar): the equations' root has their oil leave above 250 C, where the property
+    laws are held at their edge. That is the state of no oil, not an answer: no solution,
+    naming the hottest node and the range."""
     data = isothermal_laws_plant()
     riser = next(b for b in data["branch"] if b["name"] == "riser")
     riser.update(diameter_m=0.006, length_m=100.0)
-    r = make_network(data, PLANT.parent).solve("design")
-    assert r.values["drain.temperature_C"] > 250.0
-    assert any(w.startswith("node 'drain' at ") and "outside the oil's property range" in w
-               for w in r.warnings)
-    assert any("supply_pressure_Pa" in w and "outside the training range [100000, 1.2e+06]"
-               in w for w in r.warnings)
+    with pytest.raises(ConvergenceError, match=r"case 'design': no physical steady state: "
+                       r"node '\w+' at [\d.]+ C, outside the oil's property range \[-30, 250\] C"):
+        make_network(data, PLANT.parent).solve("design")

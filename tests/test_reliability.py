@@ -259,6 +259,30 @@ def test_a_network_output_grid_beyond_the_cap_is_refused_before_any_work(tmp_pat
     assert "are 1e+09 output times, more than 2e+05" in one_line(capsys)
 
 
+def test_a_plant_with_no_pump_running_is_no_solution_not_a_state_of_boiling_oil(tmp_path,
+                                                                                  capsys):
+    """The TEHD laws plant with both pumps stopped: the equations still have a root, with the
+    oil's properties held at the edge of their range (the drain above 2000 C, the bearings
+    fed backwards). That is no oil at all: exit 3, one line naming the hottest node and the
+    cause, never an answer with warnings."""
+    import re
+
+    from tpjb import examples
+
+    text = examples.path("network_test_plant_laws.toml").read_text()
+    text = text.replace("rated_speed_rpm = 2950.0           # ASSUMED 2-pole asynchronous motor",
+                        "rated_speed_rpm = 2950.0\nspeed_rpm = 0.0", 1)
+    for name in ("gejb200m05_tehd_laws.json", "gejb200m05_step1_tehd.toml"):
+        text = text.replace(f'"{name}"', json.dumps(str(examples.path(name))))
+    cfg = tmp_path / "no_pump.toml"
+    cfg.write_text(text)
+    assert main(["network", "solve", str(cfg)]) == 3
+    line = one_line(capsys)
+    assert re.search(r"case 'design': no physical steady state: node '\w+' at [\d.]+ C, "
+                     r"outside the oil's property range \[-30, 250\] C", line), line
+    assert "no pump runs in this case (pump_A, pump_B at 0 rpm)" in line, line
+
+
 def test_rotor_modes_are_bounded_by_the_rotors_degrees_of_freedom(tmp_path, capsys):
     from conftest import disk_rotor_file
 

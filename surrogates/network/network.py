@@ -454,10 +454,17 @@ class Assembly:
                 f"{self.equation_labels[worst]}{how}{self._likely_cause(p)}",
                 residual=float(np.abs(r[worst])))
         y = np.asarray(self.outputs(z, p)).ravel()
+        values = {**dict(zip(self.pnames, p)), **dict(zip(self.output_names, y))}
+        hot = self._outside_oil_range(values)
+        if hot:
+            # a root of the equations with the oil's properties held at their edge: the
+            # state of no oil at all (a starved or pumpless circuit), not an answer
+            raise ConvergenceError(
+                f"network {self.net.name!r}, case {case_name!r}: no physical steady state: "
+                f"{hot[0]}{f' (and {len(hot) - 1} more nodes)' if len(hot) > 1 else ''}"
+                f"{self._likely_cause(p)}", residual=float(np.abs(r).max()))
         return SteadyResult(case_name, dict(zip(self.output_names, y.tolist())), z, p,
-                            iters, float(np.abs(r).max()),
-                            self.domain_warnings({**dict(zip(self.pnames, p)),
-                                                  **dict(zip(self.output_names, y))}))
+                            iters, float(np.abs(r).max()), self.domain_warnings(values))
 
     def _likely_cause(self, p) -> str:
         """A structural reason for a failed solve, where one is plain: no pump running, or
@@ -524,17 +531,18 @@ class Assembly:
                         grown = True
         return {n for n in self.free if n not in fed}
 
-    def domain_warnings(self, values) -> list:
-        """Node temperatures outside the range where the oil's properties hold, and bearings
-        evaluated outside the training box of their law (where it is known)."""
-        out = []
+    def _outside_oil_range(self, values) -> list:
+        """The nodes whose temperature lies outside the range where the oil's properties
+        hold (``oil.VALID_C``), hottest first, each as a phrase."""
         lo, hi = VALID_C
-        for n in self.net.nodes:
-            T = values.get(f"{n.name}.temperature_C")
-            if T is not None and not lo <= T <= hi:
-                out.append(f"node {n.name!r} at {T:.1f} C: outside the oil's property range "
-                           f"[{lo:g}, {hi:g}] C (the properties are held near its edge there): "
-                           "not a physical state")
+        out = [(T, n.name) for n in self.net.nodes
+               if (T := values.get(f"{n.name}.temperature_C")) is not None and not lo <= T <= hi]
+        return [f"node {n!r} at {T:.1f} C, outside the oil's property range [{lo:g}, {hi:g}] C"
+                for T, n in sorted(out, key=lambda t: -abs(t[0] - 0.5 * (lo + hi)))]
+
+    def domain_warnings(self, values) -> list:
+        """Bearings evaluated outside the training box of their law (where it is known)."""
+        out = []
         for b in self.net.bearings:
             el = b.element
             if not isinstance(el, SurrogateBearing) or not el.bounds:
