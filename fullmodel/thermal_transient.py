@@ -74,6 +74,10 @@ from tpjb.fullmodel.thermal.tehd import (
 LADDER = 4
 MAX_GROWTH = 2.0   # a step at most doubles the last
 MAX_REDO = 12      # shortenings of one step before the run stops
+# Shortest step [s]: six orders below the fastest pad mode kept (pad_fem.MODE_MIN_TIME_S),
+# where a step stores no heat worth resolving; below it the journal's capacity per step
+# (C / dt) overflows the heat balance's round-off. Horizons and steps shorter are refused.
+MIN_STEP_S = 1e-6
 
 
 @dataclass
@@ -332,6 +336,8 @@ def simulate_thermal(case, t_end: float | None = None, progress=None) -> Thermal
                           f"max_steps) at t = {t:.6g} s of {t_end:g} s")
                 break
             h = min(dt, tr.max_step_s, t_end - t)
+            if t_end - t - h < MIN_STEP_S:  # no sliver of a step left before the end
+                h = t_end - t
             try:
                 for _ in range(MAX_REDO):
                     h_eff, a_star, Tj_star = _bdf2(h, h_prev, prev, before)
@@ -347,7 +353,8 @@ def simulate_thermal(case, t_end: float | None = None, progress=None) -> Thermal
                         change = _change(prev, rec)
                     if change <= 2 * tr.step_K:
                         break
-                    h = _ladder(tr.initial_step_s, h * max(0.2, 0.9 * tr.step_K / change))
+                    h = max(_ladder(tr.initial_step_s, h * max(0.2, 0.9 * tr.step_K / change)),
+                            MIN_STEP_S)
                 else:
                     status = (f"step size collapsed after t = {t:.6g} s (the films or the "
                               f"temperature change per step failed {MAX_REDO} times)")

@@ -68,9 +68,16 @@ def simulate_case(case: Case, t_end: float | None = None, progress=None):
 def _thermal(case: Case, t_end, progress):
     """The cold-start thermal transient; the mechanical inputs of [transient] do not apply
     (the films are quasi-static)."""
-    from .thermal_transient import simulate_thermal
+    from .thermal_transient import MIN_STEP_S, simulate_thermal
 
     tr = case.transient
+    for name, value in (("--t-end" if t_end is not None else "transient.t_end_s",
+                         tr.t_end_s if t_end is None else t_end),
+                        ("transient.initial_step_s", tr.initial_step_s),
+                        ("transient.max_step_s", tr.max_step_s)):
+        if not value >= MIN_STEP_S:
+            raise ConfigError(f"{name}: must be >= {MIN_STEP_S:g} s in a thermal transient "
+                              f"(start = 'cold'), got {value:g}")
     if tr.journal != "free":
         raise ConfigError(f"transient.journal: must be 'free' in a thermal transient (start = "
                           f"'cold', model.physics = {case.physics.physics!r}: the journal floats "

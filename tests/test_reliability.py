@@ -374,6 +374,25 @@ def test_numpy_noise_is_held_back_on_a_failure(tmp_path, capsys, monkeypatch):
         assert capsys.readouterr().err.strip().splitlines() == want
 
 
+@pytest.mark.parametrize("where, line, option", [
+    ("transient.t_end_s", "t_end_s = 1e-300", []),
+    ("transient.initial_step_s", "initial_step_s = 1e-300", []),
+    ("transient.max_step_s", "max_step_s = 1e-300", []),
+    ("--t-end", "", ["--t-end", "1e-300"])])
+def test_a_thermal_transient_of_a_step_below_its_resolution_names_the_users_key(
+        tmp_path, capsys, where, line, option):
+    """Admitted before, these ended naming an internal variable ("T_C: must be finite and in
+    (-50, 300) degC"): the journal's capacity per step overflowed the heat balance."""
+    from tpjb import examples
+
+    cfg = tmp_path / "cold.toml"
+    cfg.write_text(examples.path("test_rig_tehd.toml").read_text()
+                   + f'\n[transient]\nstart = "cold"\n{line}\n')
+    assert main(["transient", str(cfg), *option]) == 2
+    assert one_line(capsys) == (f"tpjb: error: {where}: must be >= 1e-06 s in a thermal "
+                                "transient (start = 'cold'), got 1e-300")
+
+
 def test_a_transient_stopped_early_prints_its_one_line(tmp_path, capsys):
     from test_budgets import _step1_transient
     from conftest import transient_cli
