@@ -45,11 +45,19 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in the CLI's one-line shape: a misused option is bad input
+    like any other (exit 2, one ``tpjb: error:`` line), the usage left to ``--help``."""
+
+    def error(self, message):
+        self.exit(2, f"tpjb: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser, with ``command``'s arguments filled in (the others are listed only)."""
     from tpjb import __version__
 
-    parser = argparse.ArgumentParser(prog="tpjb", description="Tilting-pad journal bearing "
+    parser = _Parser(prog="tpjb", description="Tilting-pad journal bearing "
                                      "toolkit: full TEHD model, reduced models, laws, plants")
     parser.add_argument("--version", action="version", version=f"tpjb {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
