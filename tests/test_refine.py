@@ -55,6 +55,24 @@ def plant(case, **optimise):
     return data
 
 
+def plant_files(folder, case):
+    """(NET.toml, SPACE.toml) in ``folder`` for the command line: ``plant(case)`` and the
+    coarse space over ``case``."""
+    text = isothermal_laws_plant_text()
+    text = text.replace(json.dumps(str(PLANT.parent / "gejb200m05_step1.toml")), json.dumps(str(case)))
+    for k in OPTIMISE:
+        text = re.sub(rf"(?m)^{k}\s*=.*$", "", text)
+    text = re.sub(r"(?m)^\[optimise\].*$", "[optimise]\n" + "\n".join(
+        f"{k} = {v!r}" for k, v in OPTIMISE.items()), text)
+    net_file = folder / "plant.toml"
+    net_file.write_text(text)
+    space_file = folder / "space.toml"
+    space_file.write_text(f'[base]\ncase = {json.dumps(str(case))}\n'
+                          "[parameters.supply_pressure_Pa]\nlow = 3.0e5\nhigh = 1.2e6\n"
+                          "[parameters.supply_temperature_C]\nlow = 40.0\nhigh = 70.0\n")
+    return net_file, space_file
+
+
 def copy_store(store, to) -> Store:
     shutil.copytree(store.path, to)
     return Store(to)
@@ -167,18 +185,7 @@ def test_cli_budget_spent_is_exit_4_and_a_crash_resumes(coarse, tmp_path, capsys
     pending = append(store.design(), [[6.0e5, 55.0], [9.0e5, 45.0]])
     with store.lock():
         store.attach(pending)   # the design saved, its new runs not: as a crash leaves it
-    text = isothermal_laws_plant_text()
-    text = text.replace(json.dumps(str(PLANT.parent / "gejb200m05_step1.toml")), json.dumps(str(case)))
-    for k in OPTIMISE:
-        text = re.sub(rf"(?m)^{k}\s*=.*$", "", text)
-    text = re.sub(r"(?m)^\[optimise\].*$", "[optimise]\n" + "\n".join(
-        f"{k} = {v!r}" for k, v in OPTIMISE.items()), text)
-    net_file = tmp_path / "plant.toml"
-    net_file.write_text(text)
-    space_file = tmp_path / "space.toml"
-    space_file.write_text(f'[base]\ncase = {json.dumps(str(case))}\n'
-                          "[parameters.supply_pressure_Pa]\nlow = 3.0e5\nhigh = 1.2e6\n"
-                          "[parameters.supply_temperature_C]\nlow = 40.0\nhigh = 70.0\n")
+    net_file, space_file = plant_files(tmp_path, case)
     rc = main(["network", "refine", str(net_file), "--space", str(space_file), "--store",
                str(store.path), "--budget", str(START + 2), "--workers", "1", "--json"])
     cap = capsys.readouterr()

@@ -478,6 +478,44 @@ def test_a_lost_scheduler_ends_the_run_with_exit_3_and_one_line(tmp_path, capsys
     assert len(Store(tmp_path / "st").indices()) == 3
 
 
+def test_refine_with_its_scheduler_lost_during_a_fit_is_exit_3_and_one_line(
+        tmp_path, capsys, monkeypatch, dask_cluster):
+    """`network refine --scheduler`: the scheduler dies during the first fit, so that the next
+    batch finds none: exit 3 and one tpjb line, as a scheduler lost during a batch (not exit 2,
+    as one unreachable at the start), the finished runs kept; a rerun resumes from them."""
+    import distributed
+
+    import tpjb.workflows.refine as refine
+    from test_refine import STEP1, plant_files
+    from tpjb.training.store import Store
+
+    case = tmp_path / "step1_coarse.toml"
+    case.write_text(STEP1.read_text() + "\n[solver]\nn_theta = 12\nn_z = 4\n")
+    net_file, space_file = plant_files(tmp_path, case)
+    real_fit, real_client = refine.fit_and_verify, distributed.Client
+
+    def fit_and_verify(*args):
+        out = real_fit(*args)
+        dask_cluster.sync(dask_cluster.scheduler.close)
+        return out
+
+    monkeypatch.setattr(refine, "fit_and_verify", fit_and_verify)
+    # the connection refused for real, given up on after 1 s instead of 10
+    monkeypatch.setattr(distributed, "Client", lambda address, timeout: real_client(
+        address, timeout="1s"))
+    address, store = dask_cluster.scheduler_address, tmp_path / "st"
+    argv = ["network", "refine", str(net_file), "--space", str(space_file), "--store",
+            str(store), "--start", "12", "--budget", "16", "--per-iteration", "4"]
+    assert main([*argv, "--scheduler", address]) == 3
+    err = [ln for ln in capsys.readouterr().err.splitlines() if not ln.startswith("[")]
+    assert err == [f"tpjb: refine stopped: the scheduler at {address} was lost after 12 of 16 "
+                   "runs; the 12 finished runs are kept; rerun to resume"], err
+    assert len(Store(store).indices()) == 12
+    monkeypatch.setattr(refine, "fit_and_verify", real_fit)
+    assert main([*argv, "--workers", "1"]) == 4   # resumed: the budget of 16 spent
+    assert len(Store(store).indices()) == 16
+
+
 def test_no_scheduler_is_exit_2_and_creates_nothing(tmp_path, capsys, monkeypatch):
     import distributed
 

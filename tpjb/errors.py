@@ -41,6 +41,12 @@ class FileTooLarge(ConfigError):
     """An input file or store record over its size cap (counted as it is read)."""
 
 
+class SchedulerUnreachable(ConfigError):
+    """No Dask scheduler answers at ``--scheduler``: bad input where a command starts on it
+    (exit 2), a lost scheduler where a command that already ran batches on it connects for
+    the next one (``network refine``: exit 3, the finished runs kept)."""
+
+
 class InputTypeError(ConfigError, TypeError):
     """Input of a wrong type (text, a mapping, a sparse matrix): bad input for the toolkit (a
     ConfigError, exit 2 at the CLI) and a TypeError as scikit-learn's conventions ask."""

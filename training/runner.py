@@ -284,14 +284,14 @@ def _watch_parent(coordinator: int, every_s: float = 0.5) -> None:
 
 
 def connect(address: str):
-    """A Dask client for the scheduler at ``address`` (ConfigError if unreachable). Dask's
-    own log lines are kept off the terminal (a lost scheduler is one line of ours; TPJB_DEBUG
-    shows them)."""
+    """A Dask client for the scheduler at ``address`` (SchedulerUnreachable, a ConfigError,
+    if none answers). Dask's own log lines are kept off the terminal (a lost scheduler is one
+    line of ours; TPJB_DEBUG shows them)."""
     import logging
 
     from distributed import Client
 
-    from tpjb.errors import ConfigError
+    from tpjb.errors import SchedulerUnreachable
 
     if not os.environ.get("TPJB_DEBUG"):  # each module's logger: Dask's config sets their levels
         for name in [n for n in logging.Logger.manager.loggerDict
@@ -300,7 +300,8 @@ def connect(address: str):
     try:
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as e:
-        raise ConfigError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({e})") from None
+        raise SchedulerUnreachable(f"--scheduler: cannot reach a Dask scheduler at {address!r} "
+                                   f"({e})") from None
 
 
 RETRIES = 2  # Dask reruns of a task that raised on its worker (beyond evaluate's own records)
@@ -322,22 +323,31 @@ def _run_dask(client, space_json, samples, todo, record, summary, total):
                for i in todo]
     keys = [f.key for f in futures]
 
-    def finished():
-        n = total - len(todo) + summary["computed"]
-        return f"after {n} of {total} runs; the {n} finished runs are kept; rerun to resume"
+    def done():
+        return total - len(todo) + summary["computed"]
 
     try:
         for f in as_completed(futures):
             record(f.result())
         summary["rerun"] = _rerun_count(client, keys)
     except KilledWorker as e:
-        summary["stopped"] = (f"a task was lost with every worker that ran it (Dask's "
-                              f"KilledWorker, task {getattr(e, 'task', '?')}) {finished()}")
+        summary["stopped"] = (f"a task was lost with every worker that ran it (Dask's KilledWorker, "
+                              f"task {getattr(e, 'task', '?')}) {kept(done(), total)}")
     except (CancelledError, CommClosedError, OSError, TimeoutError):
-        summary["stopped"] = f"the scheduler at {address} was lost {finished()}"
+        summary["stopped"] = lost_scheduler(address, done(), total)
     finally:
         for f in futures:
             f.release()
+
+
+def kept(done: int, total: int) -> str:
+    """How a run stopped early ends its reason: the runs finished and kept."""
+    return f"after {done} of {total} runs; the {done} finished runs are kept; rerun to resume"
+
+
+def lost_scheduler(address: str, done: int, total: int) -> str:
+    """The reason of a run stopped by its lost scheduler, ``done`` of ``total`` runs in."""
+    return f"the scheduler at {address} was lost {kept(done, total)}"
 
 
 def _rerun_count(client, keys) -> int:

@@ -28,6 +28,7 @@ the operating points of the starting design instead: the laws may be what is wro
 Every run goes into the store through ``training.runner.run`` (a local pool or a Dask
 cluster, as ``tpjb train run``), so a crash loses no finished run, and a second refinement on
 the same store resumes it: it completes the pending runs, then iterates from what is there.
+A scheduler lost between two batches (during a fit) stops it as one lost during a batch does.
 Between two batches the store is not held: another run into it would be refused only while a
 batch runs.
 """
@@ -60,7 +61,8 @@ class Refinement:
     iteration; ``full_model`` the last verification (None without an optimum); ``runs`` the
     full-model runs in the store, ``verification_runs`` those of the verifications;
     ``stopped`` why it ended unconfirmed ("" when confirmed); ``early``: a batch of runs
-    stopped before its end (a worker died, Ctrl-C), its finished runs kept."""
+    stopped before its end (a worker died, Ctrl-C) or its scheduler was lost between two
+    batches, its finished runs kept."""
 
     passed: bool
     history: list
@@ -372,10 +374,12 @@ def refine(network, space, store, *, root=None, start: int = 32, budget: int = 1
     ``root``) on ``store`` (a ``Store`` over ``space``) until the full model confirms the
     optimum or the store holds ``budget`` runs. An empty store starts with a Sobol design of
     ``start`` runs (seed 0). ``report(line)`` is told of each iteration. A batch stopped early
-    (a worker died, Ctrl-C) ends the refinement with ``stopped`` and ``early`` saying so; a
-    ConfigError (bad input, store in use) is raised."""
+    (a worker died, Ctrl-C), or a scheduler that no longer answers for the next batch, ends
+    the refinement with ``stopped`` and ``early`` saying so; a ConfigError (bad input, an
+    unreachable scheduler at the start, store in use) is raised."""
+    from tpjb.errors import SchedulerUnreachable
     from tpjb.training.design import append, make_design
-    from tpjb.training.runner import run
+    from tpjb.training.runner import lost_scheduler, pending, run
 
     for name, v in (("start", start), ("budget", budget), ("per_iteration", per_iteration)):
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -385,8 +389,17 @@ def refine(network, space, store, *, root=None, start: int = 32, budget: int = 1
     report = report or (lambda line: None)
     t0 = time.perf_counter()
 
-    def batch(design):
-        s = run(design, store, workers=workers, scheduler=scheduler, progress=progress)
+    def batch(design, first=False):
+        """(runs computed, why it stopped early or "", stopped early). A scheduler that does
+        not answer for a later batch was lost between batches (killed during a fit, say): a
+        stop as one lost during a batch is; for the first it is bad input."""
+        try:
+            s = run(design, store, workers=workers, scheduler=scheduler, progress=progress)
+        except SchedulerUnreachable:
+            if first:
+                raise
+            done = len(design) - len(pending(design, store))
+            return 0, lost_scheduler(scheduler, done, len(design)), True
         return s["computed"], s["stopped"], bool(s["stopped"])
 
     if (store.path / "design.json").exists():
@@ -398,7 +411,8 @@ def refine(network, space, store, *, root=None, start: int = 32, budget: int = 1
         if start > budget:
             raise ConfigError(f"refine: start ({start}) must be <= budget ({budget})")
         design = make_design(space, start, "sobol", seed=0)
-    added, stopped, early = batch(design)  # a new store's start, or what a crash left pending
+    # a new store's start, or what a crash left pending
+    added, stopped, early = batch(design, first=True)
     history, verification, passed = [], None, False
     while not stopped:
         fit, verification, net = fit_and_verify(store, tgt, laws_path)
