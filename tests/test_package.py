@@ -39,7 +39,7 @@ def test_every_layer_is_imported_through_tpjb(layer):
 # floor and those of lower rank (lazy imports inside functions included); two floors of one
 # rank are peers that do not import each other
 FLOORS = [(0, "root leaves", ("tpjb.errors", "tpjb.schema", "tpjb.io", "tpjb.budget",
-                              "tpjb.threads", "tpjb.examples")),
+                              "tpjb.threads", "tpjb.interrupts", "tpjb.examples")),
           (1, "film", ("tpjb.fullmodel.film",)),
           (2, "thermal", ("tpjb.fullmodel.thermal",)),
           (3, "fullmodel", ("tpjb.fullmodel",)),

@@ -516,6 +516,52 @@ def test_refine_with_its_scheduler_lost_during_a_fit_is_exit_3_and_one_line(
     assert len(Store(store).indices()) == 16
 
 
+def test_a_sigterm_inside_a_casadi_solver_is_held_until_it_returns():
+    """CasADi takes what a signal handler raises inside its solvers for a failure (IPOPT ends
+    not converged, the rootfinder raises a RuntimeError): held by ``interruptible``, the
+    SIGTERM that arrives in IPOPT's third evaluation reaches the CLI's handler once the solve
+    has converged, and ends the command as terminated."""
+    import signal
+
+    import casadi as ca
+
+    from tpjb.errors import Terminated
+    from tpjb.interrupts import interruptible
+
+    class Signalling(ca.Callback):
+        """(x - 2)^2, SIGTERM sent to this process in its third evaluation."""
+
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.calls = 0
+            self.construct("signalling", {"enable_fd": True})
+
+        def eval(self, arg):
+            self.calls += 1
+            if self.calls == 3:
+                signal.raise_signal(signal.SIGTERM)
+            return [(arg[0] - 2.0) ** 2]
+
+    f, x = Signalling(), ca.MX.sym("x")
+    solver = ca.nlpsol("s", "ipopt", {"x": x, "f": f(x)}, {
+        "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+        "ipopt.hessian_approximation": "limited-memory"})
+
+    def terminate(signum, frame):
+        raise Terminated()
+
+    old = signal.signal(signal.SIGTERM, terminate)
+    try:
+        with pytest.raises(Terminated):
+            with interruptible():
+                sol = solver(x0=0.0)
+                stats = solver.stats()
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    assert f.calls > 3 and stats["success"] and float(sol["x"]) == pytest.approx(2.0)
+    assert signal.getsignal(signal.SIGTERM) is old
+
+
 def test_no_scheduler_is_exit_2_and_creates_nothing(tmp_path, capsys, monkeypatch):
     import distributed
 

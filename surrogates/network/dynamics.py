@@ -41,6 +41,7 @@ import numpy as np
 
 from tpjb.budget import check, remaining, time_budget
 from tpjb.errors import BudgetExceeded, ConfigError, ConvergenceError
+from tpjb.interrupts import interruptible
 from tpjb.io import atomic_output, check_output_dir, save_figure
 from tpjb.schema import List, Num, Obj, Str
 
@@ -222,7 +223,7 @@ def _advance(net, dae, tol, c0, tout, x0, z0, pvec, steps: _Steps, xdot=None):
         t0 = time.perf_counter()
         said = io.StringIO()  # SUNDIALS' messages: folded into the one line of a failure
         try:
-            with _quiet(said):
+            with interruptible(), _quiet(said):
                 sol = F(x0=x0, z0=z0, p=pvec)
         except RuntimeError as err:
             steps.measured(F, time.perf_counter() - t0)

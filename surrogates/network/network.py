@@ -33,6 +33,7 @@ import numpy as np
 
 from tpjb.budget import check, time_budget
 from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.interrupts import interruptible
 from tpjb.schema import (
     Either, Int, Map, Num, Obj, Str, field_spec, in_file, param, read_toml, table_of,
     unknown_key,
@@ -356,7 +357,8 @@ class Assembly:
         for i in self.iT.values():
             z[i] = np.mean(temps) / T_SCALE
         zT = z[list(self.iT.values())]
-        zh = np.asarray(self.hydraulic(z[self._hyd], np.concatenate([p, zT]))).ravel()
+        with interruptible():
+            zh = np.asarray(self.hydraulic(z[self._hyd], np.concatenate([p, zT]))).ravel()
         if np.all(np.isfinite(zh)):
             z[self._hyd] = zh
         return z
@@ -365,7 +367,8 @@ class Assembly:
         return bool(np.all(np.isfinite(r)) and np.abs(r).max() <= 10 * self.net.tol)
 
     def _newton(self, z0, p):
-        z = np.asarray(self.solver(z0, p)).ravel()
+        with interruptible():
+            z = np.asarray(self.solver(z0, p)).ravel()
         r = np.asarray(self.residual(z, p)).ravel()
         return z, r, self._converged(r), int(self.solver.stats().get("iter_count", 0))
 

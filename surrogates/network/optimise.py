@@ -58,6 +58,7 @@ import casadi as ca
 import numpy as np
 
 from tpjb.errors import ConfigError, ConvergenceError
+from tpjb.interrupts import interruptible
 from tpjb.schema import Bool, List, Map, Num, Obj, Pair, Str
 
 from .components import DIAMETER, Q_SCALE, SurrogateBearing
@@ -284,7 +285,8 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     lbw = np.concatenate([lo / scale] + [-np.inf * np.ones(asm.nz)] * len(cs))
     ubw = np.concatenate([hi / scale] + [np.inf * np.ones(asm.nz)] * len(cs))
     t1 = time.perf_counter()
-    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=np.array(g_lo), ubg=np.array(g_hi))
+    with interruptible():
+        sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=np.array(g_lo), ubg=np.array(g_hi))
     solve = time.perf_counter() - t1
     st = solver.stats()
     if not st["success"]:
