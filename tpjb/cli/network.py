@@ -8,12 +8,12 @@
                         [--json]
 
 Exit codes (set by the caller's ``main``): 0 done, 2 bad input (ConfigError, one line),
-3 no solution (ConvergenceError; ``refine``: also a worker died), 4 an optimum that the full
-model does not confirm (``optimise``, which checks every surrogate bearing's optimum with the
-full model unless ``--no-verify``: the table and JSON are printed, then one line naming the
-worst failure; ``refine``: the run budget spent before the full model confirmed the optimum),
-130 interrupted, 143 terminated (SIGTERM) (``refine``: the finished runs are kept; run it
-again to resume).
+3 no solution (ConvergenceError; ``refine``: also a worker or the scheduler lost), 4 an
+optimum that the full model does not confirm (``optimise``, which checks every surrogate
+bearing's optimum with the full model unless ``--no-verify``: the table and JSON are printed,
+then one line naming the worst failure; ``refine``: the run budget spent before the full
+model confirmed the optimum), 130 interrupted, 143 terminated (SIGTERM) (``refine``: the
+finished runs are kept; run it again to resume).
 """
 
 from __future__ import annotations
