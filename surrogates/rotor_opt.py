@@ -50,7 +50,6 @@ from tpjb.fullmodel.rotor.fe_rotor import NODE_DOF, Rotor
 from tpjb.fullmodel.rotor.rotordynamics import (
     damped_modes, full_model_bearing, major_semi_axis, unbalance_response,
 )
-from tpjb.interrupts import interruptible
 from tpjb.surrogates.protocol import casadi_of
 # the surrogate outputs each bearing passes to EigenCallback, in that order
 from tpjb.training.runner import COEFFICIENTS
@@ -476,8 +475,7 @@ def optimise(model: RotorBearingModel, start: dict | None = None, objective: str
         nlp["g"] = ca.vertcat(*g)
     solver = ca.nlpsol("rotor_opt", "ipopt", nlp, opts)
     u0 = (x0 - lo) / (hi - lo)
-    with interruptible():
-        sol = solver(x0=u0, lbx=0.0, ubx=1.0, **({"lbg": lbg, "ubg": math.inf} if g else {}))
+    sol = solver(x0=u0, lbx=0.0, ubx=1.0, **({"lbg": lbg, "ubg": math.inf} if g else {}))
     stats = solver.stats()
     if not stats["success"]:
         it = stats.get("iterations", {})

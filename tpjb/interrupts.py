@@ -1,15 +1,19 @@
-"""Ctrl-C and SIGTERM held through a CasADi solver call.
+"""Ctrl-C and SIGTERM held through CasADi.
 
-CasADi's solvers (IPOPT, the Newton rootfinder, IDAS) look at Python's signals as they
-iterate, and the exception that a handler raises there (KeyboardInterrupt on Ctrl-C, the
-CLI's ``Terminated`` on SIGTERM) does not come out as itself: IPOPT prints a warning and ends
-as not converged (``NonIpopt_Exception_Thrown``) or returns its answer, the rootfinder raises
-a RuntimeError. So a SIGTERM during ``network refine``'s optimisation went on as "no optimum"
-(other new points than an uninterrupted run's), and one during a steady solve ended in a
-traceback. ``interruptible()`` around such a call holds SIGINT and SIGTERM until the call is
-over, then hands the first to its handler: the command stops as on an interrupt anywhere
-else (exit 130 or 143, its finished work kept), one solver call later (each is bounded by its
-wall-time budget).
+CasADi looks at Python's signals inside its solvers (IPOPT, the Newton rootfinder, IDAS), and
+its bindings run Python code (a shape, a conversion) inside its calls; an exception that a
+signal handler raises there (KeyboardInterrupt on Ctrl-C, the CLI's ``Terminated`` on
+SIGTERM) does not come out as itself: IPOPT prints a warning and ends as not converged
+(``NonIpopt_Exception_Thrown``) or returns its answer, the rootfinder raises a RuntimeError,
+a binding drops it. So a SIGTERM during ``network refine``'s optimisation went on as "no
+optimum" (other new points than an uninterrupted run's), one during a steady solve ended in
+a traceback, and one while the laws' CasADi functions were built was lost. ``interruptible()``
+around such a call (the network's and the laws' CasADi graphs built, its steady solves, the
+network optimisation, an IDAS segment) holds SIGINT and SIGTERM until the call is over, then
+hands the first to its handler: the command stops as on an interrupt anywhere else (exit 130
+or 143, its finished work kept), that call later (a solve is bounded by its wall-time
+budget). ``tpjb.surrogates.rotor_opt``'s IPOPT, whose callbacks are Python (a Ctrl-C there
+stops it at once, as a failed solve), is left as it is.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from tpjb.errors import ConfigError, DrainedSumpWarning, ExtrapolationWarning, FileTooLarge
+from tpjb.interrupts import interruptible
 from tpjb.io import check_json_depth, read_input, write_text
 from tpjb.rom.guards import generous_box
 from tpjb.rom.prediction import Prediction
@@ -447,6 +448,7 @@ class BearingLaws:
                               f"{', '.join(self.outputs_)})")
         return names
 
+    @interruptible()  # a CasADi graph built: Ctrl-C and SIGTERM held until it is
     def to_casadi(self, outputs=None, name: str = "laws"):
         """``casadi.Function`` with one named scalar input per parameter (its unit) and one
         named output per law output: the same expression as ``predict``."""

@@ -189,6 +189,7 @@ class Network:
 class Assembly:
     """The network's unknowns, equations and outputs as CasADi SX functions."""
 
+    @interruptible()  # CasADi graphs built: Ctrl-C and SIGTERM held until they are
     def __init__(self, net: Network):
         self.net = net
         self.node = {n.name: n for n in net.nodes}
@@ -248,6 +249,7 @@ class Assembly:
                                      "show_eval_warnings": False})
 
     # -- equations ---------------------------------------------------------------------------
+    @interruptible()
     def equations(self, z, p, speeds=None, gas_volumes=None, stored_C=None):
         """Residuals, their labels and the named outputs at unknowns z and parameters p.
         ``speeds`` {pump: expr} replaces the pumps' speed parameters and ``gas_volumes``
@@ -634,6 +636,7 @@ def _pressure(v, where, p_atm):
     return v
 
 
+@interruptible()  # the laws' CasADi functions built: Ctrl-C and SIGTERM held until it returns
 def make_network(data: dict, root=Path(".")) -> Network:
     """Build a Network from a TOML-style dict (see the module docstring and docs/network.md)."""
     for k in data:

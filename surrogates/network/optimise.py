@@ -211,6 +211,7 @@ def _validity_specs(b, case_name, p_case, asm, out_idx, validity, variables) -> 
     return specs
 
 
+@interruptible()  # CasADi throughout: Ctrl-C and SIGTERM held until it returns
 def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None,
              validity=None) -> OptimisationResult:
     """Solve the design problem of the module docstring; arguments left None come from the
@@ -285,8 +286,7 @@ def optimise(net, cases=None, variables=None, objective=None, ipopt_options=None
     lbw = np.concatenate([lo / scale] + [-np.inf * np.ones(asm.nz)] * len(cs))
     ubw = np.concatenate([hi / scale] + [np.inf * np.ones(asm.nz)] * len(cs))
     t1 = time.perf_counter()
-    with interruptible():
-        sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=np.array(g_lo), ubg=np.array(g_hi))
+    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=np.array(g_lo), ubg=np.array(g_hi))
     solve = time.perf_counter() - t1
     st = solver.stats()
     if not st["success"]:
