@@ -17,13 +17,15 @@ reruns the lost task; the command goes on, and the round kills again), or the co
   (one an iteration, after the fit): a kill comes 0 to 1 s after 1 to 3 new events, so that
   it falls in a batch of runs as well as in a fit, an optimisation or a verification.
 
-Every exit must be 0, 3 or the signal's (-9, 143), with exactly one ``tpjb:`` line on stderr
-for 3 and 143 (progress lines aside) and no traceback; no process of a round may be left.
+Every exit must be 0, 3 or the signal's (-9, 143; 143 where the round ended with SIGTERM),
+with exactly one ``tpjb:`` line on stderr for 3 and 143 (progress lines aside) and no
+traceback; no process of a round may be left.
 Once a command exits 0 its store must equal, array for array (the design's points, the
 indices, inputs, outputs and fields), a clean local run of the same command, and for
 ``refine`` its laws file must equal the clean run's (the whole JSON: the two stores have the
-same folder name, the only run-dependent field of its provenance). Where a command finished
-with fewer kills than asked, it starts again on a new store.
+same folder name; its provenance also names the checkout's git revision, so a tree changed
+during the run reads as a difference). Where a command finished with fewer kills than asked,
+it starts again on a new store (a pass).
 
     python benchmarks/fault_kills.py [--command train|refine|both] [--kills 20] [--seed 0]
                                      [--samples 96]
@@ -315,6 +317,8 @@ def faults(cmd, kills_asked: int, rng: random.Random) -> int:
                 stop(run)
                 out, why = b"", f"no exit after {HANG_S} s (killed)"
             code = run.returncode
+            if not why and victim == "coordinator-term" and code != 143:
+                why = f"exit {code} after SIGTERM: the signal was lost"
             codes[code] += 1
             said = out.decode().splitlines()[-1:] if code == 0 else []
             print(f"{cmd.name} kill {kills:3d} {victim or 'none':17s} exit {code:4d}  "
