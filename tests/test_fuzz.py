@@ -7,8 +7,21 @@ printed figures, made here independently of the solver: the film carries the app
 every pad's moment vanishes, the oil supplied leaves through the seals and the pads' sides,
 the heat dissipated is carried away; in a network, mass balances at every node.
 
-The default profile (CI) draws ``CI_EXAMPLES`` case and ``CI_NETWORK`` network mutants;
-``TPJB_FUZZ=long`` draws ``LONG_EXAMPLES`` and ``LONG_NETWORK`` and prints the counts
+Further kinds, each through its own command: the plant's simulation (`network simulate`) and
+optimisation (`network optimise`), mutated by more operators (a number made absurd, one or
+two at once, a value of the wrong type, a key removed or unknown, the events reordered,
+retimed or retargeted, the optimisation's variables, cases, objective or bounds replaced);
+the test rig's rotor (`rotor`: a value of its file, the speed lists included, or an option
+made absurd); the mechanical and the thermal transient (`transient`: a value of [transient],
+[operating], [rotor_fraction], [supply] or [thermal], or --t-end, made absurd). An answer is
+the whole series (times from 0 to the horizon, finite values) with the journal short of
+every pivot (mechanical) or the heat dissipated carried away at every instant and no solid
+colder than its supply oil (thermal), a feasible optimum that, re-solved, balances mass and
+keeps every bearing's least flow, a Campbell diagram of positive frequencies.
+
+The default profile (CI) draws ``CI_EXAMPLES`` case and ``CI_NETWORK`` network mutants and
+2-4 of each further kind (``CI_SIMULATE`` .. ``CI_THERMAL``); ``TPJB_FUZZ=long`` draws the
+``LONG_`` numbers and prints the counts per kind, with how many mutants were distinct
 (``python benchmarks/fuzz_configs.py`` runs it).
 """
 
@@ -350,9 +363,9 @@ def _profile(ci, long):
                                                           HealthCheck.function_scoped_fixture])
 
 
-def _budget(d, *path, default=None):
-    """The budget [s] at ``path`` of a mutant (``default`` where a mutant removed it, None
-    where it is not a number)."""
+def _at(d, *path, default=None):
+    """The value at ``path`` of a mutant (a budget [s], a horizon): ``default`` where the
+    mutant removed it, None where a table on the way is not one."""
     for k in path:
         if not isinstance(d, dict):
             return None
@@ -518,14 +531,14 @@ def test_a_mutated_simulation_is_bad_input_no_solution_or_a_whole_series(tmp_pat
 
     out = tmp_path_factory.mktemp("sim") / "series.csv"
     rc, _, where = _run(tmp_path_factory, m, ["network", "simulate"],
-                        lambda d: _budget(d, "network", "max_time_s", default=120.0),
+                        lambda d: _at(d, "network", "max_time_s", default=120.0),
                         ("--csv", str(out)))
     if rc == 0:
         rows = list(csv.reader(out.open()))
         t = [float(r[0]) for r in rows[1:]]
         vals = [float(x) for r in rows[1:] for x in r[1:]]
         _failed_check("simulate", where,
-                      _series_problems(t, vals, m[3]["simulate"].get("t_end_s", 10.0)))
+                      _series_problems(t, vals, _at(m[3], "simulate", "t_end_s", default=10.0)))
 
 
 def _optimise_problems(tmp_path_factory, d, a) -> list:
@@ -535,20 +548,21 @@ def _optimise_problems(tmp_path_factory, d, a) -> list:
     and the plant re-solved by `tpjb network solve` with the optimum in place balances mass
     at every node and keeps every bearing's least flow in the optimised cases."""
     out = []
-    bounds = d["optimise"]["variables"]
-    if set(a["variables"]) != set(bounds):
+    bounds = _at(d, "optimise", "variables")  # none given: the bearings' holes, as printed
+    if bounds is not None and set(a["variables"]) != set(bounds):
         out.append(f"variables {sorted(a['variables'])}, the plant's {sorted(bounds)}")
     for name, v in a["variables"].items():
-        lo, hi = bounds.get(name, (math.nan, math.nan))
-        if not lo <= v["optimum"] <= hi:
-            out.append(f"{name} = {v['optimum']!r} outside [{lo}, {hi}]")
+        lo, hi = bounds[name] if bounds is not None else (v["low"], v["high"])
+        if not (lo <= v["optimum"] <= hi and [v["low"], v["high"]] == [lo, hi]):
+            out.append(f"{name} = {v['optimum']!r} outside [{lo}, {hi}] (printed "
+                       f"[{v['low']}, {v['high']}])")
     for c in a["constraints"]:
         tol = 1e-6 * max(1.0, abs(c["limit"]))
         held = c["value"] >= c["limit"] - tol if ">=" in c["name"] else \
             c["value"] <= c["limit"] + tol
         if not (held and math.isfinite(c["value"])):
             out.append(f"constraint {c['name']}: {c['value']!r}")
-    least = {b["name"]: float(b.get("min_flow_l_min", 0.0)) for b in d["bearing"]}
+    least = {b["name"]: b.get("min_flow_l_min", 0.0) for b in d["bearing"]}
     for name, q in least.items():
         stated = [c for c in a["constraints"] if c["name"].startswith(f"{name}.flow_l_min >=")]
         if q > 0 and not (stated and all(c["limit"] == q for c in stated)):
@@ -556,7 +570,7 @@ def _optimise_problems(tmp_path_factory, d, a) -> list:
     if out:
         return out
     plant = copy.deepcopy(d)
-    plant.pop("optimise")
+    plant.pop("optimise", None)
     parts = {x["name"]: x for x in plant.get("branch", []) + plant["bearing"]}
     for name, v in a["variables"].items():
         part, param = name.split(".", 1)
@@ -586,7 +600,7 @@ def test_a_mutated_optimisation_is_bad_input_no_solution_or_a_feasible_optimum(
     flow or hole mutated (as the simulation, plus a variable, case, objective or bounds
     replaced): within its budget, and an answer is feasible (_optimise_problems)."""
     rc, out, where = _run(tmp_path_factory, m, ["network", "optimise"],
-                          lambda d: _budget(d, "network", "max_time_s", default=120.0))
+                          lambda d: _at(d, "network", "max_time_s", default=120.0))
     if rc == 0:
         _failed_check("optimise", where, _optimise_problems(tmp_path_factory, m[3],
                                                             json.loads(out)))
@@ -625,8 +639,8 @@ def test_a_mutated_rotor_is_bad_input_no_solution_or_a_campbell_diagram(tmp_path
     opts = m[4]
 
     def budget(d):
-        b = [_budget(d, "analysis", "max_time_s", default=3600.0)]
-        b += [_budget(d, "analysis", "runup_max_time_s", default=3600.0)] if "--runup" in opts \
+        b = [_at(d, "analysis", "max_time_s", default=3600.0)]
+        b += [_at(d, "analysis", "runup_max_time_s", default=3600.0)] if "--runup" in opts \
             else []
         return sum(b) if all(isinstance(x, (int, float)) and 0 < x < 1e6 for x in b) else None
 
@@ -672,7 +686,7 @@ def _transient_problems(kind, d, opts, a) -> list:
 
 def _transient_test(tmp_path_factory, m):
     rc, out, where = _run(tmp_path_factory, m, ["transient"],
-                          lambda d: _budget(d, "transient", "max_time_s", default=3600.0))
+                          lambda d: _at(d, "transient", "max_time_s", default=3600.0))
     if rc == 0:
         _failed_check(m[0], where, _transient_problems(m[0], m[3], m[4], json.loads(out)))
 

@@ -46,11 +46,14 @@ COMMANDS = {
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with its errors in the CLI's one-line shape: a misused option is bad input
-    like any other (exit 2, one ``tpjb: error:`` line), the usage left to ``--help``."""
+    """argparse's parser whose usage errors (an option without its value, a value of the
+    wrong type, an unknown option) are one ``tpjb: error:`` line and exit 2, as every other
+    bad input, instead of the usage and a message headed by the sub-command."""
 
     def error(self, message):
-        self.exit(2, f"tpjb: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+        print(f"tpjb: error: {' '.join(message.split())} (see `{self.prog} --help`)",
+              file=sys.stderr)
+        self.exit(2)
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -126,7 +129,10 @@ def main(argv=None) -> int:
     pin_environment()  # before numpy loads: see tpjb.threads
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
-    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    try:
+        args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    except SystemExit as e:  # a usage error (one line, exit 2), --help or --version (exit 0)
+        return e.code if isinstance(e.code, int) else 2
     from tpjb.errors import ConfigError, ConvergenceError
 
     held = _HeldWarnings()
