@@ -37,7 +37,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 from tpjb.cli import main
@@ -49,10 +49,10 @@ NETWORK = "network_test_plant.toml"
 CI_EXAMPLES, LONG_EXAMPLES = 12, 500
 CI_NETWORK, LONG_NETWORK = 6, 200
 CI_SIMULATE, LONG_SIMULATE = 4, 500
-CI_ROTOR, LONG_ROTOR = 4, 520
-CI_TRANSIENT, LONG_TRANSIENT = 3, 520
-CI_THERMAL, LONG_THERMAL = 2, 520
-CI_OPTIMISE, LONG_OPTIMISE = 3, 520
+CI_ROTOR, LONG_ROTOR = 4, 500
+CI_TRANSIENT, LONG_TRANSIENT = 3, 500
+CI_THERMAL, LONG_THERMAL = 2, 500
+CI_OPTIMISE, LONG_OPTIMISE = 3, 500
 ROTOR = "test_rig_rotor.toml"
 TRANSIENT = "gejb200m05_step1.toml"  # the mechanical transient: journal, pads and sumps
 THERMAL = "test_rig_tehd.toml"       # the thermal transient (TEHD, cold start)
@@ -137,6 +137,7 @@ TRANSIENT_LEAVES = {
                                                  "supply", "thermal")]
     for name, base in (("transient", TRANSIENT_BASE), ("thermal transient", THERMAL_BASE))}
 TRANSIENT_OPTIONS = [()] * 4 + [("--t-end", repr(v)) for v in OPTION_FLOATS + [1e6, 2e-3]]
+# (the first four: none, where a mutant has no option)
 
 
 def _set(d, path, v):
@@ -229,36 +230,45 @@ def _remove(d, path):
     del parent[path[-1]]
 
 
-def _mutate_more(draw, base, numbers, scope):
-    """One of the operators on ``base``: a number made absurd (one, or two at once), a value
-    of the wrong type, a key removed or an unknown key added, in the tables named in
-    ``scope``. Returns (where, what, the mutant)."""
-    keys = [p for p in _keys(base) if p[0] in scope]
-    tables = [()] + [p for p in keys if isinstance(_get(base, p), dict)]
-    op = draw(st.sampled_from(["number", "two numbers", "wrong type", "removed", "unknown key"]))
-    if op == "number":
+def _one_op(draw, d, numbers, scope):
+    """One operator on the mutant ``d`` (in place), in the tables named in ``scope``: a
+    number made absurd, a value of the wrong type, a key removed or an unknown key added.
+    Returns (where, what)."""
+    keys = [p for p in _keys(d) if p[0] in scope]
+    numbers = [p for p in numbers if p in set(_leaves(d))]  # those an earlier op left
+    tables = [()] + [p for p in keys if isinstance(_get(d, p), dict)]
+    op = draw(st.sampled_from(["number", "number", "wrong type", "removed", "unknown key"]))
+    if op == "number" and numbers:
         path = draw(st.sampled_from(numbers))
-        d, new = _mutate(draw, base, path)
-        return path, new, d
-    if op == "two numbers":
-        p1, p2 = draw(st.lists(st.sampled_from(numbers), min_size=2, max_size=2, unique=True))
-        d, v1 = _mutate(draw, base, p1)
-        d, v2 = _mutate(draw, d, p2)
-        return p1 + ("&",) + p2, (v1, v2), d
-    d = copy.deepcopy(base)
-    if op == "wrong type":
+        old = _get(d, path)
+        new = old * draw(st.sampled_from(FACTORS)) if draw(st.booleans()) else draw(
+            st.sampled_from(SPECIAL))
+        _set(d, path, new)
+        return path, new
+    if op == "wrong type" and keys:
         path = draw(st.sampled_from(keys))
         new = draw(st.sampled_from([v for v in WRONG_TYPES if type(v) is not type(_get(d, path))]))
         _set(d, path, new)
-        return path, new, d
-    if op == "removed":
+        return path, new
+    if op == "removed" and keys:
         path = draw(st.sampled_from(keys))
         _remove(d, path)
-        return path, "removed", d
+        return path, "removed"
     path = draw(st.sampled_from(tables))
     key = draw(st.sampled_from(["unknown_key", "max_time", "T_END_S", "case "]))
     _get(d, path)[key] = draw(st.sampled_from([1.0, "text", [1.0]]))
-    return path + (key,), "added", d
+    return path + (key,), "added"
+
+
+def _mutate_more(draw, base, numbers, scope):
+    """One operator (_one_op) on ``base``, or two at once. Returns (where, what, the
+    mutant)."""
+    d = copy.deepcopy(base)
+    path, new = _one_op(draw, d, numbers, scope)
+    if draw(st.integers(0, 2)) > 0:
+        p2, v2 = _one_op(draw, d, numbers, scope)
+        path, new = path + ("&",) + p2, (new, v2)
+    return path, new, d
 
 
 SIM_PARAMETERS = ["pcv.setpoint_Pa", "tank.temperature_C", "bearing_NDE.diameter_m",
@@ -346,20 +356,25 @@ def rotor_mutants(draw):
 @st.composite
 def transient_mutants(draw, kind):
     """`tpjb transient` of the mechanical (``kind`` "transient") or thermal transient with
-    one value of its case made absurd, --t-end absurd, or both."""
+    one value of its case made absurd, two at once, --t-end absurd, or both."""
     base = TRANSIENT_BASE if kind == "transient" else THERMAL_BASE
-    what = draw(st.sampled_from(["file", "file", "option", "both"]))
+    what = draw(st.sampled_from(["file", "two values", "both", "option"]))
     d, path, new = copy.deepcopy(base), (), None
     if what != "option":
         path = draw(st.sampled_from(TRANSIENT_LEAVES[kind]))
         d, new = _mutate(draw, base, path)
-    opts = draw(st.sampled_from(TRANSIENT_OPTIONS[4:] if what != "file" else [()]))
+    if what == "two values":
+        p2 = draw(st.sampled_from([p for p in TRANSIENT_LEAVES[kind] if p != path]))
+        d, v2 = _mutate(draw, d, p2)
+        path, new = path + ("&",) + p2, (new, v2)
+    opts = draw(st.sampled_from(TRANSIENT_OPTIONS[4:] if what in ("both", "option") else [()]))
     return kind, path + opts, new, d, opts
 
 
 def _profile(ci, long):
     return settings(max_examples=long if LONG else ci, deadline=None, derandomize=True,
                     database=None, suppress_health_check=[HealthCheck.too_slow,
+                                                          HealthCheck.filter_too_much,
                                                           HealthCheck.function_scoped_fixture])
 
 
@@ -386,8 +401,10 @@ def _run(tmp_path_factory, m, argv, budget_of, flags=("--json",)):
     counts = COUNTS[kind]
     cfg = tmp_path_factory.mktemp("fuzz") / "mutant.toml"
     text = _toml(d)
-    cfg.write_text(text)
+    if (text, tuple(argv), opts) in DISTINCT[kind]:
+        reject()  # drawn before (by other choices): every mutant counted is a distinct one
     DISTINCT[kind].add((text, tuple(argv), opts))
+    cfg.write_text(text)
     flags = tuple(flags) + opts
     capture = pytest.MonkeyPatch()
     import io
@@ -548,11 +565,18 @@ def _optimise_problems(tmp_path_factory, d, a) -> list:
     and the plant re-solved by `tpjb network solve` with the optimum in place balances mass
     at every node and keeps every bearing's least flow in the optimised cases."""
     out = []
-    bounds = _at(d, "optimise", "variables")  # none given: the bearings' holes, as printed
-    if bounds is not None and set(a["variables"]) != set(bounds):
+    o = d.get("optimise", {})
+    # the variables: every bearing's hole within diameter_bounds_m where that is given or
+    # no [optimise.variables] is (default [5e-4, 5e-2] m), then [optimise.variables]
+    bounds = {}
+    if "variables" not in o or "diameter_bounds_m" in o:
+        bounds = {f"{b['name']}.diameter_m": o.get("diameter_bounds_m", [5e-4, 5e-2])
+                  for b in d["bearing"]}
+    bounds.update(o.get("variables", {}))
+    if set(a["variables"]) != set(bounds):
         out.append(f"variables {sorted(a['variables'])}, the plant's {sorted(bounds)}")
     for name, v in a["variables"].items():
-        lo, hi = bounds[name] if bounds is not None else (v["low"], v["high"])
+        lo, hi = bounds.get(name, (math.nan, math.nan))
         if not (lo <= v["optimum"] <= hi and [v["low"], v["high"]] == [lo, hi]):
             out.append(f"{name} = {v['optimum']!r} outside [{lo}, {hi}] (printed "
                        f"[{v['low']}, {v['high']}])")
@@ -571,10 +595,11 @@ def _optimise_problems(tmp_path_factory, d, a) -> list:
         return out
     plant = copy.deepcopy(d)
     plant.pop("optimise", None)
-    parts = {x["name"]: x for x in plant.get("branch", []) + plant["bearing"]}
-    for name, v in a["variables"].items():
-        part, param = name.split(".", 1)
-        parts[part][param] = v["optimum"]
+    parts = {x["name"]: x for table in ("node", "branch", "bearing", "accumulator")
+             for x in plant.get(table, [])}
+    for name, v in a["variables"].items():  # "part.key" or "part.table.key"
+        *tables, key = name.split(".")
+        _at(parts, *tables)[key] = v["optimum"]
     cfg = tmp_path_factory.mktemp("optimum") / "optimum.toml"
     cfg.write_text(_toml(plant))
     res, err = io.StringIO(), io.StringIO()

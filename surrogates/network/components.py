@@ -410,7 +410,8 @@ class TemperatureControlValve(Element):
     port_diameter_m: float = param(spec=DIAMETER, doc="port diameter [m]")
     bypass_diameter_m: float = param(spec=DIAMETER, doc="bypass orifice [m]")
     setpoint_C: float = param(spec=OIL_C, doc="mixed temperature aimed at [degC]")
-    band_K: float = param(10.0, Num(gt=0.0, lt=1e3), "proportional band [K]")
+    # at least 1 mK: a narrower band (1e-300 K) overflows the valve's slope into LAPACK
+    band_K: float = param(10.0, Num(ge=1e-3, lt=1e3), "proportional band [K]")
     Cd: float = param(0.61, CD, "discharge coefficient")
     leak_fraction: float = param(1e-3, LEAK, "area fraction of a closed port")
     kind = "temperature_control_valve"
