@@ -247,7 +247,8 @@ def _one_op(draw, d, numbers, scope):
         return path, new
     if op == "wrong type" and keys:
         path = draw(st.sampled_from(keys))
-        new = draw(st.sampled_from([v for v in WRONG_TYPES if type(v) is not type(_get(d, path))]))
+        new = copy.deepcopy(draw(st.sampled_from(  # a copy: a later op may change it in place
+            [v for v in WRONG_TYPES if type(v) is not type(_get(d, path))])))
         _set(d, path, new)
         return path, new
     if op == "removed" and keys:
@@ -256,7 +257,7 @@ def _one_op(draw, d, numbers, scope):
         return path, "removed"
     path = draw(st.sampled_from(tables))
     key = draw(st.sampled_from(["unknown_key", "max_time", "T_END_S", "case "]))
-    _get(d, path)[key] = draw(st.sampled_from([1.0, "text", [1.0]]))
+    _get(d, path)[key] = copy.deepcopy(draw(st.sampled_from([1.0, "text", [1.0]])))
     return path + (key,), "added"
 
 
