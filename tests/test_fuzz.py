@@ -67,6 +67,7 @@ WRONG_TYPES = ["text", True, [1.0, 2.0], {"x": 1.0}, [], 1]
 KINDS = ("case", "network", "simulate", "optimise", "rotor", "transient", "thermal transient")
 COUNTS = {k: collections.Counter() for k in KINDS}
 DISTINCT = {k: set() for k in KINDS}  # the mutants (file and options) each kind ran
+LAST = dict.fromkeys(KINDS)  # the last mutant of each kind run
 OVERRUN = {k: (-math.inf, 0.0) for k in KINDS}  # the most a mutant ran past its budget [s]
 LONG = os.environ.get("TPJB_FUZZ") == "long"
 
@@ -403,9 +404,9 @@ def _run(tmp_path_factory, m, argv, budget_of, flags=("--json",)):
     counts = COUNTS[kind]
     cfg = tmp_path_factory.mktemp("fuzz") / "mutant.toml"
     text = _toml(d)
-    if (text, tuple(argv), opts) in DISTINCT[kind]:
+    key = (text, tuple(argv), opts)
+    if key in DISTINCT[kind]:
         reject()  # drawn before (by other choices): every mutant counted is a distinct one
-    DISTINCT[kind].add((text, tuple(argv), opts))
     cfg.write_text(text)
     flags = tuple(flags) + opts
     capture = pytest.MonkeyPatch()
@@ -437,12 +438,15 @@ def _run(tmp_path_factory, m, argv, budget_of, flags=("--json",)):
     if rc in (2, 3):
         assert len(lines) == 1 and lines[0].startswith(("tpjb: error: ", "tpjb: no solution: ")), \
             (where, lines)
+    DISTINCT[kind].add(key)  # a failing mutant is not: hypothesis replays it
+    LAST[kind] = key
     return rc, out.getvalue(), where
 
 
 def _failed_check(kind, where, problems):
     if problems:
         COUNTS[kind]["answer failing its own check"] += 1
+        DISTINCT[kind].discard(LAST[kind])
     assert not problems, f"{where}: {'; '.join(problems)}"
 
 
