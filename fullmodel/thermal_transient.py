@@ -263,6 +263,9 @@ def simulate_thermal(case, t_end: float | None = None, progress=None) -> Thermal
     with the series so far (``status`` says why), as does a step whose films fail."""
     from .static import _supply_args, build_bearing
 
+    # the wall-time budget counts from here: building the pads' model (a finite-element
+    # solve per new set of pad parameters, ~2 s) is part of the run
+    t0 = time.perf_counter()
     tr, ph = case.transient, case.physics
     t_end = float(t_end or tr.t_end_s)
     bearing = build_bearing(case)
@@ -315,12 +318,11 @@ def simulate_thermal(case, t_end: float | None = None, progress=None) -> Thermal
                                f"{th.max_iter} outer iterations (last change {dT:.3g} K, "
                                f"{dm:.3g} m)", residual=dT)
 
-    t0 = time.perf_counter()
     Ts = ph.supply_temperature_C
     zero = c.pads.step(0.0) if c.pads is not None else _Step(0.0, None, np.ones(0), np.zeros(0), None)
     a0 = np.zeros((n_pads, m))
     rows, status = [], "ok"
-    with time_budget(tr.max_time_s, "[transient] max_time_s"):
+    with time_budget(tr.max_time_s, "[transient] max_time_s", since=t0):
         try:
             rec = advance(c.initial(), None, zero, a0, Ts, 0.0)
         except BudgetExceeded:
