@@ -7,9 +7,9 @@ events or the optimisation's names mutated), of the test rig's rotor (`rotor`: i
 speed lists included, or an option) and of the mechanical and thermal transients
 (`transient`: a value of the case or --t-end, 3 s budgets); 500 each of byte-mutated and
 member-mutated reduced models, byte-mutated laws files and damaged, linked or special store
-records. Prints the counts per kind (answer, bad input, no solution; every mutant distinct; the
-most one ran past its budget); a
-traceback, a run past its budget, a hang or an answer failing its own check fails.
+records. Prints the counts per kind (answer, bad input, no solution; every mutant distinct;
+the most one ran past its budget); a traceback, a run past its budget, a hang or an answer
+failing its own check fails.
 
     python benchmarks/fuzz_configs.py
 """
