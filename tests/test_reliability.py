@@ -395,14 +395,13 @@ def test_a_thermal_transient_of_a_step_below_its_resolution_names_the_users_key(
 
 @pytest.mark.parametrize("argv, message", [
     (["rotor", "r.toml", "--modes", "1e12"],
-     "argument --modes: invalid int value: '1e12' (see tpjb rotor --help)"),
-    (["solve"], "the following arguments are required: CONFIG.toml (see tpjb solve --help)"),
-    (["network", "solve", "a.toml", "b.toml"], "unrecognized arguments: b.toml (see tpjb --help)")])
+     "argument --modes: invalid int value: '1e12' (see `tpjb rotor --help`)"),
+    (["solve"], "the following arguments are required: CONFIG.toml (see `tpjb solve --help`)"),
+    (["network", "solve", "a.toml", "b.toml"],
+     "unrecognized arguments: b.toml (see `tpjb --help`)")])
 def test_a_misused_option_is_bad_input_in_one_line(capsys, argv, message):
     """argparse's own errors take the CLI's shape too: no usage block, one line, exit 2."""
-    with pytest.raises(SystemExit) as stop:
-        main(argv)
-    assert stop.value.code == 2
+    assert main(argv) == 2
     assert one_line(capsys) == f"tpjb: error: {message}"
 
 
