@@ -68,7 +68,7 @@ KINDS = ("case", "network", "simulate", "optimise", "rotor", "transient", "therm
 COUNTS = {k: collections.Counter() for k in KINDS}
 DISTINCT = {k: set() for k in KINDS}  # the mutants (file and options) each kind ran
 LAST = dict.fromkeys(KINDS)  # the last mutant of each kind run
-OVERRUN = {k: (-math.inf, 0.0) for k in KINDS}  # the most a mutant ran past its budget [s]
+OVERRUN = {k: (-math.inf, 0.0, "") for k in KINDS}  # the most a mutant ran past its budget [s]
 LONG = os.environ.get("TPJB_FUZZ") == "long"
 
 
@@ -430,7 +430,7 @@ def _run(tmp_path_factory, m, argv, budget_of, flags=("--json",)):
     budget = budget_of(d)
     budget = budget if isinstance(budget, (int, float)) and not isinstance(budget, bool) and \
         0 < budget < 1e6 else 120.0
-    OVERRUN[kind] = max(OVERRUN[kind], (wall - budget, budget))
+    OVERRUN[kind] = max(OVERRUN[kind], (wall - budget, budget, where))
     if wall > budget + SLACK_S:
         counts["past its budget"] += 1
     assert wall <= budget + SLACK_S, f"{where}: {wall:.1f} s"
@@ -751,5 +751,6 @@ def test_zz_print_the_counts(capsys):
             print(f"\nfuzzed {kind} mutants: {sum(counts.values())} "
                   + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
                   + f" ({len(DISTINCT[kind])} distinct; the most past its budget "
-                  f"{OVERRUN[kind][0]:+.2f} s of {OVERRUN[kind][1]:g} s)", end="")
+                  f"{OVERRUN[kind][0]:+.2f} s of {OVERRUN[kind][1]:g} s, {OVERRUN[kind][2]})",
+                  end="")
         print()

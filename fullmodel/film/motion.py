@@ -259,14 +259,16 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
     returned with a status saying why (nothing integrated is lost).
 
     The wall-time budget covers the caller's post-processing too, one film solve per kept
-    step (the forces and flows of the series): the run stops once the time spent plus those
-    solves, each costed at the mean time per evaluation so far (right-hand sides and
-    Jacobians), would pass it. ``since``: the ``time.perf_counter()`` the budget counts from
+    step (the forces and flows of the series): the run stops once the time spent, the next
+    step (costed as the last one) and those solves, each costed at the mean time per
+    evaluation so far (right-hand sides and Jacobians), would pass it. ``since``: the ``time.perf_counter()`` the budget counts from
     (default: now), the solver's construction included (its first Jacobian)."""
     ts, ys, status = [solver.t], [solver.y.copy()], "ok"
     start = time.perf_counter() if since is None else since
     deadline = start + max_time_s
+    last = 0.0  # wall time of the last step [s]
     while solver.status == "running":
+        before = time.perf_counter()
         try:
             solver.step()
         except (ConvergenceError, ValueError) as e:
@@ -282,8 +284,9 @@ def step_through(solver, progress=None, max_time_s: float = math.inf,
         if solver.status != "running":
             break
         now = time.perf_counter()
+        last = now - before
         per_eval = (now - start) / max(1, solver.nfev + getattr(solver, "njev", 0))
-        if now + len(ts) * per_eval > deadline:
+        if now + last + len(ts) * per_eval > deadline:
             status = (f"stopped at the wall-time budget of {max_time_s:g} s ({keys[0]}) "
                       f"at t = {solver.t:.6g} s of {solver.t_bound:g} s")
             break
