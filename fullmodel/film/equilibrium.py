@@ -554,6 +554,8 @@ def _line_search(system, x, p, step, sols, r, tol):
     rn = np.linalg.norm(r)
     t = 1.0
     while t > 1e-3:
+        # a budget spent here ends the solve at the next trial, not after ten of them
+        check("static equilibrium (line search)", float(np.abs(r).max()))
         tx, tp = system.move(x, p, step, t)
         if system.bearing.min_film(tx) > 0:
             try:
