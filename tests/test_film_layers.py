@@ -176,13 +176,12 @@ def _balance(R, sy, theta, sol, inflow_T):
     return sol.dissipation_W.sum() + inn - out - qp.sum() - qj.sum()
 
 
-def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction():
-    """A pressure-driven part that runs backward near the pad at the leading edge (where the
-    pressure rises) and forward at the trailing edge, a dissipation with its cross-film shape,
-    and a pad face that conducts (a diagonal influence): heat in equals heat out to round-off."""
+def _pressure_film(n_layers, seed=3):
+    """The layers' conservation case: a pressure-driven part that runs backward near the pad
+    at the leading edge, a dissipation with its cross-film shape and a viscosity varying
+    across the film on ``n_layers`` sub-layers."""
     g, sol = _couette_film(h=5 * H)
-    rng = np.random.default_rng(3)
-    # a pressure field that rises then falls along theta, zero on the edges
+    rng = np.random.default_rng(seed)
     th = (g.theta_c - g.pad.leading_rad) / g.pad.arc_rad
     zn = g.z_c / g.length + 0.5
     p = 2e5 * np.sin(math.pi * th) * np.sin(math.pi * zn)
@@ -190,16 +189,22 @@ def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction():
     inner = (g.fa >= 0) & (g.fb >= 0)
     pa = np.where(g.fa >= 0, p[np.maximum(g.fa, 0)], 0.0)
     pb = np.where(g.fb >= 0, p[np.maximum(g.fb, 0)], 0.0)
-    dist = np.where(inner, 1.0, 0.5)
-    qp_face = K * g.geo / g.radius * (pa - pb) / dist
-    sol.face_flow_m3_s = sol.couette_flow_m3_s + qp_face
+    sol.face_flow_m3_s = sol.couette_flow_m3_s + K * g.geo / g.radius * (pa - pb) / np.where(
+        inner, 1.0, 0.5)
     drag = sol.dissipation_profile_W[:, 0]
     sol.dissipation_profile_W = np.stack([drag, 0.3 * drag * rng.standard_normal(g.n),
                                           0.2 * drag], axis=1)
     sol.dissipation_W = drag + 0.2 * drag
+    profile = FilmProfile.from_viscosity(0.03 * np.exp(0.5 * rng.standard_normal((g.n, n_layers))))
+    return g, sol, profile
+
+
+def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction():
+    """A pressure-driven part that runs backward near the pad at the leading edge (where the
+    pressure rises) and forward at the trailing edge, a dissipation with its cross-film shape,
+    and a pad face that conducts (a diagonal influence): heat in equals heat out to round-off."""
+    g, sol, profile = _pressure_film(6)
     e = LayeredPadEnergy(g, 6)
-    # a viscosity that varies across the film
-    profile = FilmProfile.from_viscosity(0.03 * np.exp(0.5 * rng.standard_normal((g.n, 6))))
     sy = e.assemble(sol, OIL, profile)
     # the Poiseuille part leaves through the leading edge in the layers near the pad
     lead_in, lead_out = sy.inflow[1][1].sum(), sy.outflow[1][1].sum()

@@ -4,41 +4,17 @@ pressure flow and pad conduction, the thermal entrance meets the independent mar
 layers' tolerance and converges to the sub-layers' solution with the modes, and the option's
 place in the configuration and a full thermal solve."""
 
-import math
 
 import numpy as np
 import pytest
 
 from tpjb.fullmodel import solve_static
 from tpjb.fullmodel.config import ConfigError
-from tpjb.fullmodel.thermal.film_layers import FilmProfile, LayeredPadEnergy
+from tpjb.fullmodel.thermal.film_layers import LayeredPadEnergy
 from tpjb.fullmodel.thermal.film_modes import SUB_LAYERS, ModalPadEnergy, modal_basis
 
 from test_film_layers import (CASE, H, MU, OIL, _balance, _couette_film, _entrance_march,
-                              parse_case)
-
-
-def _pressure_film(n_layers, seed=3):
-    """The layers' conservation case: a pressure-driven part that runs backward near the pad
-    at the leading edge, a dissipation with its cross-film shape and a viscosity varying
-    across the film on ``n_layers`` sub-layers."""
-    g, sol = _couette_film(h=5 * H)
-    rng = np.random.default_rng(seed)
-    th = (g.theta_c - g.pad.leading_rad) / g.pad.arc_rad
-    zn = g.z_c / g.length + 0.5
-    p = 2e5 * np.sin(math.pi * th) * np.sin(math.pi * zn)
-    K = (5 * H) ** 3 / (12 * MU)
-    inner = (g.fa >= 0) & (g.fb >= 0)
-    pa = np.where(g.fa >= 0, p[np.maximum(g.fa, 0)], 0.0)
-    pb = np.where(g.fb >= 0, p[np.maximum(g.fb, 0)], 0.0)
-    sol.face_flow_m3_s = sol.couette_flow_m3_s + K * g.geo / g.radius * (pa - pb) / np.where(
-        inner, 1.0, 0.5)
-    drag = sol.dissipation_profile_W[:, 0]
-    sol.dissipation_profile_W = np.stack([drag, 0.3 * drag * rng.standard_normal(g.n),
-                                          0.2 * drag], axis=1)
-    sol.dissipation_W = drag + 0.2 * drag
-    profile = FilmProfile.from_viscosity(0.03 * np.exp(0.5 * rng.standard_normal((g.n, n_layers))))
-    return g, sol, profile
+                              _pressure_film, parse_case)
 
 
 THETA = np.array([1.0, 55.0, 60.0, 52.0, 40.0])
