@@ -42,16 +42,8 @@ def interruptible():
             signal.signal(sig, lambda signum, frame: held.append((signum, frame)))
     try:
         yield
-    except BaseException:
-        _restore(before)
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)
         if held:  # its handler's exception, not what the solver made of the interrupt
             before[held[0][0]](*held[0])
-        raise
-    _restore(before)
-    if held:
-        before[held[0][0]](*held[0])
-
-
-def _restore(before: dict) -> None:
-    for sig, handler in before.items():
-        signal.signal(sig, handler)

@@ -538,7 +538,7 @@ class Assembly:
 
     def _outside_oil_range(self, values) -> list:
         """The nodes whose temperature lies outside the range where the oil's properties
-        hold (``oil.VALID_C``), hottest first, each as a phrase."""
+        hold (``oil.VALID_C``), the farthest outside first, each as a phrase."""
         lo, hi = VALID_C
         out = [(T, n.name) for n in self.net.nodes
                if (T := values.get(f"{n.name}.temperature_C")) is not None and not lo <= T <= hi]
