@@ -17,10 +17,10 @@ process used beside it, which a busy machine does not inflate as much as the wal
 * the warm TEHD solve again with the thread variables set to 1, interleaved run by run with
   the default one so that both see the same machine load: the default must not be slower
   (the median ratio of the back-to-back pairs);
-* the import floor, ``python -c "import numpy, scipy.linalg.lapack"`` (the libraries an
-  isothermal solve imports: its films need the banded LAPACK LU, not scipy.sparse),
-  interleaved with the isothermal solve: the part of each solve that is the interpreter and
-  numpy / scipy, not the toolkit.
+* the import floor, ``python -c "import numpy, scipy"`` (the libraries an isothermal solve
+  imports: its films need scipy's banded LAPACK LU, loaded from its extension file without
+  scipy.linalg's package, and not scipy.sparse), interleaved with the isothermal solve: the
+  part of each solve that is the interpreter and numpy / scipy, not the toolkit.
 
 The machine (CPU model, cores, load average, Python, numpy, scipy) is printed first: the
 figures are only comparable on the same machine.
@@ -40,7 +40,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-FLOOR = "import numpy, scipy.linalg.lapack"
+FLOOR = "import numpy, scipy"
 
 
 def cpu_model() -> str:
@@ -124,7 +124,7 @@ def main():
     tehd = tpjb + ["solve", "examples/test_rig_tehd.toml", "--json"]
     with tempfile.TemporaryDirectory(prefix="tpjb-bench-cache-") as cache:
         default, one = environment(cache), environment(cache, "1")
-        line("tpjb --help", runs(tpjb + ["--help"], default, n), 0.3)
+        line("tpjb --help", runs(tpjb + ["--help"], default, n), 0.1)
         floor = [py, "-c", FLOOR]
         t_iso, t_floor = paired(iso, default, floor, environment(), n)
         line("tpjb solve test_rig_5pad_lop.toml --json", t_iso, 0.5)

@@ -169,16 +169,34 @@ def test_import_and_help_load_no_numerical_library():
 
 
 def test_an_isothermal_solve_loads_no_plant_or_fem_library():
-    """Nor scipy.sparse: the banded LAPACK LU and a numpy incidence are all a pad's film
-    needs (the start-up is most of an isothermal solve, benchmarks/bench_cli.py)."""
+    """Nor scipy.sparse, nor scipy.linalg's package: the banded LAPACK LU and a numpy
+    incidence are all a pad's film needs (the start-up is most of an isothermal solve,
+    benchmarks/bench_cli.py)."""
     mods = _modules_after("import tpjb; tpjb.solve(tpjb.load_case(tpjb.examples.path("
                           "'test_rig_5pad_lop.toml')))")
     assert "numpy" in mods
     assert not {"casadi", "torch", "skfem", "matplotlib", "sklearn", "scipy.integrate",
-                "scipy.sparse"} & mods
+                "scipy.sparse", "scipy.linalg"} & mods
     # nor the thermal solver: a case reads its [thermal] settings from a leaf of their own
     thermal = {m for m in mods if m.startswith("tpjb.fullmodel.thermal.")}
     assert thermal == {"tpjb.fullmodel.thermal.settings"}, thermal
+
+
+def test_the_films_lapack_is_scipys_own(monkeypatch):
+    """The routines loaded from scipy's extension file are the ones ``scipy.linalg.lapack``
+    exports, and a scipy laid out otherwise gets the public module."""
+    import importlib.machinery
+
+    import scipy.linalg.lapack
+
+    from tpjb.fullmodel.film import reynolds
+
+    lapack = reynolds._lapack.__wrapped__
+    assert lapack().dgbtrf is scipy.linalg.lapack.dgbtrf
+    monkeypatch.delitem(sys.modules, "scipy.linalg._flapack")
+    assert lapack().zgbtrs is scipy.linalg.lapack.zgbtrs
+    monkeypatch.setattr(importlib.machinery, "EXTENSION_SUFFIXES", [])
+    assert lapack() is scipy.linalg.lapack
 
 
 def test_the_root_leaves_load_no_model():
