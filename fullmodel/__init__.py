@@ -10,8 +10,9 @@ Where each thing lives (each subpackage imports only those above it in this tabl
 root leaves ``tpjb.errors``, ``tpjb.schema``, ``tpjb.io``, ``tpjb.budget``, ``tpjb.threads``):
 
 =================  ==========================================================================
-``film/``          geometry, lubricant, Reynolds films with cavitation, turbulence, pivots,
-                   supply sumps, equilibrium of journal and pads, K and C, equations of motion
+``film/``          geometry, lubricant, Reynolds films with cavitation, the viscosity across
+                   a film (generalised Reynolds), turbulence, pivots, supply sumps,
+                   equilibrium of journal and pads, K and C, equations of motion
 ``thermal/``       film energy (film-averaged, layered or modal), heat balance, pad FE and its
                    cache, journal heat path, the coupled TEHD solve
 (top level)        the case (``config``), the static solve (``static``, ``selfcheck``,

@@ -178,7 +178,7 @@ def test_generalised_reynolds_scales_as_its_closed_form():
     Poiseuille viscosity mu_p = 1 / (12 (F2 - F1^2 / F0)) and the drag flow scaled by
     2 F1 / F0, so the pressure is (2 F1 / F0) (mu_p / mu) times that of a uniform film of
     viscosity mu, with the same cavitated cells; the Couette shear is 1 / F0's."""
-    from tpjb.fullmodel.thermal.film_layers import FilmProfile
+    from tpjb.fullmodel.film.profile import FilmProfile
 
     grid, mu = rig_grid(30, 12), 0.02
     x = np.r_[1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 0]
@@ -202,7 +202,7 @@ def test_generalised_reynolds_scales_as_its_closed_form():
 
 def test_film_tangent_exact_with_a_cross_film_profile():
     """The Newton tangent stays exact with a viscosity varying across and along the film."""
-    from tpjb.fullmodel.thermal.film_layers import FilmProfile
+    from tpjb.fullmodel.film.profile import FilmProfile
 
     grid = rig_grid(30, 12)
     rng = np.random.default_rng(5)

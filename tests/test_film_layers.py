@@ -18,7 +18,8 @@ from tpjb.fullmodel.film.geometry import Pad
 from tpjb.fullmodel.film.reynolds import PadGrid
 from tpjb.fullmodel.rotor.hot_spot import morton_effect
 from tpjb.fullmodel.thermal.film_energy import OilHeat, PadEnergy
-from tpjb.fullmodel.thermal.film_layers import FilmProfile, LayeredPadEnergy
+from tpjb.fullmodel.film.profile import FilmProfile
+from tpjb.fullmodel.thermal.film_layers import LayeredPadEnergy
 
 OIL = OilHeat(860.0, 2000.0, 0.13)
 MU, U, H = 0.03, 1.0, 2e-5  # Pa s, m/s, m: the film diffuses across in 3 ms, 2 mm of travel

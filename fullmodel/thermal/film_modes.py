@@ -36,9 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tpjb.fullmodel.film.profile import FilmProfile, layer_edges
 from tpjb.fullmodel.film.reynolds import PadGrid, PadSolution
 from .film_energy import N_PARAMS, OilHeat
-from .film_layers import FilmProfile, LayeredPadEnergy, LayeredTemperatures, layer_edges
+from .film_layers import LayeredPadEnergy, LayeredTemperatures
 
 # the sub-layers on which the modes' equations are integrated
 SUB_LAYERS = 40

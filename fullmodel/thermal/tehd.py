@@ -42,9 +42,10 @@ from tpjb.errors import BudgetExceeded, ConvergenceError
 from tpjb.fullmodel.film.bearing import Bearing
 from tpjb.fullmodel.film.equilibrium import Equilibrium, solve_equilibrium
 from tpjb.fullmodel.film.pivot import radial_pad_loads
+from tpjb.fullmodel.film.profile import FilmProfile
 from tpjb.fullmodel.film.supply import SumpNetwork
 from .film_energy import OilHeat, PadEnergy, thermal_factors
-from .film_layers import FilmProfile, LayeredPadEnergy
+from .film_layers import LayeredPadEnergy
 from .film_modes import SUB_LAYERS, ModalPadEnergy
 from .heat_balance import BearingHeat, solve_heat
 from .journal_heat import journal_path
