@@ -7,9 +7,9 @@ Sweeps, each case a cold start through ``solve_static``:
   the file's exponential fit, a constant viscosity} x film profile {layers (10), parabolic
   (reference)}; and at 4000 rpm on 60 x 24 cells per pad ("fillon2"), layered;
 * the seed test rig (examples/test_rig_tehd.toml, its nu40/nu100 Walther law) 4000-20000 rpm
-  in 2000 rpm steps x cavitation {jfo, reynolds}, layered (and parabolic for reference).
-  Laminar only: the config refuses ``[turbulence]`` with layers, so the rig's turbulent
-  variant is not part of the sweep;
+  in 2000 rpm steps x cavitation {jfo, reynolds} x {laminar, ``[turbulence] model =
+  "ng_pan"``}, layered (and parabolic for reference): the layers carry the eddy viscosity
+  across the film, the parabola the bulk factors;
 * 64 Sobol points of the TEHD Step-1 box (examples/gejb200m05_tehd_space.toml: speed, load,
   supply pressure and temperature of the calibrated GEJB200M-05 on its sumps), layered.
 
@@ -23,9 +23,10 @@ stalled by the cavitation sets is accepted up to ``tehd.OUTER_STALL_TOL`` = 1e-3
 end: the count of failures, the count of solves accepted while cycling (an answer whose last
 outer change is not below the tolerances tol_K, tol_m; must be 0), and the slowest case.
 
-Run: python benchmarks/thermal_robustness.py [--quick]
+Run: python benchmarks/thermal_robustness.py [--quick] [--match TEXT]
 ``--quick``: the formerly failing Fillon 4000 rpm ISO VG32 cases (layers, both cavitation
-models) and the rig at 8000 rpm, for a test or CI.
+models) and the rig at 8000 rpm, for a test or CI. ``--match``: only the cases whose label
+contains TEXT (e.g. ``ngpan``, the rig's turbulent cases).
 """
 
 import argparse
@@ -43,6 +44,7 @@ from tpjb.errors import ConvergenceError  # noqa: E402
 from tpjb.fullmodel import load_case, solve_static  # noqa: E402
 from tpjb.fullmodel.config import make_case  # noqa: E402
 from tpjb.fullmodel.film.lubricant import Lubricant  # noqa: E402
+from tpjb.fullmodel.film.turbulence import TurbulenceModel  # noqa: E402
 from tpjb.training.design import make_design  # noqa: E402
 from tpjb.training.space import load_space  # noqa: E402
 
@@ -73,7 +75,7 @@ def cases(quick=False):
         for cav in ("reynolds", "jfo"):
             out.append((f"fillon 4000 {cav:8s} VG32  layers",
                         variant(fillon, 4000, cav, "layers", VG32)))
-        out.append(("rig     8000 jfo      file  layers   ", variant(rig, 8000, "jfo", "layers")))
+        out.append(("rig     8000 jfo      lam   layers   ", variant(rig, 8000, "jfo", "layers")))
         return out
     # the file's fit is the exponential law; the constant law (its 40 C value) couples the
     # temperatures only through the solids' deformation
@@ -95,10 +97,12 @@ def cases(quick=False):
             out.append((f"fillon2 4000 {cav:8s} {visc:5s} layers   ",
                         variant(fine, 4000, cav, "layers", lub)))
     for profile in ("layers", "parabolic"):
-        for cav in ("jfo", "reynolds"):
-            for rpm in range(4000, 20001, 2000):
-                out.append((f"rig    {rpm:5d} {cav:8s} file  {profile:9s}",
-                            variant(rig, rpm, cav, profile)))
+        for turb in ("laminar", "ng_pan"):
+            for cav in ("jfo", "reynolds"):
+                for rpm in range(4000, 20001, 2000):
+                    c = replace(variant(rig, rpm, cav, profile), turbulence=TurbulenceModel(turb))
+                    tag = "ngpan" if turb == "ng_pan" else "lam"
+                    out.append((f"rig    {rpm:5d} {cav:8s} {tag:5s} {profile:9s}", c))
     space = load_space(STEP1_TEHD)
     for i, point in enumerate(make_design(space, 64, "sobol", seed=0).points):
         d = space.case_dict(dict(zip(space.names, point)))
@@ -147,12 +151,13 @@ def run(label, case):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--match", default="")
     args = ap.parse_args()
     t0 = time.perf_counter()
     rows = []
     print(f"{'case':34s} {'status':>9s} {'outer':>5s} {'time[s]':>8s} {'T_max[C]':>9s} "
           f"{'heat bal.':>9s} {'compl.':>8s} {'eq. res.':>8s}")
-    for label, case in cases(args.quick):
+    for label, case in ((lb, c) for lb, c in cases(args.quick) if args.match in lb):
         row = run(label, case)
         rows.append(row)
         if row["ok"]:

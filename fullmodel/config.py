@@ -21,7 +21,7 @@ from tpjb.fullmodel.film.reynolds import CAVITATION_MODELS
 from tpjb.fullmodel.film.supply import (
     LEAKAGE_LAWS, LICHTAROWICZ_LD, ORIFICE_CD_LAWS, Supply, lichtarowicz_cd_u,
 )
-from tpjb.fullmodel.film.turbulence import TurbulenceModel, make_turbulence
+from tpjb.fullmodel.film.turbulence import RESOLVED_MODELS, TurbulenceModel, make_turbulence
 from tpjb.fullmodel.thermal.settings import (
     PHYSICS, JournalConduction, PadMaterial, Physics, ThermalSettings,
 )
@@ -282,10 +282,12 @@ def make_case(data: dict) -> Case:
         transient = _transient(data["transient"], geometry, supply)
     turbulence = make_turbulence(data.get("turbulence", {}))
     profile = physics.thermal.film_profile
-    if profile in ("layers", "modes") and turbulence.model != "laminar":
-        # the layers carry laminar velocity profiles and molecular conduction across the film
-        raise ConfigError(f"thermal.film_profile: {profile!r} is a laminar film model; not with "
-                          f"turbulence.model = {turbulence.model!r} (use 'parabolic')")
+    if profile in ("layers", "modes") and turbulence.model not in RESOLVED_MODELS:
+        # a film resolved across its thickness carries an eddy viscosity profile, Ng & Pan's;
+        # Constantinescu's model is a bulk law of the film-averaged flow only
+        raise ConfigError(f"turbulence.model: with thermal.film_profile = {profile!r} must be "
+                          f"{'|'.join(RESOLVED_MODELS)} (the eddy viscosity across the film), "
+                          f"got {turbulence.model!r}")
     return Case(geometry, lubricant, operating, solver, inertia, supply, rotor, transient,
                 physics, turbulence)
 

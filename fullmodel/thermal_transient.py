@@ -213,7 +213,7 @@ class _TransientCoupling(_Coupling):
         self.journal_capacity = (th.journal_density_kg_m3 * th.journal_specific_heat_J_kgK
                                  * math.pi * g.radius_m ** 2 * g.length_m)
 
-    def _heat(self, eq, state, profiles):
+    def _heat(self, eq, state):
         """The heat balance of one implicit Euler step ``state = (step, a_old (n_pads,
         n_modes), Tj_old)`` from the solids' stored heat."""
         step, a_old, Tj_old = state
@@ -230,8 +230,7 @@ class _TransientCoupling(_Coupling):
         return solve_heat(h.energies, eq.films, h.oil, h.geometry, h.supply_C,
                           None if self.pads is None else [step.factors] * self.n,
                           journal_C, eq.sump_flows, pad_offsets=offsets,
-                          journal_capacity=capacity, journal_loss=self.journal_loss,
-                          profiles=profiles)
+                          journal_capacity=capacity, journal_loss=self.journal_loss)
 
     def _pad_face(self, i, film, pad_heat, state):
         step, a_old, _ = state

@@ -16,6 +16,7 @@ from tpjb.fullmodel import solve_static
 from tpjb.fullmodel.config import ConfigError, make_case
 from tpjb.fullmodel.film.geometry import Pad
 from tpjb.fullmodel.film.reynolds import PadGrid
+from tpjb.fullmodel.film.turbulence import EddyViscosity
 from tpjb.fullmodel.rotor.hot_spot import morton_effect
 from tpjb.fullmodel.thermal.film_energy import OilHeat, PadEnergy
 from tpjb.fullmodel.film.profile import FilmProfile
@@ -37,7 +38,7 @@ def _couette_film(n_theta=24, n_z=4, h=H):
     sol = SimpleNamespace(
         face_flow_m3_s=q, couette_flow_m3_s=q, film_thickness_m=np.full(g.n, h),
         film_fraction=np.ones(g.n), shear_factor=1.0, dissipation_W=drag,
-        dissipation_profile_W=np.stack([drag, 0 * drag, 0 * drag], axis=1))
+        dissipation_profile_W=np.stack([drag, 0 * drag, 0 * drag], axis=1), profile=None)
     return g, sol
 
 
@@ -197,16 +198,24 @@ def _pressure_film(n_layers, seed=3):
                                           0.2 * drag], axis=1)
     sol.dissipation_W = drag + 0.2 * drag
     profile = FilmProfile.from_viscosity(0.03 * np.exp(0.5 * rng.standard_normal((g.n, n_layers))))
+    sol.profile = profile  # the energy takes the profile the film was solved with from it
     return g, sol, profile
 
 
-def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction():
+@pytest.mark.parametrize("turbulent", [False, True])
+def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction(turbulent):
     """A pressure-driven part that runs backward near the pad at the leading edge (where the
     pressure rises) and forward at the trailing edge, a dissipation with its cross-film shape,
-    and a pad face that conducts (a diagonal influence): heat in equals heat out to round-off."""
+    and a pad face that conducts (a diagonal influence): heat in equals heat out to round-off,
+    also with a turbulent film's eddy viscosity and diffusivity across it."""
     g, sol, profile = _pressure_film(6)
+    if turbulent:
+        mu = profile.viscosity
+        eddy = EddyViscosity(np.linspace(0.2, 1.0, g.n), np.linspace(20.0, 200.0, g.n),
+                             1.0 / (1.0 / mu).mean(axis=1))
+        sol.profile = FilmProfile.from_viscosity(mu, eddy)
     e = LayeredPadEnergy(g, 6)
-    sy = e.assemble(sol, OIL, profile)
+    sy = e.assemble(sol, OIL)
     # the Poiseuille part leaves through the leading edge in the layers near the pad
     lead_in, lead_out = sy.inflow[1][1].sum(), sy.outflow[1][1].sum()
     assert lead_in > lead_out > 0
@@ -214,7 +223,11 @@ def test_layers_conserve_energy_with_pressure_flow_and_pad_conduction():
     (R,) = e.responses([e], [sy], [(U_, s)])
     theta = np.array([1.0, 55.0, 60.0, 52.0, 40.0])
     edge_T = {1: 55.0, 2: 60.0, 3: 40.0, 4: 40.0}
-    assert abs(_balance(R, sy, theta, sol, edge_T)) < 1e-9 * sol.dissipation_W.sum()
+    # to the round-off of the heat flows the balance sums, sum |A| |T| [W] (4e-10 W here for
+    # the laminar film, below its dissipation's 1e-9; the eddy diffusivity makes the
+    # cross-film conduction ~1e3 x the laminar one)
+    flows = (abs(sy.A) @ abs(R.layers @ theta)).sum()
+    assert abs(_balance(R, sy, theta, sol, edge_T)) < 1e-14 * flows
     # the pad face is its supply temperature plus 0.5 K per W it receives
     qp, _ = R.wall_heat(theta)
     np.testing.assert_allclose(R.pad @ theta, 40.0 + 0.5 * qp, rtol=1e-12)
@@ -256,9 +269,11 @@ def test_config_refuses_layers_without_the_profile():
         parse_case(CASE.format(physics="thd", thermal="film_layers = 8"))
     with pytest.raises(ConfigError, match="thermal.film_profile"):
         parse_case(CASE.format(physics="thd", thermal='film_profile = "cubic"'))
-    with pytest.raises(ConfigError, match=r"^thermal.film_profile: 'layers' is a laminar"):
+    # the resolved film carries Ng & Pan's eddy viscosity, not Constantinescu's bulk law
+    with pytest.raises(ConfigError, match=r"^turbulence.model: with thermal.film_profile = "
+                                          r"'layers' must be laminar\|ng_pan"):
         parse_case(CASE.format(physics="thd", thermal='film_profile = "layers"')
-                   + '[turbulence]\nmodel = "ng_pan"\n')
+                   + '[turbulence]\nmodel = "constantinescu"\n')
     with pytest.raises(ConfigError, match=r"thermal.film_layers.*\[2, 40\]"):
         parse_case(CASE.format(physics="thd", thermal='film_profile = "layers"\nfilm_layers = 1'))
 

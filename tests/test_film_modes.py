@@ -47,8 +47,8 @@ def test_as_many_modes_as_sub_layers_is_the_layered_system(pad):
     lay, mod = LayeredPadEnergy(g, L), ModalPadEnergy(g, L, L)
     factors = [_pad(g.n) if pad else None]
     offsets = [np.random.default_rng(1).uniform(0.0, 3.0, g.n)] if pad else None
-    (R0,) = lay.responses([lay], [lay.assemble(sol, OIL, profile)], factors, offsets)
-    (R1,) = mod.responses([mod], [mod.assemble(sol, OIL, profile)], factors, offsets)
+    (R0,) = lay.responses([lay], [lay.assemble(sol, OIL)], factors, offsets)
+    (R1,) = mod.responses([mod], [mod.assemble(sol, OIL)], factors, offsets)
     scale = np.abs(R0.layers).max()
     np.testing.assert_allclose(R1.layers, R0.layers, atol=1e-12 * scale)
     np.testing.assert_allclose(R1.pad, R0.pad, atol=1e-12 * scale)
@@ -61,7 +61,7 @@ def test_modes_conserve_energy_with_pressure_flow_and_pad_conduction(n_modes):
     0.5 K per W it receives."""
     g, sol, profile = _pressure_film(SUB_LAYERS)
     e = ModalPadEnergy(g, n_modes)
-    sy = e.assemble(sol, OIL, profile)
+    sy = e.assemble(sol, OIL)
     assert sy.inflow[1][1].sum() > sy.outflow[1][1].sum() > 0  # backflow at the leading edge
     (R,) = e.responses([e], [sy], [_pad(g.n)])
     assert abs(_balance(R, sy, THETA, sol, EDGE_T)) < 1e-9 * sol.dissipation_W.sum()
@@ -118,9 +118,10 @@ def test_config_selects_and_checks_the_modes():
         parse_case(CASE.format(physics="thd", thermal="film_modes = 4"))
     with pytest.raises(ConfigError, match=r"thermal.film_modes.*\[2, 12\]"):
         parse_case(CASE.format(physics="thd", thermal='film_profile = "modes"\nfilm_modes = 1'))
-    with pytest.raises(ConfigError, match=r"^thermal.film_profile: 'modes' is a laminar"):
+    with pytest.raises(ConfigError, match=r"^turbulence.model: with thermal.film_profile = "
+                                          r"'modes' must be laminar\|ng_pan"):
         parse_case(CASE.format(physics="thd", thermal='film_profile = "modes"')
-                   + '[turbulence]\nmodel = "ng_pan"\n')
+                   + '[turbulence]\nmodel = "constantinescu"\n')
 
 
 @pytest.mark.slow  # about 17 s: .ci/run runs it (pytest -m slow)

@@ -66,14 +66,14 @@ class Bearing:
         other = copy.copy(self)
         other.omega = omega
         other.films = [PadFilm(f.grid, replace(f.cond, omega_rad_s=omega),
-                               viscosity=None if f.profile is not None else f.viscosity,
-                               deformation=f.deformation, profile=f.profile)
+                               viscosity=f.viscosity, deformation=f.deformation,
+                               profile=f.profile)
                        for f in self.films]
         return other
 
     def with_fields(self, viscosity=None, deformation=None, profiles=None) -> "Bearing":
         """The same bearing with per-pad cell viscosity fields [Pa s] (or cross-film
-        viscosity ``profiles``, ``film_layers.FilmProfile``) and film-thickness deformations
+        viscosity ``profiles``, ``profile.FilmProfile``) and film-thickness deformations
         (cells, faces, vertices) [m] of a thermal or thermo-elastic solve (None: uniform
         viscosity, rigid); grids shared."""
         other = copy.copy(self)

@@ -9,9 +9,43 @@ split the flows and the heat between their layers with it. SI units.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
+
+# Gauss points for an eddy viscosity over each interval across the film: WALL_POINTS in the
+# two next to the walls, where it rises as y+^3 through the viscous sublayer, INNER_POINTS
+# in the others, where it is smooth (an interval across mid-film in two halves). The Couette
+# shear factor of 10 layers is then the law's to 3e-6 up to Re = 1e4, 5e-4 at 3e4 (4 points
+# in every layer missed by 0.4 % at 1e4).
+WALL_POINTS, INNER_POINTS = 8, 4
+
+
+@functools.cache
+def _quadrature(edges: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss points ``eta`` (P,) over the intervals between ``edges`` and the weights ``W``
+    (P, intervals) of each interval's mean: ``f(eta) @ W`` is f averaged over each."""
+    edges = np.asarray(edges)
+    k = edges.size - 1
+    etas, rows = [], []
+    for i, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+        x, w = np.polynomial.legendre.leggauss(WALL_POINTS if i in (0, k - 1) else INNER_POINTS)
+        # the law's kink at mid-film (y+ from the nearer wall) is a point's edge, not inside
+        for lo, hi in ((a, 0.5), (0.5, b)) if a < 0.5 < b else ((a, b),):
+            etas.append(lo + (hi - lo) * 0.5 * (x + 1))
+            rows.append(np.column_stack([np.full(x.size, i), 0.5 * w * (hi - lo) / (b - a)]))
+    rows = np.concatenate(rows)
+    W = np.zeros((rows.shape[0], k))
+    W[np.arange(rows.shape[0]), rows[:, 0].astype(int)] = rows[:, 1]
+    return np.concatenate(etas), W
+
+
+def interval_means(edges: np.ndarray, f) -> np.ndarray:
+    """The means (n, intervals) over the intervals between ``edges`` (in eta) of a function
+    ``f(eta)`` -> (n, P), by Gauss quadrature (``WALL_POINTS``, ``INNER_POINTS``)."""
+    eta, W = _quadrature(tuple(np.asarray(edges, float).tolist()))
+    return f(eta) @ W
 
 
 def layer_edges(n_layers: int) -> np.ndarray:
@@ -35,8 +69,15 @@ class FilmProfile:
     the shares of the drag flow and of the pressure flow, and the dissipation
     ``mu (du/dy)^2`` split into its drag part (``tau^2 / mu``), its cross term per unit
     ``b = -U h dp/dx A`` [W] (zero over the film) and its pressure part, each share summing
-    to one (the cross term to zero) over the layers."""
+    to one (the cross term to zero) over the layers.
 
+    ``viscosity`` (n, L): the layers' molecular viscosities it was built from. A turbulent
+    film adds its eddy viscosity (``eddy``, ``turbulence.EddyViscosity``): each layer then
+    takes ``mu + mu_t`` averaged as the layer's shear resistance (the harmonic mean over the
+    layer, by Gauss quadrature, ``interval_means``), which is what a Couette flow through
+    it sees."""
+
+    viscosity: np.ndarray
     couette_viscosity: np.ndarray
     poiseuille_viscosity: np.ndarray
     couette_factor: np.ndarray
@@ -46,15 +87,22 @@ class FilmProfile:
     drag_heat: np.ndarray
     cross_heat: np.ndarray
     poiseuille_heat: np.ndarray
+    eddy: object = None
 
     @classmethod
-    def from_viscosity(cls, mu: np.ndarray) -> "FilmProfile":
-        """The profile of layer viscosities ``mu`` (n, L) [Pa s], journal side first."""
-        mu = np.asarray(mu, float)
+    def from_viscosity(cls, mu: np.ndarray, eddy=None) -> "FilmProfile":
+        """The profile of layer viscosities ``mu`` (n, L) [Pa s], journal side first, plus the
+        eddy viscosity ``eddy`` of a turbulent film (None: laminar)."""
+        mu = molecular = np.asarray(mu, float)
         n, L = mu.shape
         e = layer_edges(L)
         d = np.diff(e)
         a, b = e[:-1], e[1:]
+        if eddy is not None:
+            eta, W = _quadrature(tuple(e.tolist()))
+            layer = W.argmax(axis=1)  # the layer of each point
+            mu_t = eddy.molecular_Pa_s[:, None] * eddy.ratio(eta)
+            mu = 1.0 / ((1.0 / (mu[:, layer] + mu_t)) @ W)
         F0 = (d / mu).sum(axis=1)
         r = 1.0 / (mu * F0[:, None])  # mu_couette / mu_layer; r @ d = 1
         f1 = (r * (b * b - a * a) / 2).sum(axis=1)  # F1 / F0
@@ -72,8 +120,8 @@ class FilmProfile:
         m1 = r * ((b - c1) ** 2 - (a - c1) ** 2) / 2
         m2 = r * ((b - c1) ** 3 - (a - c1) ** 3) / 3
         return cls(
-            couette_viscosity=1.0 / F0, poiseuille_viscosity=1.0 / (12 * F0 * (f2 - f1 * f1)),
-            couette_factor=2 * f1, shear_share=f1,
+            viscosity=molecular, eddy=eddy, couette_viscosity=1.0 / F0,
+            poiseuille_viscosity=1.0 / (12 * F0 * (f2 - f1 * f1)), couette_factor=2 * f1, shear_share=f1,
             couette_flow=drag_flow / drag_flow.sum(axis=1, keepdims=True),
             poiseuille_flow=pois_flow / pois_flow.sum(axis=1, keepdims=True),
             drag_heat=r * d, cross_heat=2 * m1, poiseuille_heat=m2 / m2.sum(axis=1, keepdims=True))

@@ -43,7 +43,8 @@ import numpy as np
 
 from tpjb.errors import ConvergenceError
 from .geometry import Pad, film_profile, film_sensitivities
-from .turbulence import TurbulenceModel, reynolds_number
+from .profile import FilmProfile
+from .turbulence import RESOLVED_MODELS, EddyViscosity, TurbulenceModel, reynolds_number
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
 CYCLE_TOL = 1e-4
@@ -140,6 +141,20 @@ class FilmConditions:
     cavitation: str = "jfo"
     density_kg_m3: float = 870.0  # only for the film Reynolds number (turbulence)
     turbulence: TurbulenceModel = TurbulenceModel()
+
+
+@dataclass(frozen=True)
+class _FilmFlow:
+    """What the flow of a film takes from its viscosity: per face the Poiseuille viscosity
+    (None: the conditions' uniform one), per cell the Couette shear viscosity [Pa s], per face
+    the Couette flow width [m] and per cell the journal shear's pressure share, and the
+    cross-film profile they come from (None: uniform across the film)."""
+
+    face_viscosity: np.ndarray | None
+    couette_viscosity: np.ndarray | float
+    couette_width: np.ndarray
+    shear_share: np.ndarray | float
+    profile: FilmProfile | None
 
 
 class PadGrid:
@@ -319,6 +334,9 @@ class PadSolution:
     dissipation_profile_W: np.ndarray = field(repr=False, default=None)
     shear_factor: np.ndarray | float = 1.0  # turbulent Couette factor C_f per cell (1: laminar)
     starved_faces: np.ndarray = field(repr=False, default=None)  # per grid face: a starved inlet
+    # the cross-film profile the film was solved with (``profile.FilmProfile``, a turbulent
+    # film's with its eddy viscosity), None for a film uniform across its thickness
+    profile: object = field(repr=False, default=None)
     _lin: tuple = field(repr=False, default=())
 
     @property
@@ -337,29 +355,24 @@ class PadFilm:
         """``viscosity``: cell viscosity field [Pa s] (n,) of a thermal solve, default uniform
         ``cond.viscosity_Pa_s``; ``deformation``: film-thickness change [m] at the grid's
         (cells, faces, vertices), positive where the film opens. ``profile``: instead of
-        ``viscosity``, a viscosity that varies across the film (``film_layers.FilmProfile``:
+        ``viscosity``, a viscosity that varies across the film (``profile.FilmProfile``:
         the generalised Reynolds equation's Poiseuille and Couette viscosities, Couette
-        flow factor and journal-shear share per cell)."""
+        flow factor and journal-shear share per cell). A turbulent film with a profile
+        carries the eddy viscosity across it (``turbulence.EddyViscosity``, rebuilt at each
+        solve's film thickness) instead of the bulk factors."""
         if cond.cavitation not in CAVITATION_MODELS:
             raise ValueError(f"cavitation must be one of {CAVITATION_MODELS}")
         if profile is not None and viscosity is not None:
             raise ValueError("give a viscosity field or a cross-film profile, not both")
+        if profile is not None and cond.turbulence.model not in RESOLVED_MODELS:
+            raise ValueError(f"a film resolved across its thickness takes the turbulence "
+                             f"models {RESOLVED_MODELS}, got {cond.turbulence.model!r}")
         self.grid, self.cond, self.max_sweeps = grid, cond, max_sweeps
-        self.profile = profile
-        if profile is not None:
-            viscosity = profile.poiseuille_viscosity
-        self.viscosity, self.deformation = viscosity, deformation
-        self._face_viscosity = None if viscosity is None else self._on_faces(np.asarray(viscosity, float))
+        self.profile, self.viscosity, self.deformation = profile, viscosity, deformation
+        self._eddy = profile is not None and cond.turbulence.model != "laminar"
         self._theta_face = np.arange(grid.fa.size) < grid.n_theta_faces
         g = grid
-        # the Couette flow per face, U h / 2 times the generalised equation's 2 F1 / F0 (1
-        # for a viscosity uniform across the film), averaged over the face's cells
-        self._couette_width = g.couette_width
-        if profile is not None:
-            a = np.where(g.fa >= 0, g.fa, g.fb)
-            b = np.where(g.fb >= 0, g.fb, g.fa)
-            self._couette_width = g.couette_width * 0.5 * (profile.couette_factor[a]
-                                                           + profile.couette_factor[b])
+        self._flow = self._flow_of(profile)
         self.U = cond.omega_rad_s * g.radius
         self.P0 = 6 * cond.viscosity_Pa_s * self.U * g.radius / g.clearance**2
         self.S = self.U * g.clearance / 2
@@ -374,6 +387,35 @@ class PadFilm:
             self._walls_of[kind] = (f, np.where(g.fa[f] >= 0, g.fa[f], g.fb[f]),
                                     np.where(g.fb[f] < 0, 1.0, -1.0))
 
+    def _flow_of(self, profile) -> "_FilmFlow":
+        """The viscosities and Couette flow of a cross-film ``profile`` (None: this film's
+        ``viscosity``, or the conditions' uniform one)."""
+        g, c = self.grid, self.cond
+        if profile is None:
+            mu = self.viscosity
+            face = None if mu is None else self._on_faces(np.asarray(mu, float))
+            cell = c.viscosity_Pa_s if mu is None else np.asarray(mu, float)
+            return _FilmFlow(face, cell, g.couette_width, 0.5, None)
+        # the Couette flow per face, U h / 2 times the generalised equation's 2 F1 / F0 (1
+        # for a viscosity uniform across the film), averaged over the face's cells
+        a = np.where(g.fa >= 0, g.fa, g.fb)
+        b = np.where(g.fb >= 0, g.fb, g.fa)
+        width = g.couette_width * 0.5 * (profile.couette_factor[a] + profile.couette_factor[b])
+        return _FilmFlow(self._on_faces(profile.poiseuille_viscosity), profile.couette_viscosity,
+                         width, profile.shear_share, profile)
+
+    def _flow_at(self, hc) -> "_FilmFlow":
+        """The film's flow at the cell film thickness ``hc``: a turbulent resolved film's eddy
+        viscosity follows its Reynolds number; any other film's is fixed."""
+        if not self._eddy:
+            return self._flow
+        c = self.cond
+        eddy = EddyViscosity.of_film(c.turbulence, c.density_kg_m3, self.U, hc,
+                                     self.profile.couette_viscosity)
+        if eddy is None:  # every cell below re_lo: the laminar film itself
+            return self._flow
+        return self._flow_of(FilmProfile.from_viscosity(self.profile.viscosity, eddy))
+
     def _on_faces(self, mu_c):
         """Face viscosity: the harmonic mean of the two cells (fluidity, which the Poiseuille
         conductance is linear in, averaged), the cell's own on a boundary face."""
@@ -382,21 +424,20 @@ class PadFilm:
         b = np.where(g.fb >= 0, g.fb, g.fa)
         return 2.0 / (1.0 / mu_c[a] + 1.0 / mu_c[b])
 
-    def _transport(self, hf, hc):
+    def _transport(self, hf, hc, flow):
         """Scaled Poiseuille conductance per face, its derivative in the face film thickness
         [1/m], cell viscosity [Pa s] and Couette shear factor: laminar ``h^3/(12 mu)`` scaled by
-        the reference viscosity, times the turbulence coefficients at the local Reynolds number."""
+        the reference viscosity, times the bulk turbulence coefficients at the local Reynolds
+        number (a film resolved across its thickness has its eddy viscosity in ``flow``)."""
         g, c = self.grid, self.cond
         Cb = g.clearance
-        mu_f = c.viscosity_Pa_s if self._face_viscosity is None else self._face_viscosity
-        mu_c = c.viscosity_Pa_s if self.viscosity is None else np.asarray(self.viscosity, float)
-        if self.profile is not None:
-            mu_c = self.profile.couette_viscosity
+        mu_f = c.viscosity_Pa_s if flow.face_viscosity is None else flow.face_viscosity
+        mu_c = flow.couette_viscosity
         ratio = c.viscosity_Pa_s / mu_f
         K = (hf / Cb)**3 * g.geo * ratio
         dK = 3 * (hf / Cb)**2 * g.geo * ratio / Cb
         shear = 1.0
-        if c.turbulence.model != "laminar":
+        if c.turbulence.model != "laminar" and self.profile is None:
             re_f = reynolds_number(c.density_kg_m3, self.U, hf, mu_f)
             tf = c.turbulence.coefficients(re_f)
             G = np.where(self._theta_face, tf.G_x, tf.G_z)
@@ -470,8 +511,9 @@ class PadFilm:
         if hv.min() <= 0:
             raise ConvergenceError(f"film thickness {hv.min():.3e} m <= 0: journal touches pad",
                                    residual=float(hv.min()))
-        K0, dK0, mu_c, shear = self._transport(hf, hc)
-        hcw = hf / g.clearance * self._couette_width
+        flow = self._flow_at(hc)
+        K0, dK0, mu_c, shear = self._transport(hf, hc, flow)
+        hcw = hf / g.clearance * flow.couette_width
         hdot = np.zeros(g.n) if qdot is None else g.g_c @ np.asarray(qdot, float)
         st = self.storage_coef * hdot
         wall_dp = np.where(g.fa < 0, ab, 0.0) - np.where(g.fb < 0, ab, 0.0)
@@ -529,7 +571,7 @@ class PadFilm:
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
         return self._post(hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-                          th_wall, (starved, edges[2]))
+                          th_wall, (starved, edges[2]), flow)
 
     def _inlet(self, K, dK, starved, theta_in):
         """Face conductances and Couette inflow fractions for a leading-edge state: a starved
@@ -587,7 +629,7 @@ class PadFilm:
         return K * dp + hcw * th_up, dp, th_up
 
     def _post(self, hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-              th_wall, inlet):
+              th_wall, inlet, flow):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
@@ -611,7 +653,7 @@ class PadFilm:
         # (docs/physics.md). Deep in a cavitated zone both faces sit at p_cav and it vanishes.
         dpdx = (pface[g.east_face] - pface[g.west_face]) / (g.radius * dth)
         couette = mu_c * self.U * shear * frac / hc
-        tau = couette + (0.5 if self.profile is None else self.profile.shear_share) * hc * dpdx
+        tau = couette + flow.shear_share * hc * dpdx
         torque = g.radius * np.sum(tau * g.area)
         # viscous dissipation per cell [W]: Couette shear power plus the Poiseuille part
         # (face flow x pressure drop = S P0 K dp^2, shared by the two cells of a face)
@@ -634,7 +676,8 @@ class PadFilm:
             max_pressure_Pa=float(p.max()), active_sweeps=sweep, full=full,
             face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear, starved_faces=inlet[0],
             couette_flow_m3_s=hcw * th_up * self.S, dissipation_profile_W=profile,
-            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, inlet))
+            profile=flow.profile,
+            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, inlet, flow.couette_width))
 
     # -- linearisation ------------------------------------------------------------------
     def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
@@ -650,9 +693,9 @@ class PadFilm:
         face rejects oil (see ``_inlet_fed``).
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, _, hdot, (starved, theta_in) = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, _, hdot, (starved, theta_in), width = sol._lin
         n, full = g.n, sol.full
-        dflux_dh = dK * dp + self._couette_width * th_up / g.clearance
+        dflux_dh = dK * dp + width * th_up / g.clearance
         dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
         if forces_only:
             return dQ_du @ -lu.solve(np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f)))
@@ -692,9 +735,9 @@ class PadFilm:
         direct[10, 6:12] = (g.area * frac) @ g.g_c
         return direct + dY_du @ du
 
-    def _dR_dq(self, dK, dp, th_up):
+    def _dR_dq(self, dK, dp, th_up, width):
         g = self.grid
-        dflux_dh = dK * dp + self._couette_width * th_up / g.clearance
+        dflux_dh = dK * dp + width * th_up / g.clearance
         return np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
 
     def impedance(self, sol: PadSolution, whirl_rad_s: float) -> np.ndarray:
@@ -704,8 +747,8 @@ class PadFilm:
         JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, hc, _, _ = sol._lin
-        dRdq = self._dR_dq(dK, dp, th_up)
+        lu, dK, K, hcw, dp, th_up, frac, hc, _, _, width = sol._lin
+        dRdq = self._dR_dq(dK, dp, th_up, width)
         dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
         full = sol.full
         if c.cavitation == "jfo" and not full.all():

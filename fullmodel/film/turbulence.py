@@ -32,9 +32,20 @@ C1 in between, which the exact Newton tangent of the film solver needs.  Default
 
 The Newton tangent needs the film-thickness derivative ``dG/dh = dG/dRe * Re/h``; the
 coefficients therefore come with their analytic Reynolds-number derivatives.
+
+Resolved across the film (``[thermal] film_profile = "layers"`` or ``"modes"``), a turbulent
+film carries Ng & Pan's eddy viscosity itself instead of the bulk factors: Reichardt's wall
+law (Reichardt 1951, ZAMM 31, 208-219) with the constants Ng & Pan (1965) used,
+``eps_m / nu = kappa (y+ - delta+ tanh(y+ / delta+))``, ``kappa = 0.4``, ``delta+ = 10.7``,
+``y+`` counted from the nearer wall in the wall units of the film's Couette wall shear
+(``couette_wall_units``); the eddy diffusivity of heat is ``eps_m / Pr_t`` with
+``Pr_t = 0.85`` (Kays 1994, ASME J. Heat Transfer 116, 284-295). The increment is blended in
+by the same ``w(Re)``, so that below ``re_lo`` the film is the laminar one exactly
+(``film.profile``, ``EddyViscosity``).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -44,6 +55,9 @@ from tpjb.errors import ConfigError
 from tpjb.schema import check_number as _real, unknown_key
 
 MODELS = ("laminar", "ng_pan", "constantinescu")
+RESOLVED_MODELS = ("laminar", "ng_pan")  # the models a film resolved across its thickness takes
+KAPPA, DELTA_PLUS = 0.4, 10.7  # Reichardt's wall law as Ng & Pan (1965) used it
+TURBULENT_PRANDTL = 0.85  # Kays (1994)
 TAYLOR_CONSTANT = 41.3
 RE_HI_FACTOR = 2.0  # default re_hi / re_lo
 
@@ -114,6 +128,67 @@ def _smoothstep(re, lo: float, hi: float):
     return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / (hi - lo)
 
 
+def eddy_ratio(y_plus):
+    """Reichardt's eddy viscosity over the molecular one, ``kappa (y+ - delta+ tanh(y+ /
+    delta+))`` (0 at the wall, ~ kappa y+^3 / (3 delta+^2) near it, kappa y+ far from it)."""
+    y = np.asarray(y_plus, float)
+    return KAPPA * (y - DELTA_PLUS * np.tanh(y / DELTA_PLUS))
+
+
+@functools.cache
+def _couette_table():
+    """Plane Couette flow of Reichardt's eddy viscosity: log h+ and log Re = log(U+ h+) on a
+    grid of half-widths. The velocity rises by ``int_0^{h+/2} dy+ / (1 + eps+)`` from each wall
+    to the middle (constant shear stress); the integral by the trapezoidal rule on a
+    geometric grid of 12 000 points (relative error below 1e-6)."""
+    y = np.geomspace(1e-4, 1e6, 12001)
+    f = 1.0 / (1.0 + eddy_ratio(y))
+    half = y[0] + np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(y))])
+    return np.log(2 * y), np.log(4 * y * half)
+
+
+def couette_wall_units(re):
+    """The film thickness in wall units, ``h+ = h u_tau / nu``, of a plane turbulent Couette
+    flow at Reynolds number ``re = U h / nu`` (Reichardt's eddy viscosity throughout; laminar,
+    ``h+ = sqrt(Re)``, as Re -> 0). Its shear factor is ``C_f = tau h / (mu U) = h+^2 / Re``."""
+    log_h, log_re = _couette_table()
+    Re = np.maximum(np.asarray(re, float), np.exp(log_re[0]))
+    if np.any(Re > np.exp(log_re[-1])):
+        raise ConfigError(f"turbulence.re: must be <= {np.exp(log_re[-1]):.3g} for the eddy "
+                          f"viscosity, got {float(np.max(Re)):.3g}")
+    return np.exp(np.interp(np.log(Re), log_re, log_h))
+
+
+@dataclass(frozen=True)
+class EddyViscosity:
+    """A turbulent film's eddy viscosity across its thickness, per cell (n,):
+    ``mu_t(eta) = weight mu eps+(y+)`` with ``y+ = min(eta, 1 - eta) wall_units``, ``weight``
+    the transition blend ``w(Re)``, ``wall_units`` the film's Couette ``h+``
+    (``couette_wall_units``) and ``mu`` = ``molecular_Pa_s``, the laminar film viscosity the
+    wall units are counted in (the film's Couette viscosity)."""
+
+    weight: np.ndarray
+    wall_units: np.ndarray
+    molecular_Pa_s: np.ndarray
+
+    @classmethod
+    def of_film(cls, model: "TurbulenceModel", density_kg_m3: float, speed_m_s: float,
+                film_m, viscosity_Pa_s) -> "EddyViscosity | None":
+        """The eddy viscosity of films ``film_m`` (n,) with the laminar Couette viscosities
+        ``viscosity_Pa_s`` (n,) at the journal speed, or None where every cell is laminar."""
+        re = reynolds_number(density_kg_m3, speed_m_s, film_m, viscosity_Pa_s)
+        w = model.weight(re)
+        if not np.any(w > 0):
+            return None
+        return cls(w, couette_wall_units(re), np.asarray(viscosity_Pa_s, float))
+
+    def ratio(self, eta: np.ndarray) -> np.ndarray:
+        """``mu_t / mu`` (n, len(eta)) at the film positions ``eta`` (0 journal, 1 pad)."""
+        eta = np.asarray(eta, float)
+        y = np.minimum(eta, 1.0 - eta)[None, :] * self.wall_units[:, None]
+        return self.weight[:, None] * eddy_ratio(y)
+
+
 @dataclass(frozen=True)
 class TurbulenceModel:
     """Turbulence model ``model`` (one of MODELS) with the transition band [re_lo, re_hi].
@@ -138,6 +213,17 @@ class TurbulenceModel:
         lo = self.re_lo if self.re_lo is not None else taylor_critical_reynolds(radius_m, clearance_m)
         hi = self.re_hi if self.re_hi is not None else RE_HI_FACTOR * lo
         return replace(self, re_lo=lo, re_hi=hi)
+
+    def weight(self, re) -> np.ndarray:
+        """The turbulent share ``w(Re)`` (0 laminar, 1 fully turbulent) at ``re``."""
+        Re = _positive(re, "turbulence.re", lo_ok=True)
+        if self.model == "laminar":
+            return np.zeros_like(Re)
+        if self.re_lo is None:
+            raise ConfigError("turbulence.re_lo: not set; give it or call "
+                              "for_bearing(radius_m, clearance_m) first")
+        hi = self.re_hi if self.re_hi is not None else RE_HI_FACTOR * self.re_lo
+        return _smoothstep(Re, self.re_lo, hi)[0]
 
     def coefficients(self, re) -> Coefficients:
         """Factors G_x, G_z, C_f and their Re-derivatives at Reynolds numbers ``re`` (>= 0)."""

@@ -25,7 +25,9 @@ temperature [C]::
   side where the pressure falls (toward the trailing edge).
 * Conduction across the film between layer centres, and to each wall over half a layer;
   in-plane conduction within each layer. In cavitated cells only the oil streamers (the
-  film fraction) conduct. The film is laminar (a turbulent case is refused in ``config``).
+  film fraction) conduct. A turbulent film (``[turbulence] model = "ng_pan"``) carries Ng &
+  Pan's eddy viscosity in its profile (``turbulence.EddyViscosity``) and conducts across with
+  the eddy diffusivity ``nu_t / Pr_t`` added, each gap's resistance integrated over it.
 * Boundaries: as in ``energy``, per layer. A layer entering through the leading edge brings
   the upstream sump's temperature, one leaving there (the pressure-driven backflow near the
   pad) leaves at its own.
@@ -40,8 +42,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tpjb.fullmodel.film.profile import FilmProfile, layer_edges
+from tpjb.fullmodel.film.profile import FilmProfile, interval_means, layer_edges
 from tpjb.fullmodel.film.reynolds import PadGrid, PadSolution
+from tpjb.fullmodel.film.turbulence import TURBULENT_PRANDTL
 from .film_energy import N_PARAMS, OilHeat, _factor
 
 
@@ -74,21 +77,34 @@ class LayeredPadEnergy:
         e = layer_edges(n_layers)
         self.thickness = np.diff(e)  # of each layer, per unit h
         centre = 0.5 * (e[:-1] + e[1:])
-        # conduction distances per unit h: wall to the first centre, centre to centre
-        self.gap = np.concatenate([[centre[0]], np.diff(centre), [1 - centre[-1]]])
+        # conduction gaps per unit h: wall to the first centre, centre to centre, to the wall
+        self.gap_edges = np.concatenate([[0.0], centre]), np.concatenate([centre, [1.0]])
+        self.gap = self.gap_edges[1] - self.gap_edges[0]
 
     @staticmethod
     def responses(energies, systems, pad_factors, offsets=None):
         """The temperature responses of a group of these films (``layered_responses``)."""
         return layered_responses(energies, systems, pad_factors, offsets)
 
-    def coefficients(self, sol: PadSolution, oil: OilHeat,
-                     profile: FilmProfile | None = None) -> "LayerCoefficients":
+    def _gaps(self, eddy, oil: OilHeat) -> np.ndarray:
+        """The conduction gaps (n, L + 1) per unit h of a turbulent film, each its thermal
+        resistance ``int deta / (1 + (cp mu / (k Pr_t)) mu_t / mu)`` relative to the
+        oil's (Gauss quadrature over each gap, as the profile's over each layer)."""
+        lo, hi = self.gap_edges
+        diffusivity = (oil.specific_heat_J_kgK * eddy.molecular_Pa_s
+                       / (oil.conductivity_W_mK * TURBULENT_PRANDTL))[:, None]
+        mean = interval_means(np.append(lo, hi[-1]),
+                              lambda eta: 1.0 / (1.0 + diffusivity * eddy.ratio(eta)))
+        return mean * (hi - lo)
+
+    def coefficients(self, sol: PadSolution, oil: OilHeat) -> "LayerCoefficients":
         """The layers' convection, conduction and heat at frozen flow, per face or cell and
-        layer; ``profile``: the film's viscosity across its thickness (the one its Reynolds
-        solution ``sol`` was solved with), None for a uniform viscosity."""
+        layer, for the cross-film profile the film ``sol`` was solved with (uniform where it
+        has none)."""
         g, n, L = self.grid, self.grid.n, self.n_layers
-        pr = self.uniform if profile is None else profile
+        pr = self.uniform if sol.profile is None else sol.profile
+        if pr.viscosity.shape[1] != L:
+            raise ValueError(f"a film solved on {pr.viscosity.shape[1]} layers, energy on {L}")
         Qc = sol.couette_flow_m3_s
         Qp = sol.face_flow_m3_s - Qc
         # each part of a face's flow has the profile of the cell it comes from
@@ -109,8 +125,10 @@ class LayeredPadEnergy:
         out = np.bincount(idx, weights=np.concatenate([q[ia], -q[ib]]).ravel(),
                           minlength=n * L).reshape(n, L)
         out -= out.sum(axis=1, keepdims=True) * self.thickness  # a transient film's storage
-        # conduction between layer centres, h / L apart
-        kA = k * g.area * frac / h  # laminar: the case refuses turbulence with layers
+        # conduction between layer centres, h / L apart, and to the walls; a turbulent film
+        # adds its eddy diffusivity across (in the plane it is negligible beside convection)
+        kA = k * g.area * frac / h
+        gap = np.broadcast_to(self.gap, (n, L + 1)) if pr.eddy is None else self._gaps(pr.eddy, oil)
         prof = sol.dissipation_profile_W
         source = (prof[:, :1] * pr.drag_heat + prof[:, 1:2] * pr.cross_heat
                   + prof[:, 2:3] * pr.poiseuille_heat)
@@ -123,17 +141,17 @@ class LayeredPadEnergy:
         return LayerCoefficients(
             a=fa[inn], b=fb[inn], flow=oil.rho_cp * q[inn], conduction=kc[:, None] * self.thickness,
             cross_flow=-np.cumsum(out, axis=1)[:, :-1] * oil.rho_cp,
-            cross_conduction=kA[:, None] / self.gap[1:-1],
-            # wall conductance (the pad side's the same: symmetric layers)
-            G=kA / self.gap[0], source=source, boundary=boundary, rho_cp=oil.rho_cp)
+            cross_conduction=kA[:, None] / gap[:, 1:-1],
+            # wall conductance (the pad side's the same: symmetric layers, and an eddy
+            # viscosity symmetric about the mid-film)
+            G=kA / gap[:, 0], source=source, boundary=boundary, rho_cp=oil.rho_cp)
 
-    def assemble(self, sol: PadSolution, oil: OilHeat,
-                 profile: FilmProfile | None = None) -> LayeredSystem:
+    def assemble(self, sol: PadSolution, oil: OilHeat) -> LayeredSystem:
         """The layered equations (``coefficients``) as one sparse system."""
         import scipy.sparse as sp
 
         n, L = self.grid.n, self.n_layers
-        c = self.coefficients(sol, oil, profile)
+        c = self.coefficients(sol, oil)
         lay = np.arange(L)
         ia = c.a[:, None] * L + lay  # unknowns of the two cells of each inner face
         ib = c.b[:, None] * L + lay

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tpjb.fullmodel.film.profile import FilmProfile, layer_edges
+from tpjb.fullmodel.film.profile import layer_edges
 from tpjb.fullmodel.film.reynolds import PadGrid, PadSolution
 from .film_energy import N_PARAMS, OilHeat
 from .film_layers import LayeredPadEnergy, LayeredTemperatures
@@ -114,12 +114,11 @@ class ModalPadEnergy:
         M = self.n_modes
         return (w @ self.VV).reshape(-1, M, M)
 
-    def assemble(self, sol: PadSolution, oil: OilHeat,
-                 profile: FilmProfile | None = None) -> ModalSystem:
-        """``profile``: the film's viscosity across its thickness on the sub-layers (the one
-        its Reynolds solution ``sol`` was solved with), None for a uniform viscosity."""
+    def assemble(self, sol: PadSolution, oil: OilHeat) -> ModalSystem:
+        """The modal equations of the film ``sol``, on the cross-film profile it was solved
+        with (on the sub-layers; uniform where it has none)."""
         n, L, M, V = self.grid.n, self.n_layers, self.n_modes, self.basis
-        c = self.layered.coefficients(sol, oil, profile)
+        c = self.layered.coefficients(sol, oil)
         # in-plane: a's equations gain F+ T_a - F- T_b, b's the reverse; conduction both ways
         Fp = np.maximum(c.flow, 0.0) + c.conduction
         Fm = np.maximum(-c.flow, 0.0) + c.conduction

@@ -71,8 +71,7 @@ def solve_heat(energies: list[PadEnergy], sols: list[PadSolution], oil: OilHeat,
                supply_C: float, pads=None, journal_C: float | None = None,
                sump_flows: SumpFlows | None = None, pad_offsets: list | None = None,
                journal_capacity: tuple[float, float] | None = None,
-               journal_loss: tuple[float, float] | None = None,
-               profiles: list | None = None) -> BearingHeat:
+               journal_loss: tuple[float, float] | None = None) -> BearingHeat:
     """Temperatures of films, pads, sumps and journal at the given films.
 
     ``pads``: per pad, the factors of its thermal influence (``energy.thermal_factors``) or
@@ -88,16 +87,13 @@ def solve_heat(energies: list[PadEnergy], sols: list[PadSolution], oil: OilHeat,
     [C])``, so that the films' net heat into the journal is ``C_j (T_j - T_j,old) / dt`` (plus
     its conduction ``G (T_j - T_env)``).
 
-    ``profiles``: for films resolved across their thickness (``film_layers``), per pad the
-    viscosity profile its film was solved with (``FilmProfile``), or None for a uniform one.
+    A film resolved across its thickness (``film_layers``, ``film_modes``) is assembled on
+    the cross-film profile its solution carries (``PadSolution.profile``).
     """
     n = len(sols)
     pads = pads or [None] * n
     periodic = any(e.grid.pad.periodic for e in energies)
-    if profiles is None:
-        systems = [e.assemble(s, oil) for e, s in zip(energies, sols)]
-    else:
-        systems = [e.assemble(s, oil, p) for e, s, p in zip(energies, sols, profiles)]
+    systems = [e.assemble(s, oil) for e, s in zip(energies, sols)]
     resp = type(energies[0]).responses(energies, systems, pads, pad_offsets)
     up = upstream_pads(geometry)
     down = np.empty(n, int)

@@ -111,12 +111,11 @@ class HeatModel:
     supply_C: float
 
     def solve(self, sols, journal_C: float | None = None, sump_flows=None,
-              journal_loss: tuple[float, float] | None = None,
-              profiles: list | None = None) -> BearingHeat:
+              journal_loss: tuple[float, float] | None = None) -> BearingHeat:
         """``thermal.solve_heat`` of the films ``sols`` (journal adiabatic when None, or
         conducting ``journal_loss = (G [W/K], T_env [C])``)."""
         return solve_heat(self.energies, sols, self.oil, self.geometry, self.supply_C, self.pads,
-                          journal_C, sump_flows, journal_loss=journal_loss, profiles=profiles)
+                          journal_C, sump_flows, journal_loss=journal_loss)
 
 
 def heat_model(bearing: Bearing, thermal: ThermalSettings, lubricant,
@@ -316,7 +315,7 @@ class _Coupling:
         heat = None
         out = []
         if self.thermal:
-            heat = self._heat(eq, state, profiles)
+            heat = self._heat(eq, state)
             out += [(p.film_C if p.layers_C is None else p.layers_C).ravel() for p in heat.pads]
         loads = np.maximum(radial_pad_loads(b, eq.films), 0.0)
         out.append(np.asarray(self.physics.pivot.deflection(loads)) * np.ones(self.n) * _UM)
@@ -327,11 +326,10 @@ class _Coupling:
                 out += [d * _UM for d in self._pad_face(i, s, p, state)]
         return b, eq, heat, np.concatenate(out)
 
-    def _heat(self, eq, state, profiles):
-        """The heat balance of the films ``eq`` (steady solids); ``profiles`` per pad of a
-        layered film (``solve_heat``)."""
+    def _heat(self, eq, state):
+        """The heat balance of the films ``eq`` (steady solids)."""
         return self.heat.solve(eq.films, self.physics.thermal.journal_temperature_C,
-                               eq.sump_flows, self.journal_loss, profiles)
+                               eq.sump_flows, self.journal_loss)
 
     def _pad_face(self, i, film, pad_heat, state):
         """Pad ``i``'s face displacement (cells, faces, vertices) [m] under its film."""
