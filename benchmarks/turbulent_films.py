@@ -8,8 +8,8 @@ against the published bulk law, and the test rig at high speed.
    C_f = 1 + 0.0012 Re^0.94 (the parabolic film's bulk law), with the difference and the
    2 % of issue 31.
 2. The seed test rig (examples/test_rig_tehd.toml, TEHD) at ``--rpm`` (default 16000 18000
-   20000): the maximum pad temperature, the power loss and the minimum film of the parabolic
-   film, 10 layers and 7 modes, laminar and with ``[turbulence] model = "ng_pan"`` (the bulk
+   20000): the maximum pad temperature, the power loss, the minimum film and the vertical
+   stiffness K_yy of the parabolic film, 10 layers and 7 modes, laminar and with ``[turbulence] model = "ng_pan"`` (the bulk
    factors on the parabola, the eddy viscosity across the resolved films), with the share
    of the film in the transition band (w > 0) and the outer iterations and time of each.
 
@@ -66,7 +66,7 @@ def rig(rpms):
     base = load_case(RIG)
     print(f"test rig (TEHD): max pad temperature, power loss, min film")
     print(f"{'rpm':>6s} {'film':10s} {'turbulence':10s} {'T_pad[C]':>9s} {'loss[kW]':>9s} "
-          f"{'h_min[um]':>9s} {'w>0':>6s} {'outer':>5s} {'time[s]':>7s}")
+          f"{'h_min[um]':>9s} {'Kyy[MN/m]':>9s} {'w>0':>6s} {'outer':>5s} {'time[s]':>7s}")
     for rpm in rpms:
         for turbulent in (False, True):
             for profile in ("parabolic", "layers", "modes"):
@@ -84,7 +84,8 @@ def rig(rpms):
                     f"{np.mean(np.concatenate([e.weight > 0 for e in eddy if e is not None])):.2f}"
                 print(f"{rpm:6.0f} {profile:10s} {'ng_pan' if turbulent else 'laminar':10s} "
                       f"{r.max_pad_temperature_C:9.2f} {r.power_loss_W / 1e3:9.2f} "
-                      f"{r.min_film_thickness_m * 1e6:9.2f} {share:>6s} {r.outer_iterations:5d} "
+                      f"{r.min_film_thickness_m * 1e6:9.2f} {np.asarray(r.stiffness_N_m)[1, 1] / 1e6:9.1f} "
+                      f"{share:>6s} {r.outer_iterations:5d} "
                       f"{time.perf_counter() - t:7.1f}", flush=True)
 
 

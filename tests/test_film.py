@@ -211,3 +211,22 @@ def test_film_tangent_exact_with_a_cross_film_profile():
     x = np.r_[1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4]
     s = film.solve(x)
     _assert_coordinate_tangent(film, x, s)
+
+
+def test_film_tangent_exact_with_a_turbulent_cross_film_profile():
+    """With Ng & Pan's eddy viscosity across the film, which follows each cell's Reynolds
+    number and so its film thickness: the tangent's coordinate columns (K, and the flows)
+    are still the film's derivatives, in the transition band and beyond it."""
+    from tpjb.fullmodel.film.profile import FilmProfile
+
+    grid = rig_grid(30, 12)
+    rng = np.random.default_rng(6)
+    prof = FilmProfile.from_viscosity(0.004 * np.exp(0.3 * rng.standard_normal((grid.n, 6))))
+    turb = TurbulenceModel("ng_pan", re_lo=300.0, re_hi=1500.0)
+    film = PadFilm(grid, FilmConditions(0.004, 2000.0, density_kg_m3=860.0, turbulence=turb),
+                   profile=prof)
+    x = np.r_[1e-5, -3e-5, 2e-4, -1e-4, 1e-4, 3e-4]
+    s = film.solve(x)
+    w = s.profile.eddy.weight
+    assert 0 < w.min() and w.max() == 1.0  # cells in the band and past it
+    _assert_coordinate_tangent(film, x, s)

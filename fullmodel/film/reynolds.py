@@ -48,6 +48,10 @@ from .turbulence import RESOLVED_MODELS, EddyViscosity, TurbulenceModel, reynold
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half_sommerfeld")
 CYCLE_TOL = 1e-4
+# relative film-thickness step of the eddy viscosity's derivative (``_eddy_dflux_dhc``): the
+# profile is smooth in h (the C1 transition blend, the wall units log-linear in Re between
+# table points 0.2 % apart), so a central difference is exact to ~1e-10
+EDDY_STEP = 1e-6
 PLATEAU_WEIGHT = 1e-2  # see PadFilm._inlet_fed
 TANGENT_OUTPUTS = ("F_x", "F_y", "M_x", "M_y", "M_tilt", "M_pitch",
                    "Q_in", "Q_out", "Q_left", "Q_right", "storage")
@@ -571,7 +575,7 @@ class PadFilm:
         pbar = np.where(full, u, 0.0)
         frac = np.where(full | (not jfo), 1.0, 1.0 - u)
         return self._post(hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-                          th_wall, (starved, edges[2]), flow)
+                          th_wall, (starved, edges[2]), flow, hf)
 
     def _inlet(self, K, dK, starved, theta_in):
         """Face conductances and Couette inflow fractions for a leading-edge state: a starved
@@ -629,7 +633,7 @@ class PadFilm:
         return K * dp + hcw * th_up, dp, th_up
 
     def _post(self, hc, hv, K, dK, mu_c, shear, hcw, pbar, frac, full, sweep, lu, hdot, pb,
-              th_wall, inlet, flow):
+              th_wall, inlet, flow, hf):
         g, c = self.grid, self.cond
         p = c.p_cavitation_Pa + self.P0 * pbar
         Q = g.g_c.T @ (g.area * p)
@@ -677,7 +681,7 @@ class PadFilm:
             face_flow_m3_s=fphys, dissipation_W=diss, shear_factor=shear, starved_faces=inlet[0],
             couette_flow_m3_s=hcw * th_up * self.S, dissipation_profile_W=profile,
             profile=flow.profile,
-            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, inlet, flow.couette_width))
+            _lin=(lu, dK, K, hcw, dp, th_up, frac, hc, hdot, inlet, (flow, hf)))
 
     # -- linearisation ------------------------------------------------------------------
     def tangent(self, sol: PadSolution, forces_only: bool = False) -> np.ndarray:
@@ -693,16 +697,16 @@ class PadFilm:
         face rejects oil (see ``_inlet_fed``).
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, _, hdot, (starved, theta_in), width = sol._lin
+        lu, dK, K, hcw, dp, th_up, frac, _, hdot, (starved, theta_in), _ = sol._lin
         n, full = g.n, sol.full
-        dflux_dh = dK * dp + width * th_up / g.clearance
+        dflux_dq = self._dflux_dq(sol)
         dQ_du = self.P0 * (g.g_c * (g.area * full)[:, None]).T
         if forces_only:
-            return dQ_du @ -lu.solve(np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f)))
+            return dQ_du @ -lu.solve(np.asarray(g.incidence @ dflux_dq))
         cav_jfo = ~full if c.cavitation == "jfo" else np.zeros(n, bool)
         ab = (g.alpha - g.beta) / self.P0  # d(dp)/d(p_wall) per Pa, up to the sign
         dR = np.zeros((n, 15))
-        dR[:, :6] = np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
+        dR[:, :6] = np.asarray(g.incidence @ dflux_dq)
         dR[:, 6:12] = (self.storage_coef * frac)[:, None] * g.g_c
         dR[:, 12] = g.incidence @ np.where(self._lead, K * ab, 0.0)
         dR[:, 13] = g.incidence @ np.where(self._trail, -K * ab, 0.0)
@@ -726,7 +730,7 @@ class PadFilm:
             up = g.fa[f] >= 0
             ca = g.fa[f][up]
             np.add.at(dY_du[row], ca, -w * hcw[f][up] * cav_jfo[ca])
-            direct[row, :6] = w * dflux_dh[f] @ g.g_f[f]
+            direct[row, :6] = w * dflux_dq[f].sum(axis=0)
             if kind in (1, 2):
                 direct[row, 11 + kind] = -np.sum(wk * ab[f])
             if kind == 1:
@@ -735,10 +739,38 @@ class PadFilm:
         direct[10, 6:12] = (g.area * frac) @ g.g_c
         return direct + dY_du @ du
 
-    def _dR_dq(self, dK, dp, th_up, width):
+    def _dflux_dq(self, sol: PadSolution) -> np.ndarray:
+        """d(scaled face flux)/dq (faces, 6) at fixed unknowns: through the face film
+        thickness (Poiseuille h^3, Couette h) and, in a turbulent film resolved across its
+        thickness, through the eddy viscosity, which follows each cell's Reynolds number and
+        so its film thickness (``_eddy_dflux_dhc``)."""
         g = self.grid
-        dflux_dh = dK * dp + width * th_up / g.clearance
-        return np.asarray(g.incidence @ (dflux_dh[:, None] * g.g_f))
+        _, dK, K, _, dp, th_up, _, hc, _, _, (flow, hf) = sol._lin
+        out = (dK * dp + flow.couette_width * th_up / g.clearance)[:, None] * g.g_f
+        if flow.profile is not None and flow.profile.eddy is not None:
+            a = np.where(g.fa >= 0, g.fa, g.fb)
+            b = np.where(g.fb >= 0, g.fb, g.fa)
+            da, db = self._eddy_dflux_dhc(flow.profile, hc, hf, K, dp, th_up)
+            out = out + da[:, None] * g.g_c[a] + db[:, None] * g.g_c[b]
+        return out
+
+    def _eddy_dflux_dhc(self, profile, hc, hf, K, dp, th_up):
+        """d(scaled face flux)/d(film thickness of the face's cell a, of its cell b) through
+        the eddy viscosity: the Poiseuille conductance ``K ~ 1 / mu_f``, ``mu_f`` the harmonic
+        mean of the cells' Poiseuille viscosities, and the Couette width, the mean of their
+        Couette flow factors. The cells' profiles are independent, so one central difference
+        of the whole film's (relative step ``EDDY_STEP``) gives every cell's derivative."""
+        g = self.grid
+        plus, minus = (self._flow_at(hc * (1 + s)).profile for s in (EDDY_STEP, -EDDY_STEP))
+        dh = 2 * EDDY_STEP * hc
+        dmu = (plus.poiseuille_viscosity - minus.poiseuille_viscosity) / dh
+        dcf = (plus.couette_factor - minus.couette_factor) / dh
+        mu = profile.poiseuille_viscosity
+        a = np.where(g.fa >= 0, g.fa, g.fb)
+        b = np.where(g.fb >= 0, g.fb, g.fa)
+        mu_f = 2.0 / (1.0 / mu[a] + 1.0 / mu[b])
+        drag = hf / g.clearance * 0.5 * g.couette_width * th_up
+        return tuple(-K * mu_f / (2 * mu[c] ** 2) * dmu[c] * dp + drag * dcf[c] for c in (a, b))
 
     def impedance(self, sol: PadSolution, whirl_rad_s: float) -> np.ndarray:
         """Complex dQ/dq_hat (6 x 6) for harmonic motion q = q_hat exp(i Omega t).
@@ -747,8 +779,8 @@ class PadFilm:
         JFO cavitated cells the film-fraction rate couples in, so the split depends on Omega.
         """
         g, c = self.grid, self.cond
-        lu, dK, K, hcw, dp, th_up, frac, hc, _, _, width = sol._lin
-        dRdq = self._dR_dq(dK, dp, th_up, width)
+        lu, dK, K, hcw, dp, th_up, frac, hc, _, _, _ = sol._lin
+        dRdq = np.asarray(g.incidence @ self._dflux_dq(sol))
         dRdqdot = (self.storage_coef * frac)[:, None] * g.g_c
         full = sol.full
         if c.cavitation == "jfo" and not full.all():
