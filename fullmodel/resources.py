@@ -2,7 +2,7 @@
 cannot fit is refused up front (ConfigError, exit 2) instead of ending in a MemoryError, or
 swapping, minutes later.
 
-Each pad's film is factorised by a banded LU (``reynolds.BandLU``): n = n_theta n_z cells
+Each pad's film is factorised by a banded LU (``banded.BandLU``): n = n_theta n_z cells
 of bandwidth n_z, so (3 n_z + 1) n doubles per pad. Measured on the 5-pad test rig, a
 solve takes up to ``OVERHEAD`` (3) times the pads' factors: 2.3-3.0 times in peak resident
 memory over the start (60 x 24 to 400 x 150 cells), 2.8 times in numpy's allocations

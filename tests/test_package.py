@@ -189,9 +189,9 @@ def test_the_films_lapack_is_scipys_own(monkeypatch):
 
     import scipy.linalg.lapack
 
-    from tpjb.fullmodel.film import reynolds
+    from tpjb.fullmodel.film import banded
 
-    lapack = reynolds._lapack.__wrapped__
+    lapack = banded._lapack.__wrapped__
     assert lapack().dgbtrf is scipy.linalg.lapack.dgbtrf
     monkeypatch.delitem(sys.modules, "scipy.linalg._flapack")
     assert lapack().zgbtrs is scipy.linalg.lapack.zgbtrs
