@@ -171,7 +171,7 @@ class GalerkinROM:
         """Full-order full-film system (M, R0) at q, assembled as PadFilm does: O(n)."""
         g = self.grid
         hc, hf, _ = g.film(np.asarray(q, float), self.film.deformation)
-        K = self.film._transport(hf, hc)[0]
+        K = self.film._transport(hf, hc, self.film._flow_at(hc))[0]
         return self._operator(K, hf / g.clearance * g.couette_width)
 
     # -- exact affine decomposition -------------------------------------------------------
@@ -198,7 +198,7 @@ class GalerkinROM:
         # h_f / Cb = C @ y, y = (1, q_free / scale): fixed coordinates fold into the constant
         C = np.column_stack([hf0, g.g_f[:, self._free] * self._scale]) / g.clearance
         # laminar conductance at h = Cb: the geometric factor times the viscosity ratio
-        K1 = f._transport(np.full(g.fa.size, g.clearance), g.h0_c)[0]
+        K1 = f._transport(np.full(g.fa.size, g.clearance), g.h0_c, f._flow_at(g.h0_c))[0]
         idx, mult = self._monomial_terms()
         A = np.empty((len(idx), k, k))
         b = np.empty((len(idx), k))
