@@ -23,29 +23,29 @@ WALL_POINTS, INNER_POINTS = 8, 4
 
 
 @functools.cache
-def _quadrature(edges: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss points ``eta`` (P,) over the intervals between ``edges`` and the weights ``W``
-    (P, intervals) of each interval's mean: ``f(eta) @ W`` is f averaged over each."""
+def _quadrature(edges: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gauss points ``eta`` (P,) over the intervals between ``edges``, interval by interval,
+    their weights in each interval's mean and where each interval's points start (k,)."""
     edges = np.asarray(edges)
     k = edges.size - 1
-    etas, rows = [], []
+    etas, weights, start = [], [], []
     for i, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
         x, w = np.polynomial.legendre.leggauss(WALL_POINTS if i in (0, k - 1) else INNER_POINTS)
+        start.append(sum(e.size for e in etas))
         # the law's kink at mid-film (y+ from the nearer wall) is a point's edge, not inside
         for lo, hi in ((a, 0.5), (0.5, b)) if a < 0.5 < b else ((a, b),):
             etas.append(lo + (hi - lo) * 0.5 * (x + 1))
-            rows.append(np.column_stack([np.full(x.size, i), 0.5 * w * (hi - lo) / (b - a)]))
-    rows = np.concatenate(rows)
-    W = np.zeros((rows.shape[0], k))
-    W[np.arange(rows.shape[0]), rows[:, 0].astype(int)] = rows[:, 1]
-    return np.concatenate(etas), W
+            weights.append(0.5 * w * (hi - lo) / (b - a))
+    return np.concatenate(etas), np.concatenate(weights), np.array(start)
 
 
 def interval_means(edges: np.ndarray, f) -> np.ndarray:
     """The means (n, intervals) over the intervals between ``edges`` (in eta) of a function
-    ``f(eta)`` -> (n, P), by Gauss quadrature (``WALL_POINTS``, ``INNER_POINTS``)."""
-    eta, W = _quadrature(tuple(np.asarray(edges, float).tolist()))
-    return f(eta) @ W
+    ``f(eta, interval)`` -> (n, P) of the points and the interval each lies in, by Gauss
+    quadrature (``WALL_POINTS``, ``INNER_POINTS``)."""
+    eta, w, start = _quadrature(tuple(np.asarray(edges, float).tolist()))
+    interval = np.repeat(np.arange(start.size), np.diff(np.append(start, eta.size)))
+    return np.add.reduceat(f(eta, interval) * w, start, axis=1)
 
 
 def layer_edges(n_layers: int) -> np.ndarray:
@@ -99,10 +99,9 @@ class FilmProfile:
         d = np.diff(e)
         a, b = e[:-1], e[1:]
         if eddy is not None:
-            eta, W = _quadrature(tuple(e.tolist()))
-            layer = W.argmax(axis=1)  # the layer of each point
-            mu_t = eddy.molecular_Pa_s[:, None] * eddy.ratio(eta)
-            mu = 1.0 / ((1.0 / (mu[:, layer] + mu_t)) @ W)
+            mu_m = eddy.molecular_Pa_s[:, None]
+            mu = 1.0 / interval_means(
+                e, lambda eta, layer: 1.0 / (mu[:, layer] + mu_m * eddy.ratio(eta)))
         F0 = (d / mu).sum(axis=1)
         r = 1.0 / (mu * F0[:, None])  # mu_couette / mu_layer; r @ d = 1
         f1 = (r * (b * b - a * a) / 2).sum(axis=1)  # F1 / F0

@@ -94,7 +94,7 @@ class LayeredPadEnergy:
         diffusivity = (oil.specific_heat_J_kgK * eddy.molecular_Pa_s
                        / (oil.conductivity_W_mK * TURBULENT_PRANDTL))[:, None]
         mean = interval_means(np.append(lo, hi[-1]),
-                              lambda eta: 1.0 / (1.0 + diffusivity * eddy.ratio(eta)))
+                              lambda eta, _: 1.0 / (1.0 + diffusivity * eddy.ratio(eta)))
         return mean * (hi - lo)
 
     def coefficients(self, sol: PadSolution, oil: OilHeat) -> "LayerCoefficients":
