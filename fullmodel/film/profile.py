@@ -120,7 +120,8 @@ class FilmProfile:
         m2 = r * ((b - c1) ** 3 - (a - c1) ** 3) / 3
         return cls(
             viscosity=molecular, eddy=eddy, couette_viscosity=1.0 / F0,
-            poiseuille_viscosity=1.0 / (12 * F0 * (f2 - f1 * f1)), couette_factor=2 * f1, shear_share=f1,
+            poiseuille_viscosity=1.0 / (12 * F0 * (f2 - f1 * f1)), couette_factor=2 * f1,
+            shear_share=f1,
             couette_flow=drag_flow / drag_flow.sum(axis=1, keepdims=True),
             poiseuille_flow=pois_flow / pois_flow.sum(axis=1, keepdims=True),
             drag_heat=r * d, cross_heat=2 * m1, poiseuille_heat=m2 / m2.sum(axis=1, keepdims=True))

@@ -214,16 +214,19 @@ class TurbulenceModel:
         hi = self.re_hi if self.re_hi is not None else RE_HI_FACTOR * lo
         return replace(self, re_lo=lo, re_hi=hi)
 
+    def _band(self) -> tuple[float, float]:
+        """(re_lo, re_hi) of a turbulent model, re_hi defaulting to RE_HI_FACTOR re_lo."""
+        if self.re_lo is None:
+            raise ConfigError("turbulence.re_lo: not set; give it or call "
+                              "for_bearing(radius_m, clearance_m) first")
+        return self.re_lo, self.re_hi if self.re_hi is not None else RE_HI_FACTOR * self.re_lo
+
     def weight(self, re) -> np.ndarray:
         """The turbulent share ``w(Re)`` (0 laminar, 1 fully turbulent) at ``re``."""
         Re = _positive(re, "turbulence.re", lo_ok=True)
         if self.model == "laminar":
             return np.zeros_like(Re)
-        if self.re_lo is None:
-            raise ConfigError("turbulence.re_lo: not set; give it or call "
-                              "for_bearing(radius_m, clearance_m) first")
-        hi = self.re_hi if self.re_hi is not None else RE_HI_FACTOR * self.re_lo
-        return _smoothstep(Re, self.re_lo, hi)[0]
+        return _smoothstep(Re, *self._band())[0]
 
     def coefficients(self, re) -> Coefficients:
         """Factors G_x, G_z, C_f and their Re-derivatives at Reynolds numbers ``re`` (>= 0)."""
@@ -232,11 +235,7 @@ class TurbulenceModel:
         if self.model == "laminar":
             one, zero = np.ones_like(Re), np.zeros_like(Re)
             return _pack(one, one, one, zero, zero, zero, scalar)
-        if self.re_lo is None:
-            raise ConfigError("turbulence.re_lo: not set; give it or call "
-                              "for_bearing(radius_m, clearance_m) first")
-        lo = self.re_lo
-        hi = self.re_hi if self.re_hi is not None else RE_HI_FACTOR * lo
+        lo, hi = self._band()
         w, dw = _smoothstep(Re, lo, hi)
         # The power laws are evaluated at Re >= re_lo > 0 only: below re_lo w = dw = 0, and
         # Re^(n-1) would be infinite at Re = 0.
