@@ -9,9 +9,10 @@ against the published bulk law, and the test rig at high speed.
    2 % of issue 31.
 2. The seed test rig (examples/test_rig_tehd.toml, TEHD) at ``--rpm`` (default 16000 18000
    20000): the maximum pad temperature, the power loss, the minimum film and the vertical
-   stiffness K_yy of the parabolic film, 10 layers and 7 modes, laminar and with ``[turbulence] model = "ng_pan"`` (the bulk
-   factors on the parabola, the eddy viscosity across the resolved films), with the share
-   of the film in the transition band (w > 0) and the outer iterations and time of each.
+   stiffness K_yy of the parabolic film, 10 layers and 7 modes, laminar and with
+   ``[turbulence] model = "ng_pan"`` (the bulk factors on the parabola, the eddy viscosity
+   across the resolved films), with the share of the film in the transition band (w > 0)
+   and the outer iterations and time of each.
 
 Run: python benchmarks/turbulent_films.py [--rpm 20000] [--skip-rig]
 """
@@ -48,7 +49,8 @@ def couette_table():
     print(f"{'Re':>8s} {'law':>8s} {'10 layers':>9s} {'T&D fit':>8s} {'law/fit-1':>9s}  within 2 %")
     for r, e, lay, f in zip(re, exact, layered, fit):
         d = e / f - 1
-        print(f"{r:8.0f} {e:8.3f} {lay:9.3f} {f:8.3f} {100 * d:+8.2f}%  {'yes' if abs(d) <= 0.02 else 'NO'}")
+        ok = "yes" if abs(d) <= 0.02 else "NO"
+        print(f"{r:8.0f} {e:8.3f} {lay:9.3f} {f:8.3f} {100 * d:+8.2f}%  {ok}")
     inside = [abs(e / f - 1) <= 0.02 for e, f in zip(exact, fit)]
     print(f"within 2 % of the fit at {sum(inside)} of {len(RE)} Reynolds numbers\n")
 
@@ -84,7 +86,8 @@ def rig(rpms):
                     f"{np.mean(np.concatenate([e.weight > 0 for e in eddy if e is not None])):.2f}"
                 print(f"{rpm:6.0f} {profile:10s} {'ng_pan' if turbulent else 'laminar':10s} "
                       f"{r.max_pad_temperature_C:9.2f} {r.power_loss_W / 1e3:9.2f} "
-                      f"{r.min_film_thickness_m * 1e6:9.2f} {np.asarray(r.stiffness_N_m)[1, 1] / 1e6:9.1f} "
+                      f"{r.min_film_thickness_m * 1e6:9.2f} "
+                      f"{np.asarray(r.stiffness_N_m)[1, 1] / 1e6:9.1f} "
                       f"{share:>6s} {r.outer_iterations:5d} "
                       f"{time.perf_counter() - t:7.1f}", flush=True)
 
