@@ -196,6 +196,9 @@ class PadGrid:
         self.g_v = film_sensitivities(pad, self.v_theta, self.v_z)
 
         self.incidence = Incidence(self.fa, self.fb, n)
+        # the two cells each face averages over (a boundary face: its one cell twice)
+        self.face_cells = (np.where(self.fa >= 0, self.fa, self.fb),
+                           np.where(self.fb >= 0, self.fb, self.fa))
         self._build_pattern()
 
     def _build_pattern(self):
@@ -347,8 +350,7 @@ class PadFilm:
             return _FilmFlow(face, cell, g.couette_width, 0.5, None)
         # the Couette flow per face, U h / 2 times the generalised equation's 2 F1 / F0 (1
         # for a viscosity uniform across the film), averaged over the face's cells
-        a = np.where(g.fa >= 0, g.fa, g.fb)
-        b = np.where(g.fb >= 0, g.fb, g.fa)
+        a, b = g.face_cells
         width = g.couette_width * 0.5 * (profile.couette_factor[a] + profile.couette_factor[b])
         return _FilmFlow(self._on_faces(profile.poiseuille_viscosity), profile.couette_viscosity,
                          width, profile.shear_share, profile)
@@ -368,9 +370,7 @@ class PadFilm:
     def _on_faces(self, mu_c):
         """Face viscosity: the harmonic mean of the two cells (fluidity, which the Poiseuille
         conductance is linear in, averaged), the cell's own on a boundary face."""
-        g = self.grid
-        a = np.where(g.fa >= 0, g.fa, g.fb)
-        b = np.where(g.fb >= 0, g.fb, g.fa)
+        a, b = self.grid.face_cells
         return 2.0 / (1.0 / mu_c[a] + 1.0 / mu_c[b])
 
     def _transport(self, hf, hc, flow):
@@ -693,8 +693,7 @@ class PadFilm:
         _, dK, K, _, dp, th_up, _, hc, _, _, (flow, hf) = sol._lin
         out = (dK * dp + flow.couette_width * th_up / g.clearance)[:, None] * g.g_f
         if flow.profile is not None and flow.profile.eddy is not None:
-            a = np.where(g.fa >= 0, g.fa, g.fb)
-            b = np.where(g.fb >= 0, g.fb, g.fa)
+            a, b = g.face_cells
             da, db = self._eddy_dflux_dhc(flow.profile, hc, hf, K, dp, th_up)
             out = out + da[:, None] * g.g_c[a] + db[:, None] * g.g_c[b]
         return out
@@ -711,8 +710,7 @@ class PadFilm:
         dmu = (plus.poiseuille_viscosity - minus.poiseuille_viscosity) / dh
         dcf = (plus.couette_factor - minus.couette_factor) / dh
         mu = profile.poiseuille_viscosity
-        a = np.where(g.fa >= 0, g.fa, g.fb)
-        b = np.where(g.fb >= 0, g.fb, g.fa)
+        a, b = g.face_cells
         mu_f = 2.0 / (1.0 / mu[a] + 1.0 / mu[b])
         drag = hf / g.clearance * 0.5 * g.couette_width * th_up
         return tuple(-K * mu_f / (2 * mu[c] ** 2) * dmu[c] * dp + drag * dcf[c] for c in (a, b))

@@ -92,7 +92,7 @@ class PadEnergy:
         self.grid = grid
         g = grid
         self.inner = (g.fa >= 0) & (g.fb >= 0)
-        self.cell = np.where(g.fa >= 0, g.fa, g.fb)  # the interior cell of a boundary face
+        self.cell = g.face_cells[0]  # the interior cell of a boundary face
         # conduction conductance per unit k h: width / distance (grid.geo carries a factor R)
         self.cond_geo = np.where(self.inner, g.geo / g.radius, 0.0)
         # The operator couples face neighbours only: block tridiagonal over the theta columns

@@ -70,7 +70,7 @@ class LayeredPadEnergy:
         self.grid, self.n_layers = grid, n_layers
         g = grid
         self.inner = (g.fa >= 0) & (g.fb >= 0)
-        self.cell = np.where(g.fa >= 0, g.fa, g.fb)
+        self.cell = g.face_cells[0]
         self.cond_geo = np.where(self.inner, g.geo / g.radius, 0.0)
         self.blocked = not g.pad.periodic
         self.uniform = FilmProfile.uniform(grid.n, n_layers)
